@@ -1,0 +1,182 @@
+//! Stage 2: the paper's objects, derived symbolically from a [`Robot`].
+//!
+//! Notation follows the paper: t = f(q_m, p), J_m = ∂f/∂q_m, J_p = ∂f/∂p, J̄ = (J_m  J_p G_p),
+//! and eq. (9): ẗ = A(q, u_p) (u̇_m, u̇_p, u_φ) + b(q, u_m, u_p). Rather than copying (9), A's
+//! steering block and b are derived from v(q, u_m, u_p) = J̄ (u_m, u_p), the task velocity:
+//! ẗ = J̄ (u̇_m, u̇_p) + Σ_j ∂v/∂φ_j u_φj + Σ_k ∂v/∂q_m,k u_m,k + Σ_k ∂v/∂p_k (G_p u_p)_k,
+//! so A = (J̄  ∂v/∂φ) and b is the derivative of v along (u_m, G_p u_p, 0).
+
+use std::collections::HashMap;
+
+use crate::expr::diff::{directional, partial};
+use crate::expr::{Func, Graph, Id, Node, Sym};
+use crate::model::Robot;
+
+/// A dense matrix of expressions, row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mat {
+    pub rows: usize,
+    pub cols: usize,
+    pub data: Vec<Id>,
+}
+
+impl Mat {
+    pub fn from_fn(rows: usize, cols: usize, mut f: impl FnMut(usize, usize) -> Id) -> Mat {
+        let data = (0..rows).flat_map(|i| (0..cols).map(move |j| (i, j))).map(|(i, j)| f(i, j)).collect();
+        Mat { rows, cols, data }
+    }
+
+    pub fn at(&self, i: usize, j: usize) -> Id {
+        self.data[i * self.cols + j]
+    }
+}
+
+/// Every object the generated module exposes.
+#[derive(Clone, Debug)]
+pub struct Objects {
+    /// t = f(q_m, p), σ_t.
+    pub f: Vec<Id>,
+    /// J_m = ∂f/∂q_m, σ_t × μ_m.
+    pub jm: Mat,
+    /// J_p = ∂f/∂p, σ_t × ν_p.
+    pub jp: Mat,
+    /// G_p(q_b), ν_p × μ_p.
+    pub gp: Mat,
+    /// J_p G_p, σ_t × μ_p.
+    pub jpgp: Mat,
+    /// J̄ = (J_m  J_p G_p), σ_t × (μ_m + μ_p).
+    pub jbar: Mat,
+    /// ∂G_p/∂φ_j for each steering angle, ν_p × μ_p each.
+    pub dgp_dphi: Vec<Mat>,
+    /// Steering block of A: column j is J_p (∂G_p/∂φ_j) u_p, σ_t × μ_φ.
+    pub a_phi: Mat,
+    /// A(q, u_p) = (J̄  A_φ), σ_t × μ_u.
+    pub a: Mat,
+    /// b(q, u_m, u_p), σ_t.
+    pub b: Vec<Id>,
+    /// H = sqrt(|det J̄ J̄ᵀ|) (the absolute value only absorbs rounding).
+    pub h: Id,
+    /// ∇_q H, ν_q.
+    pub grad_h: Vec<Id>,
+}
+
+fn sym_of(g: &Graph, node: Id) -> Sym {
+    match g.node(node) {
+        Node::Sym(s) => *s,
+        other => unreachable!("model variables are symbols, found {other:?}"),
+    }
+}
+
+fn jacobian(g: &mut Graph, f: &[Id], vars: &[Id]) -> Mat {
+    let columns: Vec<Vec<Id>> = vars.iter().map(|&v| partial(g, f, sym_of(g, v))).collect();
+    Mat::from_fn(f.len(), vars.len(), |i, j| columns[j][i])
+}
+
+fn product(g: &mut Graph, a: &Mat, b: &Mat) -> Mat {
+    assert_eq!(a.cols, b.rows, "matrix product shapes");
+    let mut data = Vec::with_capacity(a.rows * b.cols);
+    for i in 0..a.rows {
+        for j in 0..b.cols {
+            let mut acc = g.zero();
+            for k in 0..a.cols {
+                let t = g.mul(a.at(i, k), b.at(k, j));
+                acc = g.add(acc, t);
+            }
+            data.push(acc);
+        }
+    }
+    Mat { rows: a.rows, cols: b.cols, data }
+}
+
+fn hcat(parts: &[&Mat]) -> Mat {
+    let rows = parts[0].rows;
+    let cols = parts.iter().map(|m| m.cols).sum();
+    let mut data = Vec::with_capacity(rows * cols);
+    for i in 0..rows {
+        for m in parts {
+            data.extend((0..m.cols).map(|j| m.at(i, j)));
+        }
+    }
+    Mat { rows, cols, data }
+}
+
+/// Determinant by Laplace expansion along rows, memoised over column subsets so that
+/// every minor is built once (2^n minors instead of n! terms).
+fn determinant(g: &mut Graph, m: &Mat) -> Id {
+    assert_eq!(m.rows, m.cols, "determinant of a square matrix");
+    assert!(m.rows <= 16, "symbolic determinant limited to 16 rows");
+    fn minor(g: &mut Graph, m: &Mat, row: usize, cols: u32, memo: &mut HashMap<u32, Id>) -> Id {
+        if row == m.rows {
+            return g.one();
+        }
+        if let Some(&d) = memo.get(&cols) {
+            return d;
+        }
+        let mut acc = g.zero();
+        let mut sign = 1.0;
+        for j in 0..m.cols {
+            if cols & (1 << j) == 0 {
+                continue;
+            }
+            let sub = minor(g, m, row + 1, cols & !(1 << j), memo);
+            let term = g.mul(m.at(row, j), sub);
+            acc = if sign > 0.0 { g.add(acc, term) } else { g.sub(acc, term) };
+            sign = -sign;
+        }
+        memo.insert(cols, acc);
+        acc
+    }
+    minor(g, m, 0, (1u32 << m.cols) - 1, &mut HashMap::new())
+}
+
+/// Derives every object of the paper for `robot`, adding the expressions to its graph.
+pub fn derive(robot: &mut Robot) -> Objects {
+    let dims = robot.dims();
+    let arm: Vec<Id> = robot.arm.iter().map(|v| v.node).collect();
+    let pose: Vec<Id> = robot.pose.iter().map(|v| v.node).collect();
+    let steering: Vec<Id> = robot.steering.iter().map(|v| v.node).collect();
+    let config: Vec<Id> = robot.configuration().map(|v| v.node).collect();
+    let u_m: Vec<Id> = robot.arm_inputs.iter().map(|v| v.node).collect();
+    let u_p: Vec<Id> = robot.drive_inputs.iter().map(|v| v.node).collect();
+    let f: Vec<Id> = robot.task.iter().map(|o| o.expr).collect();
+    let gp_columns = robot.gp_columns.clone();
+    let g = &mut robot.graph;
+
+    let jm = jacobian(g, &f, &arm);
+    let jp = jacobian(g, &f, &pose);
+    let gp = Mat::from_fn(dims.np, dims.mp, |i, j| gp_columns[j][i]);
+    let jpgp = product(g, &jp, &gp);
+    let jbar = hcat(&[&jm, &jpgp]);
+
+    let dgp_dphi: Vec<Mat> = steering
+        .iter()
+        .map(|&phi| {
+            let s = sym_of(g, phi);
+            let d = partial(g, &gp.data, s);
+            Mat { rows: gp.rows, cols: gp.cols, data: d }
+        })
+        .collect();
+
+    // v = J̄ (u_m, u_p): the task velocity, whose time derivative gives A and b.
+    let ubar: Vec<Id> = u_m.iter().chain(&u_p).copied().collect();
+    let ubar = Mat { rows: ubar.len(), cols: 1, data: ubar };
+    let v = product(g, &jbar, &ubar).data;
+    let a_phi = jacobian(g, &v, &steering);
+    let a = hcat(&[&jbar, &a_phi]);
+    let u_p_mat = Mat { rows: u_p.len(), cols: 1, data: u_p.clone() };
+    let pose_rate = product(g, &gp, &u_p_mat).data;
+    let seeds: Vec<(Sym, Id)> =
+        arm.iter().zip(&u_m).chain(pose.iter().zip(&pose_rate)).map(|(&q, &rate)| (sym_of(g, q), rate)).collect();
+    let b = directional(g, &v, &seeds);
+
+    let jbar_t = Mat::from_fn(jbar.cols, jbar.rows, |i, j| jbar.at(j, i));
+    let gram = product(g, &jbar, &jbar_t);
+    let det = determinant(g, &gram);
+    // det J̄ J̄ᵀ ≥ 0 in exact arithmetic; near singularities rounding can make it slightly
+    // negative, and |det| keeps H finite (≈ sqrt of the rounding error) instead of NaN.
+    let det = g.call(Func::Abs, det);
+    let h = g.call(Func::Sqrt, det);
+    let grad_h = config.iter().map(|&q| partial(g, &[h], sym_of(g, q))[0]).collect();
+
+    Objects { f, jm, jp, gp, jpgp, jbar, dgp_dphi, a_phi, a, b, h, grad_h }
+}

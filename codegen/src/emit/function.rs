@@ -1,0 +1,180 @@
+//! One generated function: signature, body and doc comment with its operation count.
+
+use proc_macro2::{Literal, TokenStream};
+use quote::quote;
+
+use super::ops::OpCount;
+use super::printer::{ident, Printer};
+use crate::derive::Mat;
+use crate::expr::{Graph, Id, SymKind};
+use crate::optimize::schedule;
+
+/// The shape of what a function returns, with the expressions of its entries.
+pub enum Value {
+    Scalar(Id),
+    Vector(Vec<Id>),
+    Matrix(Mat),
+    /// A fixed-size array of values (e.g. one matrix per steering angle).
+    Array(Vec<Value>),
+    /// A struct literal: type path and fields.
+    Struct(TokenStream, Vec<(&'static str, Value)>),
+}
+
+impl Value {
+    fn entries(&self, out: &mut Vec<Id>) {
+        match self {
+            Value::Scalar(id) => out.push(*id),
+            Value::Vector(v) => out.extend(v),
+            Value::Matrix(m) => out.extend(&m.data),
+            Value::Array(items) => items.iter().for_each(|v| v.entries(out)),
+            Value::Struct(_, fields) => fields.iter().for_each(|(_, v)| v.entries(out)),
+        }
+    }
+}
+
+/// The vector arguments a function may take, besides `params`.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Arg {
+    /// q, the configuration.
+    Q,
+    /// u_m, the arm joint velocities.
+    ArmInputs,
+    /// u_p, the driving velocities.
+    DriveInputs,
+}
+
+/// A function to generate.
+pub struct Function {
+    pub name: &'static str,
+    /// First doc paragraph: which mathematical object it returns, with its shape.
+    pub doc: String,
+    pub args: Vec<Arg>,
+    pub ret: TokenStream,
+    pub value: Value,
+}
+
+/// Generated code of one function and its operation count.
+pub struct Emitted {
+    pub name: &'static str,
+    pub tokens: TokenStream,
+    pub ops: OpCount,
+}
+
+fn print_value(p: &mut Printer<'_>, v: &Value) -> TokenStream {
+    match v {
+        Value::Scalar(id) => p.entry(*id),
+        Value::Vector(items) => {
+            let items: Vec<TokenStream> = items.iter().map(|&id| p.entry(id)).collect();
+            quote! { ::nmm_runtime::nalgebra::SVector::from([#(#items),*]) }
+        }
+        Value::Matrix(m) => {
+            let rows: Vec<TokenStream> = (0..m.rows)
+                .map(|i| {
+                    let row: Vec<TokenStream> = (0..m.cols).map(|j| p.entry(m.at(i, j))).collect();
+                    quote! { [#(#row),*] }
+                })
+                .collect();
+            quote! { ::nmm_runtime::matrix([#(#rows),*]) }
+        }
+        Value::Array(items) => {
+            let items: Vec<TokenStream> = items.iter().map(|v| print_value(p, v)).collect();
+            quote! { [#(#items),*] }
+        }
+        Value::Struct(path, fields) => {
+            let fields: Vec<TokenStream> = fields
+                .iter()
+                .map(|(name, v)| {
+                    let name = ident(name);
+                    let v = print_value(p, v);
+                    quote! { #name: #v }
+                })
+                .collect();
+            quote! { #path { #(#fields),* } }
+        }
+    }
+}
+
+/// `let [a, _, c] = v.data.0[0];` for the symbols of one vector argument that are used.
+fn destructure(
+    p: &Printer<'_>,
+    arg: &TokenStream,
+    len: usize,
+    pick: impl Fn(SymKind) -> Option<usize>,
+) -> Option<TokenStream> {
+    let used = p.symbols_used(pick);
+    if used.is_empty() {
+        return None;
+    }
+    let names: Vec<TokenStream> = (0..len)
+        .map(|i| match used.get(&i) {
+            Some(name) => {
+                let n = ident(name);
+                quote!(#n)
+            }
+            None => quote!(_),
+        })
+        .collect();
+    Some(quote! { let [#(#names),*] = #arg.data.0[0]; })
+}
+
+/// Emits `f` over the graph `g`; `lens` are the lengths of q, u_m and u_p.
+pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String]) -> Emitted {
+    let mut roots = Vec::new();
+    f.value.entries(&mut roots);
+    let mut p = Printer::new(g, schedule(g, &roots));
+    let bindings = p.bindings();
+    let value = print_value(&mut p, &f.value);
+    let preamble = p.preamble();
+
+    let mut inputs = Vec::new();
+    let mut unpack = Vec::new();
+    for &arg in &f.args {
+        type Pick = fn(SymKind) -> Option<usize>;
+        let (name, len, ty, pick): (&str, usize, TokenStream, Pick) = match arg {
+            Arg::Q => ("q", lens[0], quote!(NQ), |k| if let SymKind::Config(i) = k { Some(i) } else { None }),
+            Arg::ArmInputs => {
+                ("u_m", lens[1], quote!(NM), |k| if let SymKind::ArmInput(i) = k { Some(i) } else { None })
+            }
+            Arg::DriveInputs => {
+                ("u_p", lens[2], quote!(MP), |k| if let SymKind::DriveInput(i) = k { Some(i) } else { None })
+            }
+        };
+        let var = ident(name);
+        match destructure(&p, &quote!(#var), len, pick) {
+            Some(stmt) => {
+                unpack.push(stmt);
+                inputs.push(quote! { #var: &::nmm_runtime::nalgebra::SVector<T, #ty> });
+            }
+            None => {
+                let unused = ident(&format!("_{name}"));
+                inputs.push(quote! { #unused: &::nmm_runtime::nalgebra::SVector<T, #ty> });
+            }
+        }
+    }
+    let used_params = p.symbols_used(|k| if let SymKind::Param(i) = k { Some(i) } else { None });
+    let params_arg = if used_params.is_empty() { ident("_params") } else { ident("params") };
+    for i in used_params.keys() {
+        let n = ident(&params[*i]);
+        unpack.push(quote! { let #n = params.#n; });
+    }
+
+    let doc = [format!(" {}", f.doc), String::new(), format!(" Operation count after CSE: {}.", p.ops)];
+    let name = ident(f.name);
+    let ret = &f.ret;
+    let tokens = quote! {
+        #(#[doc = #doc])*
+        #[inline]
+        pub fn #name<T: ::nmm_runtime::nalgebra::RealField + Copy>(#(#inputs,)* #params_arg: &Params<T>) -> #ret {
+            #(#unpack)*
+            #(#preamble)*
+            #(#bindings)*
+            #value
+        }
+    };
+    Emitted { name: f.name, tokens, ops: p.ops }
+}
+
+/// A `usize` literal.
+pub fn usize_lit(n: usize) -> Literal {
+    Literal::usize_unsuffixed(n)
+}

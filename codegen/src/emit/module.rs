@@ -1,0 +1,293 @@
+//! One model's module: constants, parameters, the paper's functions and the runtime trait.
+
+use proc_macro2::TokenStream;
+use quote::quote;
+
+use super::function::{emit, usize_lit, Arg, Emitted, Function, Value};
+use super::printer::ident;
+use crate::derive::Objects;
+use crate::model::Robot;
+
+/// The functions of a model, in the order they appear in the generated module.
+fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
+    let d = robot.dims();
+    let names = |v: &mut dyn Iterator<Item = &str>| v.collect::<Vec<_>>().join(", ");
+    let task = names(&mut robot.task.iter().map(|t| t.name.as_str()));
+    let steering = names(&mut robot.steering.iter().map(|t| t.name.as_str()));
+    let config = names(&mut robot.configuration().map(|t| t.name.as_str()));
+    let (nm, np, nphi) = (d.nm, d.np, d.nphi);
+    let grad = |range: std::ops::Range<usize>| Value::Vector(o.grad_h[range].to_vec());
+    let rt = quote!(::nmm_runtime);
+    let (q, um, up) = (Arg::Q, Arg::ArmInputs, Arg::DriveInputs);
+    let velocity_fields = || {
+        vec![
+            ("f", Value::Vector(o.f.clone())),
+            ("jm", Value::Matrix(o.jm.clone())),
+            ("jpgp", Value::Matrix(o.jpgp.clone())),
+        ]
+    };
+    let mut gradient_fields = velocity_fields();
+    gradient_fields.extend([
+        ("gp", Value::Matrix(o.gp.clone())),
+        ("h", Value::Scalar(o.h)),
+        ("grad_m", grad(0..nm)),
+        ("grad_p", grad(nm..nm + np)),
+        ("grad_phi", grad(nm + np..nm + np + nphi)),
+    ]);
+    let mut acceleration_fields = velocity_fields();
+    acceleration_fields.extend([("a_phi", Value::Matrix(o.a_phi.clone())), ("b", Value::Vector(o.b.clone()))]);
+    let f = |name, doc: String, args, ret, value| Function { name, doc, args, ret, value };
+    vec![
+        f(
+            "f",
+            format!("Task map t = f(q_m, p) of eq. (3): ({task}), {}×1.", d.nt),
+            vec![q],
+            quote!(::nmm_runtime::nalgebra::SVector<T, NT>),
+            Value::Vector(o.f.clone()),
+        ),
+        f(
+            "jm",
+            format!("Arm Jacobian J_m = ∂f/∂q_m, {}×{}.", d.nt, d.nm),
+            vec![q],
+            quote!(::nmm_runtime::nalgebra::SMatrix<T, NT, NM>),
+            Value::Matrix(o.jm.clone()),
+        ),
+        f(
+            "jp",
+            format!("Base Jacobian J_p = ∂f/∂p, {}×{}.", d.nt, d.np),
+            vec![q],
+            quote!(::nmm_runtime::nalgebra::SMatrix<T, NT, NP>),
+            Value::Matrix(o.jp.clone()),
+        ),
+        f(
+            "gp",
+            format!("G_p(q_b) of eq. (2), {}×{}: ṗ = G_p u_p; column i is g_(p,i).", d.np, d.mp),
+            vec![q],
+            quote!(::nmm_runtime::nalgebra::SMatrix<T, NP, MP>),
+            Value::Matrix(o.gp.clone()),
+        ),
+        f(
+            "jbar",
+            format!("J̄ = (J_m  J_p G_p) of eq. (4), {}×{}: ṫ = J̄ (u_m, u_p).", d.nt, d.nbar()),
+            vec![q],
+            quote!(::nmm_runtime::nalgebra::SMatrix<T, NT, NBAR>),
+            Value::Matrix(o.jbar.clone()),
+        ),
+        f(
+            "dgp_dphi",
+            format!("∂G_p/∂φ_j for each steering angle φ_j ({steering}), {} matrices of {}×{}.", d.nphi, d.np, d.mp),
+            vec![q],
+            quote!([::nmm_runtime::nalgebra::SMatrix<T, NP, MP>; NPHI]),
+            Value::Array(o.dgp_dphi.iter().cloned().map(Value::Matrix).collect()),
+        ),
+        f(
+            "a",
+            format!("Decoupling matrix A(q, u_p) of eq. (9), {}×{}: ẗ = A (u̇_m, u̇_p, u_φ) + b.", d.nt, d.nu()),
+            vec![q, up],
+            quote!(::nmm_runtime::nalgebra::SMatrix<T, NT, NU>),
+            Value::Matrix(o.a.clone()),
+        ),
+        f(
+            "b",
+            format!("Drift b(q, u_m, u_p) of eq. (9), {}×1.", d.nt),
+            vec![q, um, up],
+            quote!(::nmm_runtime::nalgebra::SVector<T, NT>),
+            Value::Vector(o.b.clone()),
+        ),
+        f("h", "Manipulability H = sqrt(det J̄ J̄ᵀ), a scalar.".to_string(), vec![q], quote!(T), Value::Scalar(o.h)),
+        f(
+            "grad_h",
+            format!("Gradient ∇_q H over ({config}), {}×1.", d.nq),
+            vec![q],
+            quote!(::nmm_runtime::nalgebra::SVector<T, NQ>),
+            Value::Vector(o.grad_h.clone()),
+        ),
+        f(
+            "velocity_terms",
+            "Fused: f, J_m and J_p G_p in one pass, for law (5).".to_string(),
+            vec![q],
+            quote!(#rt::VelocityTerms<T, NT, NM, MP>),
+            Value::Struct(quote!(#rt::VelocityTerms), velocity_fields()),
+        ),
+        f(
+            "gradient_terms",
+            "Fused: f, J_m, J_p G_p, G_p, H and ∇_q H (split as q_m, p, φ) in one pass, for law (8).".to_string(),
+            vec![q],
+            quote!(#rt::GradientTerms<T, NT, NM, NP, NPHI, MP>),
+            Value::Struct(quote!(#rt::GradientTerms), gradient_fields),
+        ),
+        f(
+            "acceleration_terms",
+            "Fused: f, J_m, J_p G_p, the steering block of A and b in one pass, for law (10).".to_string(),
+            vec![q, um, up],
+            quote!(#rt::AccelerationTerms<T, NT, NM, NPHI, MP>),
+            Value::Struct(quote!(#rt::AccelerationTerms), acceleration_fields),
+        ),
+    ]
+}
+
+/// Generated module of one model, and the operation count of each function.
+pub struct ModuleCode {
+    pub tokens: TokenStream,
+    pub functions: Vec<Emitted>,
+}
+
+fn str_array(items: impl Iterator<Item = String>) -> TokenStream {
+    let items: Vec<String> = items.collect();
+    quote! { [#(#items),*] }
+}
+
+/// Emits the whole module of `robot`.
+pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
+    let d = robot.dims();
+    let param_names: Vec<String> = robot.params.iter().map(|p| p.name.clone()).collect();
+    let emitted: Vec<Emitted> =
+        functions(robot, objects).iter().map(|f| emit(&robot.graph, f, [d.nq, d.nm, d.mp], &param_names)).collect();
+    let bodies = emitted.iter().map(|e| &e.tokens);
+
+    let name = ident(&robot.name);
+    let name_str = &robot.name;
+    let [nq, nm, np, nphi, mp, nt, nbar, nu] = [d.nq, d.nm, d.np, d.nphi, d.mp, d.nt, d.nbar(), d.nu()].map(usize_lit);
+    let config = str_array(robot.configuration().map(|v| v.name.clone()));
+    let inputs = str_array(robot.inputs().map(|v| v.name.clone()));
+    let task = str_array(robot.task.iter().map(|v| v.name.clone()));
+    let nparams = usize_lit(robot.params.len());
+    let param_pairs: Vec<TokenStream> = robot
+        .params
+        .iter()
+        .map(|p| {
+            let (n, v) = (&p.name, proc_macro2::Literal::f64_unsuffixed(p.value));
+            quote! { (#n, #v) }
+        })
+        .collect();
+    let params_doc = format!(" Parameters of `{}` (SI units); `Default` gives the model file's values.", robot.name);
+    let fields: Vec<TokenStream> = robot
+        .params
+        .iter()
+        .map(|p| {
+            let n = ident(&p.name);
+            let doc = format!(" `{}` = {} in the model file.", p.name, p.value);
+            quote! { #[doc = #doc] pub #n: T }
+        })
+        .collect();
+    let defaults: Vec<TokenStream> = robot
+        .params
+        .iter()
+        .map(|p| {
+            let n = ident(&p.name);
+            let v = proc_macro2::Literal::f64_unsuffixed(p.value);
+            quote! { #n: ::nmm_runtime::nalgebra::convert(#v) }
+        })
+        .collect();
+    let (marker_field, marker_default) = if robot.params.is_empty() {
+        (quote! { _scalar: ::core::marker::PhantomData<T> }, quote! { _scalar: ::core::marker::PhantomData })
+    } else {
+        (quote!(), quote!())
+    };
+    let description = format!(" {}", if robot.description.is_empty() { &robot.name } else { &robot.description });
+    let layout = format!(
+        " Configuration q = ({}); inputs u = ({}); task t = ({}). Base `{}`, arm `{}`, task `{}`; generated from `{}`.",
+        robot.configuration().map(|v| v.name.as_str()).collect::<Vec<_>>().join(", "),
+        robot.inputs().map(|v| v.name.as_str()).collect::<Vec<_>>().join(", "),
+        robot.task.iter().map(|v| v.name.as_str()).collect::<Vec<_>>().join(", "),
+        robot.base_kind,
+        robot.arm_kind,
+        robot.task_kind,
+        robot.file,
+    );
+    let model_doc = format!(" `{}` with its parameters; implements [`nmm_runtime::Kinematics`].", robot.name);
+    let rt = quote!(::nmm_runtime);
+    let na = quote!(::nmm_runtime::nalgebra);
+
+    let tokens = quote! {
+        #[doc = #description]
+        #[doc = ""]
+        #[doc = #layout]
+        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::too_many_arguments, clippy::many_single_char_names)]
+        pub mod #name {
+            /// Model name.
+            pub const NAME: &str = #name_str;
+            /// ν_q, configuration variables.
+            pub const NQ: usize = #nq;
+            /// μ_m = ν_m, arm joints.
+            pub const NM: usize = #nm;
+            /// ν_p, base pose variables.
+            pub const NP: usize = #np;
+            /// μ_φ = ν_φ, steering angles.
+            pub const NPHI: usize = #nphi;
+            /// μ_p, driving inputs.
+            pub const MP: usize = #mp;
+            /// σ_t, task coordinates.
+            pub const NT: usize = #nt;
+            /// μ_m + μ_p, columns of J̄.
+            pub const NBAR: usize = #nbar;
+            /// μ_u = μ_m + μ_p + μ_φ, inputs.
+            pub const NU: usize = #nu;
+            /// Names of q in order: arm joints, pose, steering.
+            pub const CONFIGURATION: [&str; NQ] = #config;
+            /// Names of u in order: arm joint velocities, driving, steering velocities.
+            pub const INPUTS: [&str; NU] = #inputs;
+            /// Names of the task coordinates.
+            pub const TASK: [&str; NT] = #task;
+            /// Parameter names and the model file's values.
+            pub const PARAMS: [(&str, f64); #nparams] = [#(#param_pairs),*];
+
+            #[doc = #params_doc]
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct Params<T> {
+                #(#fields,)*
+                #marker_field
+            }
+
+            impl<T: #na::RealField + Copy> Default for Params<T> {
+                fn default() -> Self {
+                    Params { #(#defaults,)* #marker_default }
+                }
+            }
+
+            #[doc = #model_doc]
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct Model<T> {
+                pub params: Params<T>,
+            }
+
+            impl<T: #na::RealField + Copy> Default for Model<T> {
+                fn default() -> Self {
+                    Model { params: Params::default() }
+                }
+            }
+
+            #(#bodies)*
+
+            impl<T: #na::RealField + Copy> #rt::Kinematics<T, NQ, NT, NM, NP, NPHI, MP> for Model<T> {
+                const NAME: &'static str = NAME;
+                const CONFIGURATION: [&'static str; NQ] = CONFIGURATION;
+                const TASK: [&'static str; NT] = TASK;
+                fn task(&self, q: &#na::SVector<T, NQ>) -> #na::SVector<T, NT> {
+                    f(q, &self.params)
+                }
+                fn gp(&self, q: &#na::SVector<T, NQ>) -> #na::SMatrix<T, NP, MP> {
+                    gp(q, &self.params)
+                }
+                fn h(&self, q: &#na::SVector<T, NQ>) -> T {
+                    h(q, &self.params)
+                }
+                fn velocity_terms(&self, q: &#na::SVector<T, NQ>) -> #rt::VelocityTerms<T, NT, NM, MP> {
+                    velocity_terms(q, &self.params)
+                }
+                fn gradient_terms(&self, q: &#na::SVector<T, NQ>) -> #rt::GradientTerms<T, NT, NM, NP, NPHI, MP> {
+                    gradient_terms(q, &self.params)
+                }
+                fn acceleration_terms(
+                    &self,
+                    q: &#na::SVector<T, NQ>,
+                    u_m: &#na::SVector<T, NM>,
+                    u_p: &#na::SVector<T, MP>,
+                ) -> #rt::AccelerationTerms<T, NT, NM, NPHI, MP> {
+                    acceleration_terms(q, u_m, u_p, &self.params)
+                }
+            }
+        }
+    };
+    ModuleCode { tokens, functions: emitted }
+}

@@ -1,0 +1,157 @@
+//! A cursor over a JSON document that knows its own path, so every error is located.
+
+use serde_json::{Map, Value};
+
+use crate::error::{Error, Result};
+
+/// A JSON value together with the file it came from and its path in the document.
+#[derive(Clone, Copy)]
+pub struct Cursor<'a> {
+    pub file: &'a str,
+    pub value: &'a Value,
+    path: &'a Path<'a>,
+}
+
+/// A JSON path as a linked list of steps, cheap to extend while descending.
+pub enum Path<'a> {
+    Root,
+    Key(&'a Path<'a>, &'a str),
+    Index(&'a Path<'a>, usize),
+}
+
+impl Path<'_> {
+    fn render(&self) -> String {
+        match self {
+            Path::Root => String::new(),
+            Path::Key(parent, key) => {
+                let p = parent.render();
+                if p.is_empty() {
+                    (*key).to_string()
+                } else {
+                    format!("{p}.{key}")
+                }
+            }
+            Path::Index(parent, i) => format!("{}[{i}]", parent.render()),
+        }
+    }
+}
+
+impl<'a> Cursor<'a> {
+    pub fn root(file: &'a str, value: &'a Value) -> Cursor<'a> {
+        Cursor { file, value, path: &Path::Root }
+    }
+
+    /// The rendered JSON path of this value.
+    pub fn path(&self) -> String {
+        self.path.render()
+    }
+
+    /// An error located at this value.
+    pub fn error(&self, message: impl Into<String>) -> Error {
+        Error { file: self.file.to_string(), path: self.path(), message: message.into() }
+    }
+
+    /// Calls `f` with the cursor of a member that must be present.
+    pub fn field<R>(&self, key: &str, f: impl FnOnce(Cursor<'_>) -> Result<R>) -> Result<R> {
+        let map = self.object()?;
+        match map.get(key) {
+            Some(v) => f(Cursor { file: self.file, value: v, path: &Path::Key(self.path, key) }),
+            None => Err(self.error(format!("missing field `{key}`"))),
+        }
+    }
+
+    /// Calls `f` with the cursor of a member if it is present.
+    pub fn optional<R>(&self, key: &str, f: impl FnOnce(Cursor<'_>) -> Result<R>) -> Result<Option<R>> {
+        let map = self.object()?;
+        match map.get(key) {
+            Some(v) => f(Cursor { file: self.file, value: v, path: &Path::Key(self.path, key) }).map(Some),
+            None => Ok(None),
+        }
+    }
+
+    /// Calls `f` with each element of an array.
+    pub fn each<R>(&self, mut f: impl FnMut(Cursor<'_>) -> Result<R>) -> Result<Vec<R>> {
+        let items = self
+            .value
+            .as_array()
+            .ok_or_else(|| self.error(format!("expected an array, found {}", kind(self.value))))?;
+        items
+            .iter()
+            .enumerate()
+            .map(|(i, v)| f(Cursor { file: self.file, value: v, path: &Path::Index(self.path, i) }))
+            .collect()
+    }
+
+    /// Calls `f` with each member of an object, in the document's key order.
+    pub fn members<R>(&self, mut f: impl FnMut(&str, Cursor<'_>) -> Result<R>) -> Result<Vec<R>> {
+        let map = self.object()?;
+        map.iter().map(|(k, v)| f(k, Cursor { file: self.file, value: v, path: &Path::Key(self.path, k) })).collect()
+    }
+
+    pub fn object(&self) -> Result<&'a Map<String, Value>> {
+        self.value.as_object().ok_or_else(|| self.error(format!("expected an object, found {}", kind(self.value))))
+    }
+
+    pub fn str(&self) -> Result<&'a str> {
+        self.value.as_str().ok_or_else(|| self.error(format!("expected a string, found {}", kind(self.value))))
+    }
+
+    pub fn number(&self) -> Result<f64> {
+        let v =
+            self.value.as_f64().ok_or_else(|| self.error(format!("expected a number, found {}", kind(self.value))))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.error("expected a finite number"))
+        }
+    }
+
+    /// Refuses members other than `allowed`, suggesting the closest valid name.
+    pub fn only(&self, allowed: &[&str]) -> Result<()> {
+        for key in self.object()?.keys() {
+            if !allowed.contains(&key.as_str()) {
+                let hint = closest(key, allowed).map(|c| format!(" (did you mean `{c}`?)")).unwrap_or_default();
+                let here = Cursor { file: self.file, value: self.value, path: &Path::Key(self.path, key) };
+                return Err(here.error(format!("unknown field `{key}`{hint}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The JSON type of a value, for error messages.
+pub fn kind(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "an object",
+    }
+}
+
+/// The candidate closest to `word` by edit distance, if it is close enough to be a typo.
+pub fn closest<'c>(word: &str, candidates: &[&'c str]) -> Option<&'c str> {
+    candidates
+        .iter()
+        .map(|c| (edit_distance(word, c), *c))
+        .filter(|(d, c)| *d <= 2.max(c.len() / 3))
+        .min()
+        .map(|(_, c)| c)
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(row[j + 1] + 1);
+            prev = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}

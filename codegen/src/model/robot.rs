@@ -1,0 +1,111 @@
+//! The validated model: symbols and expressions of one robot, ready for derivation.
+
+use crate::expr::{Graph, Id};
+
+/// A named symbol of the model and its node.
+#[derive(Clone, Debug)]
+pub struct Var {
+    pub name: String,
+    pub node: Id,
+}
+
+/// A parameter with its default value (SI units).
+#[derive(Clone, Debug)]
+pub struct Param {
+    pub name: String,
+    pub value: f64,
+    pub node: Id,
+}
+
+/// One task coordinate.
+#[derive(Clone, Debug)]
+pub struct Output {
+    pub name: String,
+    pub expr: Id,
+}
+
+/// A robot as the paper models it: q = (q_m, p, φ), q̇_m = u_m, ṗ = G_p(q_b) u_p, φ̇ = u_φ,
+/// and a task t = f(q_m, p).
+#[derive(Clone, Debug)]
+pub struct Robot {
+    /// Module name, a Rust identifier.
+    pub name: String,
+    pub description: String,
+    /// The model file, as given to the loader.
+    pub file: String,
+    /// Built-in kinds (or `custom`) of base, arm and task, for documentation.
+    pub base_kind: String,
+    pub arm_kind: String,
+    pub task_kind: String,
+    pub graph: Graph,
+    pub params: Vec<Param>,
+    /// Arm joints q_m, base pose p and steering angles φ.
+    pub arm: Vec<Var>,
+    pub pose: Vec<Var>,
+    pub steering: Vec<Var>,
+    /// Arm joint velocities u_m, driving velocities u_p and steering velocities u_φ.
+    pub arm_inputs: Vec<Var>,
+    pub drive_inputs: Vec<Var>,
+    pub steer_inputs: Vec<Var>,
+    /// Columns g_{p,i} of G_p, each with one entry per pose variable.
+    pub gp_columns: Vec<Vec<Id>>,
+    pub task: Vec<Output>,
+}
+
+impl Robot {
+    /// The configuration q in the model's order: arm joints, then pose, then steering.
+    pub fn configuration(&self) -> impl Iterator<Item = &Var> {
+        self.arm.iter().chain(&self.pose).chain(&self.steering)
+    }
+
+    /// The inputs u = (u_m, u_p, u_φ) in order.
+    pub fn inputs(&self) -> impl Iterator<Item = &Var> {
+        self.arm_inputs.iter().chain(&self.drive_inputs).chain(&self.steer_inputs)
+    }
+
+    /// ν_q, the number of configuration variables.
+    pub fn nq(&self) -> usize {
+        self.arm.len() + self.pose.len() + self.steering.len()
+    }
+
+    /// Dimensions (ν_q, μ_m, ν_p, μ_p, μ_φ, σ_t).
+    pub fn dims(&self) -> Dims {
+        Dims {
+            nq: self.nq(),
+            nm: self.arm.len(),
+            np: self.pose.len(),
+            mp: self.drive_inputs.len(),
+            nphi: self.steering.len(),
+            nt: self.task.len(),
+        }
+    }
+}
+
+/// The dimensions of a model in the paper's notation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Dims {
+    /// ν_q = ν_m + ν_p + ν_φ.
+    pub nq: usize,
+    /// ν_m = μ_m, arm joints.
+    pub nm: usize,
+    /// ν_p, pose variables of the base.
+    pub np: usize,
+    /// μ_p, driving inputs.
+    pub mp: usize,
+    /// ν_φ = μ_φ, steering angles.
+    pub nphi: usize,
+    /// σ_t, task coordinates.
+    pub nt: usize,
+}
+
+impl Dims {
+    /// μ_m + μ_p, the columns of J̄.
+    pub fn nbar(&self) -> usize {
+        self.nm + self.mp
+    }
+
+    /// μ_u = μ_m + μ_p + μ_φ, the inputs.
+    pub fn nu(&self) -> usize {
+        self.nm + self.mp + self.nphi
+    }
+}

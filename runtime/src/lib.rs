@@ -1,0 +1,15 @@
+//! nmm-runtime: the controllers of the paper on fixed-size nalgebra types.
+//!
+//! `#![no_std]`, no heap, no panics in a control step. Generated models implement
+//! [`Kinematics`]; the laws are generic over it and over the scalar (f32 or f64).
+#![no_std]
+#![forbid(unsafe_code)]
+
+#[cfg(feature = "std")]
+extern crate std;
+
+pub use nalgebra;
+
+mod kinematics;
+
+pub use kinematics::{matrix, AccelerationTerms, GradientTerms, Kinematics, VelocityTerms};

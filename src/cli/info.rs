@@ -1,0 +1,63 @@
+//! `nmm models`, `nmm codegen`, `nmm ops`: what the generator made.
+
+use super::{model, print};
+
+/// Lists every model with its dimensions and the order of q.
+pub fn models() -> Result<(), String> {
+    let mut out = format!(
+        "{:<16} {:>4} {:>4} {:>4} {:>4} {:>4}  {}\n",
+        "model", "ν_q", "μ_m", "μ_p", "μ_φ", "σ_t", "q (in order) | task"
+    );
+    for e in nmm::models::REGISTRY {
+        let d = e.dims;
+        out.push_str(&format!(
+            "{:<16} {:>4} {:>4} {:>4} {:>4} {:>4}  ({}) | ({})\n",
+            e.name,
+            d.nq,
+            d.nm,
+            d.mp,
+            d.nphi,
+            d.nt,
+            e.configuration.join(", "),
+            e.task.join(", ")
+        ));
+    }
+    print(&out)
+}
+
+/// Generates the module of a registered model (as built) or of a model file (now).
+fn generate(target: &str) -> Result<nmm_codegen::Generated, String> {
+    let file = if target.ends_with(".json") { target.to_string() } else { model(target)?.file.to_string() };
+    let text = std::fs::read_to_string(&file).map_err(|e| format!("cannot read {file}: {e}"))?;
+    nmm_codegen::generate(&file, &text).map_err(|e| e.to_string())
+}
+
+/// Prints the generated module. For a registered model this is the module the build
+/// compiled, so it works away from the source tree too.
+pub fn codegen(target: &str) -> Result<(), String> {
+    if !target.ends_with(".json") {
+        return print(model(target)?.generated);
+    }
+    print(&generate(target)?.code)
+}
+
+/// Prints the operation count of every generated function.
+pub fn ops(target: &str) -> Result<(), String> {
+    let g = generate(target)?;
+    let mut calls: Vec<&str> = g.ops.iter().flat_map(|(_, o)| o.calls.keys().copied()).collect();
+    calls.sort_unstable();
+    calls.dedup();
+    let mut out = format!("{:<20} {:>6} {:>5} {:>5} {:>5} {:>5}", "function", "total", "add", "mul", "div", "neg");
+    for c in &calls {
+        out.push_str(&format!(" {c:>8}"));
+    }
+    out.push('\n');
+    for (name, o) in &g.ops {
+        out.push_str(&format!("{name:<20} {:>6} {:>5} {:>5} {:>5} {:>5}", o.total(), o.add, o.mul, o.div, o.neg));
+        for c in &calls {
+            out.push_str(&format!(" {:>8}", o.calls.get(c).copied().unwrap_or(0)));
+        }
+        out.push('\n');
+    }
+    print(&out)
+}

@@ -1,0 +1,170 @@
+//! Every generated model behind one dynamic interface, for the command line and the tests.
+//!
+//! The generated `models.rs` lists one [`Entry`] per model file with [`registry_entry!`], so a
+//! new file in `models/` appears here, in `nmm models` and in the derivative tests with no
+//! other change.
+
+use nmm_runtime::nalgebra::{RealField, SMatrix, SVector};
+
+/// The dimensions of a model in the paper's notation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Dims {
+    /// ν_q
+    pub nq: usize,
+    /// μ_m = ν_m
+    pub nm: usize,
+    /// ν_p
+    pub np: usize,
+    /// μ_φ = ν_φ
+    pub nphi: usize,
+    /// μ_p
+    pub mp: usize,
+    /// σ_t
+    pub nt: usize,
+}
+
+/// A point at which to evaluate a model: configuration and the inputs A and b depend on.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Point {
+    pub q: Vec<f64>,
+    pub u_m: Vec<f64>,
+    pub u_p: Vec<f64>,
+}
+
+/// Every object of a model at a point, matrices as rows, converted to f64.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Objects {
+    pub f: Vec<f64>,
+    pub jm: Vec<Vec<f64>>,
+    pub jp: Vec<Vec<f64>>,
+    pub gp: Vec<Vec<f64>>,
+    pub jbar: Vec<Vec<f64>>,
+    /// One ν_p × μ_p matrix per steering angle.
+    pub dgp_dphi: Vec<Vec<Vec<f64>>>,
+    pub a: Vec<Vec<f64>>,
+    pub b: Vec<f64>,
+    pub h: f64,
+    pub grad_h: Vec<f64>,
+    /// The fused functions' outputs, by function and field, to check them against the above.
+    pub fused: Vec<(&'static str, &'static str, Vec<f64>)>,
+}
+
+/// Evaluates every generated function of a model in one scalar type.
+pub type Evaluator = fn(&Point) -> Result<Objects, String>;
+
+/// One generated model.
+pub struct Entry {
+    pub name: &'static str,
+    /// The model file, relative to the crate root.
+    pub file: &'static str,
+    /// The generated source of the module.
+    pub generated: &'static str,
+    pub dims: Dims,
+    pub configuration: &'static [&'static str],
+    pub inputs: &'static [&'static str],
+    pub task: &'static [&'static str],
+    /// Default parameter values, by name.
+    pub params: fn() -> Vec<(&'static str, f64)>,
+    pub eval_f64: Evaluator,
+    pub eval_f32: Evaluator,
+}
+
+/// The model called `name`.
+pub fn find(name: &str) -> Option<&'static Entry> {
+    crate::models::REGISTRY.iter().find(|e| e.name == name)
+}
+
+/// A fixed-size vector from a slice, refusing a wrong length.
+pub fn vector<T: RealField + Copy, const N: usize>(xs: &[f64], what: &str) -> Result<SVector<T, N>, String> {
+    if xs.len() != N {
+        return Err(format!("`{what}` needs {N} numbers, got {}", xs.len()));
+    }
+    Ok(SVector::from_fn(|i, _| nmm_runtime::nalgebra::convert(xs[i])))
+}
+
+/// A scalar as f64.
+pub fn scalar<T: RealField + Copy>(x: T) -> f64 {
+    x.to_subset().unwrap_or(f64::NAN)
+}
+
+/// Entries of a vector as f64.
+pub fn entries<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) -> Vec<f64> {
+    v.iter().map(|&x| scalar(x)).collect()
+}
+
+/// Rows of a matrix as f64.
+pub fn rows<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> Vec<Vec<f64>> {
+    (0..R).map(|i| (0..C).map(|j| scalar(m[(i, j)])).collect()).collect()
+}
+
+/// Entries of a matrix, row-major, as f64.
+pub fn flat<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> Vec<f64> {
+    rows(m).concat()
+}
+
+/// The [`Entry`] of the generated module `$m`; used by the generated `models.rs`.
+#[macro_export]
+macro_rules! registry_entry {
+    ($m:ident, $file:expr, $path:expr) => {{
+        fn eval<T: $crate::runtime::nalgebra::RealField + Copy>(
+            p: &$crate::registry::Point,
+        ) -> Result<$crate::registry::Objects, String> {
+            use $crate::registry::{entries, flat, rows, scalar, vector};
+            let q = vector::<T, { $m::NQ }>(&p.q, "q")?;
+            let u_m = vector::<T, { $m::NM }>(&p.u_m, "u_m")?;
+            let u_p = vector::<T, { $m::MP }>(&p.u_p, "u_p")?;
+            let k = $m::Params::<T>::default();
+            let v = $m::velocity_terms(&q, &k);
+            let g = $m::gradient_terms(&q, &k);
+            let a = $m::acceleration_terms(&q, &u_m, &u_p, &k);
+            Ok($crate::registry::Objects {
+                f: entries(&$m::f(&q, &k)),
+                jm: rows(&$m::jm(&q, &k)),
+                jp: rows(&$m::jp(&q, &k)),
+                gp: rows(&$m::gp(&q, &k)),
+                jbar: rows(&$m::jbar(&q, &k)),
+                dgp_dphi: $m::dgp_dphi(&q, &k).iter().map(|m| rows(m)).collect(),
+                a: rows(&$m::a(&q, &u_p, &k)),
+                b: entries(&$m::b(&q, &u_m, &u_p, &k)),
+                h: scalar($m::h(&q, &k)),
+                grad_h: entries(&$m::grad_h(&q, &k)),
+                fused: vec![
+                    ("velocity_terms", "f", entries(&v.f)),
+                    ("velocity_terms", "jm", flat(&v.jm)),
+                    ("velocity_terms", "jpgp", flat(&v.jpgp)),
+                    ("gradient_terms", "f", entries(&g.f)),
+                    ("gradient_terms", "jm", flat(&g.jm)),
+                    ("gradient_terms", "jpgp", flat(&g.jpgp)),
+                    ("gradient_terms", "gp", flat(&g.gp)),
+                    ("gradient_terms", "h", vec![scalar(g.h)]),
+                    (
+                        "gradient_terms",
+                        "grad_h",
+                        [entries(&g.grad_m), entries(&g.grad_p), entries(&g.grad_phi)].concat(),
+                    ),
+                    ("acceleration_terms", "f", entries(&a.f)),
+                    ("acceleration_terms", "jm", flat(&a.jm)),
+                    ("acceleration_terms", "jpgp", flat(&a.jpgp)),
+                    ("acceleration_terms", "a_phi", flat(&a.a_phi)),
+                    ("acceleration_terms", "b", entries(&a.b)),
+                ],
+            })
+        }
+        fn params() -> Vec<(&'static str, f64)> {
+            let _ = $path;
+            $m::PARAMS.to_vec()
+        }
+        $crate::registry::Entry {
+            name: $m::NAME,
+            file: $file,
+            generated: include_str!(concat!(env!("OUT_DIR"), "/", stringify!($m), ".rs")),
+            dims: $crate::registry::Dims { nq: $m::NQ, nm: $m::NM, np: $m::NP, nphi: $m::NPHI, mp: $m::MP, nt: $m::NT },
+            configuration: &$m::CONFIGURATION,
+            inputs: &$m::INPUTS,
+            task: &$m::TASK,
+            params,
+            eval_f64: eval::<f64>,
+            eval_f32: eval::<f32>,
+        }
+    }};
+}

@@ -1,0 +1,93 @@
+//! The `nmm` binary: its subcommands, and one-line errors with exit code 2 on bad input.
+
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+fn nmm(args: &[&str], stdin: &str) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_nmm"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("nmm runs");
+    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8(bytes.to_vec()).unwrap()
+}
+
+#[test]
+fn models_lists_every_model_with_its_dimensions_and_order() {
+    let out = nmm(&["models"], "");
+    assert!(out.status.success());
+    let s = text(&out.stdout);
+    for e in nmm::models::REGISTRY {
+        assert!(s.contains(e.name) && s.contains(&e.configuration.join(", ")), "{s}");
+    }
+    assert!(s.contains("car_2r              6    2    1    1    2"), "{s}");
+}
+
+#[test]
+fn eval_answers_every_line_and_reports_bad_lines_by_number() {
+    let input = "{\"q\":[0.1,0.2,0.3,0.4,0.5,0.6],\"u_m\":[0.1,0.2],\"u_p\":[0.3]}\nnot json\n{\"q\":[1,2]}\n{\"q\":[0,0,0,0,0,0]}\n";
+    let out = nmm(&["eval", "car_2r"], input);
+    assert!(out.status.success());
+    let lines: Vec<serde_json::Value> = text(&out.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), 4);
+    for key in ["f", "jbar", "jm", "jp", "gp", "dgp_dphi", "a", "b", "h", "grad_h"] {
+        assert!(lines[0].get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(lines[0]["grad_h"].as_array().unwrap().len(), 6);
+    assert_eq!(lines[0]["a"].as_array().unwrap()[0].as_array().unwrap().len(), 4);
+    assert_eq!(lines[1]["line"], 2);
+    assert!(lines[1]["error"].as_str().unwrap().starts_with("invalid JSON"));
+    assert_eq!(lines[2]["error"], "`q` needs 6 numbers, got 2");
+    // The same values as the library computes.
+    let p = nmm::registry::Point { q: vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6], u_m: vec![0.1, 0.2], u_p: vec![0.3] };
+    let o = (nmm::registry::find("car_2r").unwrap().eval_f64)(&p).unwrap();
+    assert_eq!(lines[0]["h"].as_f64().unwrap(), o.h);
+    assert_eq!(lines[0]["b"][1].as_f64().unwrap(), o.b[1]);
+    assert!(lines[3]["f"].is_array());
+}
+
+#[test]
+fn codegen_prints_the_generated_module() {
+    let out = nmm(&["codegen", "car_2r"], "");
+    assert!(out.status.success());
+    assert_eq!(text(&out.stdout), nmm::registry::find("car_2r").unwrap().generated);
+    let out = nmm(&["codegen", "models/car_2r.json"], "");
+    assert_eq!(text(&out.stdout), nmm::registry::find("car_2r").unwrap().generated);
+}
+
+#[test]
+fn ops_prints_a_table_of_every_function() {
+    let out = nmm(&["ops", "car_2r"], "");
+    assert!(out.status.success());
+    let s = text(&out.stdout);
+    for f in ["f ", "jbar", "a ", "b ", "h ", "grad_h", "acceleration_terms"] {
+        assert!(s.lines().any(|l| l.starts_with(f)), "{f} missing:\n{s}");
+    }
+}
+
+#[test]
+fn bad_arguments_get_one_line_and_exit_code_2() {
+    let cases: [&[&str]; 7] = [
+        &["frobnicate"],
+        &["eval"],
+        &["eval", "no_such_model"],
+        &["eval", "car_2r", "extra"],
+        &["codegen", "missing.json"],
+        &["ops", "tests/bad_models/bad_drive.json"],
+        &["models", "extra"],
+    ];
+    for args in cases {
+        let out = nmm(args, "");
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("nmm: error: "), "{args:?}: {err}");
+    }
+}
