@@ -3,7 +3,7 @@
 use nmm_codegen::expr::diff::partial;
 use nmm_codegen::expr::eval::eval;
 use nmm_codegen::expr::parse::parse;
-use nmm_codegen::expr::{Graph, Id, Node, Sym, SymKind};
+use nmm_codegen::expr::{Graph, Id, Sym, SymKind};
 
 /// A graph with symbols x, y, z (values 0.7, -1.3, 2.1).
 fn graph() -> (Graph, [Id; 3]) {
