@@ -10,3 +10,9 @@ pub use nmm_runtime as runtime;
 pub mod models;
 #[cfg(feature = "std")]
 pub mod registry;
+#[cfg(feature = "std")]
+pub mod scenario;
+#[cfg(feature = "std")]
+pub mod sim;
+#[cfg(feature = "std")]
+pub mod summary;

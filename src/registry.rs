@@ -67,7 +67,13 @@ pub struct Entry {
     pub params: fn() -> Vec<(&'static str, f64)>,
     pub eval_f64: Evaluator,
     pub eval_f32: Evaluator,
+    /// Runs a scenario on the model in f64 or f32.
+    pub simulate_f64: Simulator,
+    pub simulate_f32: Simulator,
 }
+
+/// Simulates a scenario (already validated for this model).
+pub type Simulator = fn(&crate::scenario::Scenario) -> Result<crate::sim::Log, String>;
 
 /// The model called `name`.
 pub fn find(name: &str) -> Option<&'static Entry> {
@@ -165,6 +171,8 @@ macro_rules! registry_entry {
             params,
             eval_f64: eval::<f64>,
             eval_f32: eval::<f32>,
+            simulate_f64: |s| $crate::sim::simulate(&$m::Model::<f64>::default(), s, &$m::INPUTS),
+            simulate_f32: |s| $crate::sim::simulate(&$m::Model::<f32>::default(), s, &$m::INPUTS),
         }
     }};
 }

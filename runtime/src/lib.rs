@@ -11,5 +11,11 @@ extern crate std;
 pub use nalgebra;
 
 mod kinematics;
+pub mod laws;
+pub mod pinv;
+pub mod trajectory;
 
 pub use kinematics::{matrix, AccelerationTerms, GradientTerms, Kinematics, VelocityTerms};
+pub use laws::{Command, ControlError, Dynamic, Gradient, Pseudoinverse, StepSize};
+pub use pinv::{InversionReport, Regularization};
+pub use trajectory::{Circle, Desired, Fixed, Line, Trajectory};

@@ -2,16 +2,36 @@
 
 mod eval;
 mod info;
+mod run;
 
 use std::io::Write;
 
-const USAGE: &str = "usage: nmm [models | eval MODEL | codegen MODEL|FILE.json | ops MODEL|FILE.json | help]";
+const USAGE: &str =
+    "usage: nmm [run SCENARIO... [--out DIR] | models | eval MODEL | codegen MODEL|FILE.json | ops MODEL|FILE.json | help]";
 
 /// Runs the subcommand in `args`; errors are one-line messages.
 pub fn run(args: &[String]) -> Result<(), String> {
     let rest = || args.iter().skip(1).map(String::as_str).collect::<Vec<_>>();
     match args.first().map(String::as_str) {
-        None => Err(format!("the paper's case study needs the controllers (not built yet); {USAGE}")),
+        None => run::run(&run::PAPER, std::path::Path::new("out")),
+        Some("run") => {
+            let rest = rest();
+            let (files, out) = match rest.iter().position(|a| *a == "--out") {
+                Some(i) => match rest.get(i + 1) {
+                    Some(dir) if i + 2 == rest.len() => (&rest[..i], *dir),
+                    Some(_) => return Err(format!("--out DIR must come last; {USAGE}")),
+                    None => return Err("--out needs a directory".to_string()),
+                },
+                None => (&rest[..], "out"),
+            };
+            if files.is_empty() {
+                return Err(format!("missing scenario file; {USAGE}"));
+            }
+            if let Some(flag) = files.iter().find(|f| f.starts_with("--")) {
+                return Err(format!("unknown option `{flag}`; {USAGE}"));
+            }
+            run::run(files, std::path::Path::new(out))
+        }
         Some("models") => no_more(&rest()).and_then(|()| info::models()),
         Some("eval") => eval::eval(&one(&rest(), "eval MODEL")?),
         Some("codegen") => info::codegen(&one(&rest(), "codegen MODEL|FILE.json")?),

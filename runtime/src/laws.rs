@@ -1,0 +1,268 @@
+//! The paper's control laws (5), (8) and (10)+(11), generic over models and scalars.
+//!
+//! Each law is a value with a `step` that takes the model, the configuration and the desired
+//! values, and returns the inputs u = (u_m, u_p, u_φ) to hold until the next step. A step never
+//! allocates and never panics; a non-finite input or intermediate result gives an error and
+//! the caller should command zero velocities ([`Command::stop`]).
+
+use nalgebra::{RealField, SMatrix, SVector};
+
+use crate::kinematics::Kinematics;
+use crate::pinv::{GramInverse, InversionReport, Regularization};
+use crate::trajectory::Desired;
+
+/// Why a step produced no command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ControlError {
+    /// The configuration, a desired value or a gain is NaN or infinite.
+    NonFiniteInput,
+    /// The model or the inversion produced a NaN or infinite value.
+    NonFiniteCommand,
+}
+
+/// Inputs to apply, and what the step saw.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize> {
+    pub u_m: SVector<T, NM>,
+    pub u_p: SVector<T, MP>,
+    pub u_phi: SVector<T, NPHI>,
+    /// Task t = f(q) and error e = t_d − t at this step.
+    pub task: SVector<T, NT>,
+    pub error: SVector<T, NT>,
+    /// The inversion of J̄ (laws (5), (8)) or A (law (10)): σ_min, sqrt(det), filtering.
+    pub inversion: InversionReport<T>,
+}
+
+impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize>
+    Command<T, NT, NM, MP, NPHI>
+{
+    /// Zero velocities: what to send when a step fails.
+    pub fn stop() -> Self {
+        Command {
+            u_m: SVector::zeros(),
+            u_p: SVector::zeros(),
+            u_phi: SVector::zeros(),
+            task: SVector::zeros(),
+            error: SVector::zeros(),
+            inversion: InversionReport { sigma_min: T::zero(), sqrt_det: T::zero(), filtered: false },
+        }
+    }
+
+    fn finite(&self) -> bool {
+        all_finite(&self.u_m) && all_finite(&self.u_p) && all_finite(&self.u_phi)
+    }
+}
+
+fn all_finite<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
+    m.iter().all(|x| x.is_finite())
+}
+
+fn desired_finite<T: RealField + Copy, const NT: usize>(d: &Desired<T, NT>) -> bool {
+    all_finite(&d.t) && all_finite(&d.t_dot) && all_finite(&d.t_ddot)
+}
+
+/// J̄ J̄ᵀ from its blocks.
+fn gram2<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>(
+    jm: &SMatrix<T, NT, NM>,
+    jpgp: &SMatrix<T, NT, MP>,
+) -> SMatrix<T, NT, NT> {
+    jm * jm.transpose() + jpgp * jpgp.transpose()
+}
+
+/// Law (5): u = J†(ṫ_d + F e), so u_φ ≡ 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pseudoinverse<T: RealField + Copy, const NT: usize> {
+    /// Diagonal of the positive definite gain F.
+    pub gain: SVector<T, NT>,
+    pub regularization: Regularization<T>,
+}
+
+impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
+    pub fn step<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+        &self,
+        model: &M,
+        q: &SVector<T, NQ>,
+        desired: &Desired<T, NT>,
+    ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
+    where
+        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    {
+        if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) {
+            return Err(ControlError::NonFiniteInput);
+        }
+        let v = model.velocity_terms(q);
+        let error = desired.t - v.f;
+        let inv = GramInverse::new(&gram2(&v.jm, &v.jpgp), self.regularization);
+        let s = inv.solve(&(desired.t_dot + self.gain.component_mul(&error)));
+        let cmd = Command {
+            u_m: v.jm.transpose() * s,
+            u_p: v.jpgp.transpose() * s,
+            u_phi: SVector::zeros(),
+            task: v.f,
+            error,
+            inversion: inv.report,
+        };
+        if cmd.finite() {
+            Ok(cmd)
+        } else {
+            Err(ControlError::NonFiniteCommand)
+        }
+    }
+}
+
+/// Step size of the null-space gradient term of law (8).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepSize<T> {
+    /// A constant α (the paper's runs use α = 1 and α = 0.25).
+    Constant(T),
+    /// Backtracking line search (the paper's [16]): starting from `max`, α is shrunk by
+    /// `shrink` up to `tries` times, keeping the α whose predicted configuration after one
+    /// control period `dt` has the largest H.
+    LineSearch { max: T, shrink: T, tries: u8, dt: T },
+}
+
+/// Law (8): u = (J̄†(ṫ_d + F e) + α P̄ (∇_{q_m}H, G_pᵀ ∇_p H),  α ∇_φ H).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gradient<T: RealField + Copy, const NT: usize> {
+    pub gain: SVector<T, NT>,
+    pub step: StepSize<T>,
+    pub regularization: Regularization<T>,
+}
+
+impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
+    pub fn step<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+        &self,
+        model: &M,
+        q: &SVector<T, NQ>,
+        desired: &Desired<T, NT>,
+    ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
+    where
+        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    {
+        if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) {
+            return Err(ControlError::NonFiniteInput);
+        }
+        let g = model.gradient_terms(q);
+        let error = desired.t - g.f;
+        let inv = GramInverse::new(&gram2(&g.jm, &g.jpgp), self.regularization);
+        let s = inv.solve(&(desired.t_dot + self.gain.component_mul(&error)));
+        let (task_m, task_p) = (g.jm.transpose() * s, g.jpgp.transpose() * s);
+        // ∇H is unbounded where H = 0; there the null-space term is dropped.
+        let gradient_ok = all_finite(&g.grad_m) && all_finite(&g.grad_p) && all_finite(&g.grad_phi);
+        let (w_m, w_p, w_phi) = if gradient_ok {
+            (g.grad_m, g.gp.transpose() * g.grad_p, g.grad_phi)
+        } else {
+            (SVector::zeros(), SVector::zeros(), SVector::zeros())
+        };
+        // P̄ w̄ = w̄ − J̄† J̄ w̄.
+        let back = inv.solve(&(g.jm * w_m + g.jpgp * w_p));
+        let (null_m, null_p) = (w_m - g.jm.transpose() * back, w_p - g.jpgp.transpose() * back);
+        let command = |alpha: T| Command {
+            u_m: task_m + null_m * alpha,
+            u_p: task_p + null_p * alpha,
+            u_phi: w_phi * alpha,
+            task: g.f,
+            error,
+            inversion: inv.report,
+        };
+        let cmd = match self.step {
+            StepSize::Constant(alpha) => command(alpha),
+            StepSize::LineSearch { max, shrink, tries, dt } => {
+                let (mut alpha, mut best, mut best_h) = (max, max, -T::one());
+                for _ in 0..tries.max(1) {
+                    let c = command(alpha);
+                    let next = q + model.configuration_rate(q, &c.u_m, &c.u_p, &c.u_phi) * dt;
+                    let h = model.h(&next);
+                    if h.is_finite() && h > best_h {
+                        (best, best_h) = (alpha, h);
+                    }
+                    alpha *= shrink;
+                }
+                command(best)
+            }
+        };
+        if cmd.finite() {
+            Ok(cmd)
+        } else {
+            Err(ControlError::NonFiniteCommand)
+        }
+    }
+}
+
+/// Law (10)+(11): dynamic feedback linearisation with controller state (u_m, u_p).
+///
+/// (u̇_m, u̇_p, u_φ) = A†(ẗ_d + F_D ė + F_P e − b) + (I − A†A) z, z = (−D_m u_m, −D_p u_p, 0);
+/// the state is integrated with the control period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dynamic<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> {
+    pub kp: SVector<T, NT>,
+    pub kd: SVector<T, NT>,
+    pub dm: SVector<T, NM>,
+    pub dp: SVector<T, MP>,
+    pub regularization: Regularization<T>,
+    /// Controller state: the velocity inputs u_m, u_p currently applied.
+    pub u_m: SVector<T, NM>,
+    pub u_p: SVector<T, MP>,
+}
+
+impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dynamic<T, NT, NM, MP> {
+    /// Sets the state to match the desired task velocity: (u_m, u_p) = J̄† ṫ_d (the paper's
+    /// suggestion).
+    pub fn initialize<M, const NQ: usize, const NP: usize, const NPHI: usize>(
+        &mut self,
+        model: &M,
+        q: &SVector<T, NQ>,
+        t_dot: &SVector<T, NT>,
+    ) -> Result<(), ControlError>
+    where
+        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    {
+        if !all_finite(q) || !all_finite(t_dot) {
+            return Err(ControlError::NonFiniteInput);
+        }
+        let v = model.velocity_terms(q);
+        let s = GramInverse::new(&gram2(&v.jm, &v.jpgp), self.regularization).solve(t_dot);
+        let (u_m, u_p) = (v.jm.transpose() * s, v.jpgp.transpose() * s);
+        if !all_finite(&u_m) || !all_finite(&u_p) {
+            return Err(ControlError::NonFiniteCommand);
+        }
+        (self.u_m, self.u_p) = (u_m, u_p);
+        Ok(())
+    }
+
+    /// One step: the command to hold for `dt` (the current state and the new u_φ), then the
+    /// state advanced by `dt`. On error the state is left unchanged.
+    pub fn step<M, const NQ: usize, const NP: usize, const NPHI: usize>(
+        &mut self,
+        model: &M,
+        q: &SVector<T, NQ>,
+        desired: &Desired<T, NT>,
+        dt: T,
+    ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
+    where
+        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    {
+        let gains_ok = all_finite(&self.kp) && all_finite(&self.kd) && all_finite(&self.dm) && all_finite(&self.dp);
+        if !all_finite(q) || !desired_finite(desired) || !gains_ok || !dt.is_finite() {
+            return Err(ControlError::NonFiniteInput);
+        }
+        let k = model.acceleration_terms(q, &self.u_m, &self.u_p);
+        let error = desired.t - k.f;
+        let error_dot = desired.t_dot - (k.jm * self.u_m + k.jpgp * self.u_p);
+        let r = desired.t_ddot + self.kd.component_mul(&error_dot) + self.kp.component_mul(&error) - k.b;
+        let gram = gram2(&k.jm, &k.jpgp) + k.a_phi * k.a_phi.transpose();
+        let inv = GramInverse::new(&gram, self.regularization);
+        let (z_m, z_p) = (-self.dm.component_mul(&self.u_m), -self.dp.component_mul(&self.u_p));
+        // A† r + z − A† A z, with A z = J_m z_m + J_p G_p z_p (z_φ = 0).
+        let s = inv.solve(&(r - (k.jm * z_m + k.jpgp * z_p)));
+        let (du_m, du_p) = (k.jm.transpose() * s + z_m, k.jpgp.transpose() * s + z_p);
+        let u_phi = k.a_phi.transpose() * s;
+        let cmd = Command { u_m: self.u_m, u_p: self.u_p, u_phi, task: k.f, error, inversion: inv.report };
+        let (next_m, next_p) = (self.u_m + du_m * dt, self.u_p + du_p * dt);
+        if !cmd.finite() || !all_finite(&next_m) || !all_finite(&next_p) {
+            return Err(ControlError::NonFiniteCommand);
+        }
+        (self.u_m, self.u_p) = (next_m, next_p);
+        Ok(cmd)
+    }
+}

@@ -1,0 +1,126 @@
+//! Singularity-robust right pseudoinverses of wide matrices given as column blocks.
+//!
+//! For M = (M_1 M_2 M_3) with σ rows, the Gram matrix G = Σ M_i M_iᵀ (σ × σ) is diagonalised
+//! by Jacobi rotations, G = U Λ Uᵀ, and M† y = Mᵀ (G + Δ)⁻¹ y with Δ = U diag(δ_i) Uᵀ:
+//! - numerical filtering (Maciejewski and Klein, the paper's [17]): damping only along the
+//!   singular directions whose singular value σ_i = sqrt(λ_i) is below `epsilon`, growing as it
+//!   falls, δ_i = λ_max² (1 − (σ_i/ε)²). With one small singular value (the usual case) this is
+//!   exactly their filter on the smallest singular direction;
+//! - damped least squares: δ_i = λ² for every direction.
+//!
+//! Working on the σ × σ Gram matrix keeps everything fixed-size and allocation-free.
+
+use nalgebra::{RealField, SMatrix, SVector};
+
+/// How a pseudoinverse is regularised near singularities.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Regularization<T> {
+    /// Numerical filtering: damping `lambda_max²` at σ = 0, fading to none at σ = `epsilon`.
+    Filtering { epsilon: T, lambda_max: T },
+    /// Damped least squares with a constant damping factor.
+    Damped { lambda: T },
+}
+
+/// Facts about one inversion, reported with every control step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InversionReport<T> {
+    /// Smallest singular value of M.
+    pub sigma_min: T,
+    /// sqrt(det M Mᵀ), the product of the singular values.
+    pub sqrt_det: T,
+    /// Whether damping changed the inverse.
+    pub filtered: bool,
+}
+
+/// The regularised inverse of a Gram matrix: apply with [`GramInverse::solve`].
+pub struct GramInverse<T: RealField + Copy, const N: usize> {
+    vectors: SMatrix<T, N, N>,
+    inverse_values: SVector<T, N>,
+    pub report: InversionReport<T>,
+}
+
+/// Eigen-decomposition of a symmetric matrix by cyclic Jacobi rotations: (values, vectors).
+/// A fixed number of sweeps, so it always terminates; 30 sweeps are far more than the
+/// quadratic convergence of Jacobi needs for the small matrices here.
+pub fn symmetric_eigen<T: RealField + Copy, const N: usize>(m: &SMatrix<T, N, N>) -> (SVector<T, N>, SMatrix<T, N, N>) {
+    let mut a = *m;
+    let mut v = SMatrix::<T, N, N>::identity();
+    let two: T = nalgebra::convert(2.0);
+    for _ in 0..30 {
+        let mut off = T::zero();
+        for p in 0..N {
+            for q in p + 1..N {
+                off += a[(p, q)] * a[(p, q)];
+            }
+        }
+        if off <= T::default_epsilon() * T::default_epsilon() * (a.norm_squared() + T::min_value().unwrap_or(T::zero()))
+        {
+            break;
+        }
+        for p in 0..N {
+            for q in p + 1..N {
+                if a[(p, q)] == T::zero() {
+                    continue;
+                }
+                let theta = (a[(q, q)] - a[(p, p)]) / (two * a[(p, q)]);
+                let t = theta.signum() / (theta.abs() + (theta * theta + T::one()).sqrt());
+                let t = if theta == T::zero() { T::one() } else { t };
+                let c = T::one() / (t * t + T::one()).sqrt();
+                let s = t * c;
+                for k in 0..N {
+                    let (akp, akq) = (a[(k, p)], a[(k, q)]);
+                    a[(k, p)] = c * akp - s * akq;
+                    a[(k, q)] = s * akp + c * akq;
+                }
+                for k in 0..N {
+                    let (apk, aqk) = (a[(p, k)], a[(q, k)]);
+                    a[(p, k)] = c * apk - s * aqk;
+                    a[(q, k)] = s * apk + c * aqk;
+                }
+                for k in 0..N {
+                    let (vkp, vkq) = (v[(k, p)], v[(k, q)]);
+                    v[(k, p)] = c * vkp - s * vkq;
+                    v[(k, q)] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    (SVector::from_fn(|i, _| a[(i, i)]), v)
+}
+
+impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
+    /// Regularised inverse of the Gram matrix `gram` = M Mᵀ.
+    pub fn new(gram: &SMatrix<T, N, N>, reg: Regularization<T>) -> Self {
+        let (values, vectors) = symmetric_eigen(gram);
+        // Rounding can leave eigenvalues of a PSD matrix slightly negative.
+        let values = values.map(|l| l.max(T::zero()));
+        let mut inverse_values = SVector::<T, N>::zeros();
+        let mut filtered = false;
+        let mut sigma_min = T::max_value().unwrap_or(T::one());
+        let mut det = T::one();
+        for i in 0..N {
+            let sigma = values[i].sqrt();
+            sigma_min = sigma_min.min(sigma);
+            det *= values[i];
+            let damping = match reg {
+                Regularization::Filtering { epsilon, lambda_max } if sigma < epsilon => {
+                    let r = sigma / epsilon;
+                    lambda_max * lambda_max * (T::one() - r * r)
+                }
+                Regularization::Filtering { .. } => T::zero(),
+                Regularization::Damped { lambda } => lambda * lambda,
+            };
+            filtered |= damping > T::zero();
+            let d = values[i] + damping;
+            inverse_values[i] = if d > T::zero() { T::one() / d } else { T::zero() };
+        }
+        let report = InversionReport { sigma_min, sqrt_det: det.sqrt(), filtered };
+        GramInverse { vectors, inverse_values, report }
+    }
+
+    /// (G + Δ)⁻¹ y.
+    pub fn solve(&self, y: &SVector<T, N>) -> SVector<T, N> {
+        let coords = self.vectors.transpose() * y;
+        self.vectors * coords.component_mul(&self.inverse_values)
+    }
+}

@@ -1,0 +1,178 @@
+//! The simulator: q̇ = (u_m, G_p u_p, u_φ) integrated with RK4 at a fixed step, the control
+//! held constant over each step (zero-order hold), every step logged.
+
+use nmm_runtime::nalgebra::{convert, RealField, SVector};
+use nmm_runtime::{
+    Circle, Command, Desired, Dynamic, Fixed, Gradient, Kinematics, Line, Pseudoinverse, Regularization, StepSize,
+    Trajectory,
+};
+
+use crate::scenario::{LawSpec, Scenario, TrajectorySpec};
+
+/// Every logged step: `columns` names the entries of each row.
+#[derive(Clone, Debug, Default)]
+pub struct Log {
+    pub columns: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Log {
+    /// The column called `name`.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.columns.iter().position(|c| c == name)?;
+        Some(self.rows.iter().map(|r| r[i]).collect())
+    }
+}
+
+fn vector<T: RealField + Copy, const N: usize>(xs: &[f64]) -> SVector<T, N> {
+    SVector::from_fn(|i, _| convert(xs[i]))
+}
+
+fn f64_of<T: RealField + Copy>(x: T) -> f64 {
+    x.to_subset().unwrap_or(f64::NAN)
+}
+
+enum Law<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> {
+    Pseudoinverse(Pseudoinverse<T, NT>),
+    Gradient(Gradient<T, NT>),
+    Dynamic(Dynamic<T, NT, NM, MP>),
+}
+
+/// Runs `scenario` on `model` in the scalar type `T`. Dimensions were checked when the
+/// scenario was loaded.
+pub fn simulate<
+    T,
+    M,
+    const NQ: usize,
+    const NT: usize,
+    const NM: usize,
+    const NP: usize,
+    const NPHI: usize,
+    const MP: usize,
+>(
+    model: &M,
+    scenario: &Scenario,
+    inputs: &[&str],
+) -> Result<Log, String>
+where
+    T: RealField + Copy,
+    M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+{
+    let regularization = match scenario.filter {
+        crate::scenario::FilterSpec::Filtering { epsilon, lambda_max } => {
+            Regularization::Filtering { epsilon: convert(epsilon), lambda_max: convert(lambda_max) }
+        }
+        crate::scenario::FilterSpec::Damped { lambda } => Regularization::Damped { lambda: convert(lambda) },
+    };
+    let dt: T = convert(scenario.step);
+    let mut law: Law<T, NT, NM, MP> = match &scenario.law {
+        LawSpec::Pseudoinverse { gain } => Law::Pseudoinverse(Pseudoinverse { gain: vector(gain), regularization }),
+        LawSpec::Gradient { gain, alpha, line_search } => {
+            let step = match line_search {
+                None => StepSize::Constant(convert(*alpha)),
+                Some((shrink, tries)) => {
+                    StepSize::LineSearch { max: convert(*alpha), shrink: convert(*shrink), tries: *tries, dt }
+                }
+            };
+            Law::Gradient(Gradient { gain: vector(gain), step, regularization })
+        }
+        LawSpec::Dynamic { kp, kd, dm, dp } => Law::Dynamic(Dynamic {
+            kp: vector(kp),
+            kd: vector(kd),
+            dm: vector(dm),
+            dp: vector(dp),
+            regularization,
+            u_m: SVector::zeros(),
+            u_p: SVector::zeros(),
+        }),
+    };
+    let trajectory: Box<dyn Trajectory<T, NT>> = match &scenario.trajectory {
+        TrajectorySpec::Line { start, end, accel_time, coast_time } => Box::new(Line {
+            start: vector(start),
+            end: vector(end),
+            accel_time: convert(*accel_time),
+            coast_time: convert(*coast_time),
+        }),
+        TrajectorySpec::Circle { center, radius, rate, phase } => Box::new(Circle {
+            center: vector(center),
+            radius: convert(*radius),
+            rate: convert(*rate),
+            phase: convert(*phase),
+        }),
+        TrajectorySpec::Fixed { point } => Box::new(Fixed { point: vector(point) }),
+    };
+    let mut q: SVector<T, NQ> = vector(&scenario.initial);
+    if let Law::Dynamic(d) = &mut law {
+        d.initialize(model, &q, &trajectory.at(T::zero()).t_dot)
+            .map_err(|e| format!("initialisation failed: {e:?}"))?;
+    }
+
+    let mut log = Log::default();
+    log.columns.push("t".into());
+    log.columns.extend(M::CONFIGURATION.iter().map(|s| s.to_string()));
+    log.columns.extend(inputs.iter().map(|s| s.to_string()));
+    log.columns.extend(M::TASK.iter().map(|s| format!("{s}_d")));
+    log.columns.extend(M::TASK.iter().map(|s| s.to_string()));
+    log.columns.extend(M::TASK.iter().map(|s| format!("e_{s}")));
+    log.columns.extend(["e_norm", "H", "sigma_min", "filtered", "failed"].map(String::from));
+    let dynamic = matches!(law, Law::Dynamic(_));
+    if dynamic {
+        log.columns.push("sqrt_det_aat".into());
+    }
+
+    let steps = (scenario.duration / scenario.step).round() as usize;
+    for k in 0..=steps {
+        let time: T = convert(k as f64 * scenario.step);
+        let desired: Desired<T, NT> = trajectory.at(time);
+        let result = match &mut law {
+            Law::Pseudoinverse(l) => l.step(model, &q, &desired),
+            Law::Gradient(l) => l.step(model, &q, &desired),
+            Law::Dynamic(l) => l.step(model, &q, &desired, dt),
+        };
+        let failed = result.is_err();
+        let cmd: Command<T, NT, NM, MP, NPHI> = result.unwrap_or_else(|_| Command::stop());
+        let h = model.h(&q);
+        let mut row = vec![f64_of(time)];
+        row.extend(q.iter().map(|&x| f64_of(x)));
+        row.extend(cmd.u_m.iter().chain(cmd.u_p.iter()).chain(cmd.u_phi.iter()).map(|&x| f64_of(x)));
+        row.extend(desired.t.iter().map(|&x| f64_of(x)));
+        row.extend(cmd.task.iter().map(|&x| f64_of(x)));
+        row.extend(cmd.error.iter().map(|&x| f64_of(x)));
+        row.push(f64_of(cmd.error.norm()));
+        row.push(f64_of(h));
+        row.push(f64_of(cmd.inversion.sigma_min));
+        row.push(if cmd.inversion.filtered { 1.0 } else { 0.0 });
+        row.push(if failed { 1.0 } else { 0.0 });
+        if dynamic {
+            row.push(f64_of(cmd.inversion.sqrt_det));
+        }
+        log.rows.push(row);
+        if k == steps {
+            break;
+        }
+        q = rk4(model, &q, &cmd, dt);
+    }
+    Ok(log)
+}
+
+/// One RK4 step of q̇ = (u_m, G_p(q) u_p, u_φ) with the command held.
+fn rk4<T, M, const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+    model: &M,
+    q: &SVector<T, NQ>,
+    c: &Command<T, NT, NM, MP, NPHI>,
+    dt: T,
+) -> SVector<T, NQ>
+where
+    T: RealField + Copy,
+    M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+{
+    let half: T = convert(0.5);
+    let sixth: T = convert(1.0 / 6.0);
+    let two: T = convert(2.0);
+    let f = |q: &SVector<T, NQ>| model.configuration_rate(q, &c.u_m, &c.u_p, &c.u_phi);
+    let k1 = f(q);
+    let k2 = f(&(q + k1 * (dt * half)));
+    let k3 = f(&(q + k2 * (dt * half)));
+    let k4 = f(&(q + k3 * dt));
+    q + (k1 + k2 * two + k3 * two + k4) * (dt * sixth)
+}
