@@ -74,7 +74,7 @@ fn ops_prints_a_table_of_every_function() {
 
 #[test]
 fn bad_arguments_get_one_line_and_exit_code_2() {
-    let cases: [&[&str]; 7] = [
+    let cases: [&[&str]; 12] = [
         &["frobnicate"],
         &["eval"],
         &["eval", "no_such_model"],
@@ -82,6 +82,11 @@ fn bad_arguments_get_one_line_and_exit_code_2() {
         &["codegen", "missing.json"],
         &["ops", "tests/bad_models/bad_drive.json"],
         &["models", "extra"],
+        &["run"],
+        &["run", "scenarios/no_such.json"],
+        &["run", "scenarios/paper_law5.json", "--out"],
+        &["run", "tests/bad_scenarios/unknown_law.json"],
+        &["run", "tests/bad_scenarios/bad_gain.json"],
     ];
     for args in cases {
         let out = nmm(args, "");
@@ -90,4 +95,36 @@ fn bad_arguments_get_one_line_and_exit_code_2() {
         assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
         assert!(err.starts_with("nmm: error: "), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn a_bad_scenario_names_the_file_and_the_field() {
+    let out = nmm(&["run", "tests/bad_scenarios/bad_gain.json"], "");
+    assert_eq!(
+        text(&out.stderr),
+        "nmm: error: tests/bad_scenarios/bad_gain.json: at `law.gain`: expected 2 numbers, found 3\n"
+    );
+    let out = nmm(&["run", "tests/bad_scenarios/unknown_law.json"], "");
+    assert_eq!(
+        text(&out.stderr),
+        "nmm: error: tests/bad_scenarios/unknown_law.json: at `law.kind`: unknown law `pseudo` (known: pseudoinverse, gradient, dynamic)\n"
+    );
+}
+
+#[test]
+fn run_writes_the_log_and_the_summary() {
+    let dir = std::env::temp_dir().join(format!("nmm-cli-run-{}", std::process::id()));
+    let out = nmm(&["run", "scenarios/paper_law10.json", "--out", dir.to_str().unwrap()], "");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("paper_law10/log.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for col in ["t", "theta1", "phi", "theta1_dot", "v", "omega", "x_ee_d", "x_ee", "e_x_ee", "H", "sqrt_det_aat"] {
+        assert!(header.split(',').any(|c| c == col), "{col} missing from {header}");
+    }
+    assert_eq!(csv.lines().count(), 30_002, "header and one row per step from 0 to 30 s");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("paper_law10/summary.json")).unwrap()).unwrap();
+    assert!(summary["final_error"].as_f64().unwrap() < 1e-4);
+    assert!(text(&out.stdout).contains("paper_law10"));
+    std::fs::remove_dir_all(&dir).unwrap();
 }
