@@ -111,7 +111,7 @@ pub fn flat<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, 
 /// The [`Entry`] of the generated module `$m`; used by the generated `models.rs`.
 #[macro_export]
 macro_rules! registry_entry {
-    ($m:ident, $file:expr, $path:expr) => {{
+    ($m:ident, $file:expr) => {{
         fn eval<T: $crate::runtime::nalgebra::RealField + Copy>(
             p: &$crate::registry::Point,
         ) -> Result<$crate::registry::Objects, String> {
@@ -157,7 +157,6 @@ macro_rules! registry_entry {
             })
         }
         fn params() -> Vec<(&'static str, f64)> {
-            let _ = $path;
             $m::PARAMS.to_vec()
         }
         $crate::registry::Entry {

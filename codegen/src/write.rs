@@ -44,17 +44,7 @@ pub fn generate_dir(models: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     }
     registry.push_str("\n/// Every generated model, in file-name order.\n#[cfg(feature = \"std\")]\npub static REGISTRY: &[crate::registry::Entry] = &[\n");
     for (g, file) in &generated {
-        let source = fs::canonicalize(file).map_err(|e| Error {
-            file: file.clone(),
-            path: String::new(),
-            message: e.to_string(),
-        })?;
-        registry.push_str(&format!(
-            "    crate::registry_entry!({}, {:?}, {:?}),\n",
-            g.name,
-            file,
-            source.display().to_string()
-        ));
+        registry.push_str(&format!("    crate::registry_entry!({}, {:?}),\n", g.name, file));
     }
     registry.push_str("];\n");
     for (g, _) in &generated {

@@ -69,6 +69,29 @@ fn gram2<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>
     jm * jm.transpose() + jpgp * jpgp.transpose()
 }
 
+/// The velocity-level part shared by laws (5) and (8): e = t_d − t and
+/// ū = J̄†(ṫ_d + F e), returned with the inverse for reuse.
+struct TaskVelocity<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> {
+    error: SVector<T, NT>,
+    inverse: GramInverse<T, NT>,
+    u_m: SVector<T, NM>,
+    u_p: SVector<T, MP>,
+}
+
+fn task_velocity<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>(
+    f: &SVector<T, NT>,
+    jm: &SMatrix<T, NT, NM>,
+    jpgp: &SMatrix<T, NT, MP>,
+    desired: &Desired<T, NT>,
+    gain: &SVector<T, NT>,
+    regularization: Regularization<T>,
+) -> TaskVelocity<T, NT, NM, MP> {
+    let error = desired.t - f;
+    let inverse = GramInverse::new(&gram2(jm, jpgp), regularization);
+    let s = inverse.solve(&(desired.t_dot + gain.component_mul(&error)));
+    TaskVelocity { error, u_m: jm.transpose() * s, u_p: jpgp.transpose() * s, inverse }
+}
+
 /// Law (5): u = J†(ṫ_d + F e), so u_φ ≡ 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pseudoinverse<T: RealField + Copy, const NT: usize> {
@@ -91,16 +114,14 @@ impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
             return Err(ControlError::NonFiniteInput);
         }
         let v = model.velocity_terms(q);
-        let error = desired.t - v.f;
-        let inv = GramInverse::new(&gram2(&v.jm, &v.jpgp), self.regularization);
-        let s = inv.solve(&(desired.t_dot + self.gain.component_mul(&error)));
+        let tv = task_velocity(&v.f, &v.jm, &v.jpgp, desired, &self.gain, self.regularization);
         let cmd = Command {
-            u_m: v.jm.transpose() * s,
-            u_p: v.jpgp.transpose() * s,
+            u_m: tv.u_m,
+            u_p: tv.u_p,
             u_phi: SVector::zeros(),
             task: v.f,
-            error,
-            inversion: inv.report,
+            error: tv.error,
+            inversion: tv.inverse.report,
         };
         if cmd.finite() {
             Ok(cmd)
@@ -143,10 +164,8 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
             return Err(ControlError::NonFiniteInput);
         }
         let g = model.gradient_terms(q);
-        let error = desired.t - g.f;
-        let inv = GramInverse::new(&gram2(&g.jm, &g.jpgp), self.regularization);
-        let s = inv.solve(&(desired.t_dot + self.gain.component_mul(&error)));
-        let (task_m, task_p) = (g.jm.transpose() * s, g.jpgp.transpose() * s);
+        let TaskVelocity { error, inverse: inv, u_m: task_m, u_p: task_p } =
+            task_velocity(&g.f, &g.jm, &g.jpgp, desired, &self.gain, self.regularization);
         // ∇H is unbounded where H = 0; there the null-space term is dropped.
         let gradient_ok = all_finite(&g.grad_m) && all_finite(&g.grad_p) && all_finite(&g.grad_phi);
         let (w_m, w_p, w_phi) = if gradient_ok {

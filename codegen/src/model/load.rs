@@ -138,8 +138,8 @@ fn is_temporary(s: &str) -> bool {
     s.starts_with("c_") || (s.len() > 1 && s.starts_with('t') && s[1..].chars().all(|c| c.is_ascii_digit()))
 }
 
-fn names_list(c: Cursor<'_>, expected: Option<usize>) -> Result<Vec<(String, String)>> {
-    let names = c.each(|e| Ok((identifier(e, true)?, e.path())))?;
+fn names_list(c: Cursor<'_>, expected: Option<usize>) -> Result<Vec<String>> {
+    let names = c.each(|e| identifier(e, true))?;
     if let Some(n) = expected {
         if names.len() != n {
             return Err(c.error(format!("expected {n} names, found {}", names.len())));
@@ -222,14 +222,14 @@ impl Loader<'_> {
         Ok(kind)
     }
 
-    fn declare_base(&mut self, c: Cursor<'_>, pose: &[(String, String)], steering: &[(String, String)]) -> Result<()> {
+    fn declare_base(&mut self, c: Cursor<'_>, pose: &[String], steering: &[String]) -> Result<()> {
         let nm = self.arm.len();
-        for (name, _) in pose {
+        for name in pose {
             let index = nm + self.pose.len();
             let v = self.declare(c, name, SymKind::Config(index), Role::Pose)?;
             self.pose.push(v);
         }
-        for (name, _) in steering {
+        for name in steering {
             let index = nm + pose.len() + self.steering.len();
             let v = self.declare(c, name, SymKind::Config(index), Role::Steering)?;
             self.steering.push(v);
@@ -237,12 +237,12 @@ impl Loader<'_> {
         Ok(())
     }
 
-    fn declare_inputs(&mut self, c: Cursor<'_>, drive: &[(String, String)], steer: &[(String, String)]) -> Result<()> {
-        for (name, _) in drive {
+    fn declare_inputs(&mut self, c: Cursor<'_>, drive: &[String], steer: &[String]) -> Result<()> {
+        for name in drive {
             let v = self.declare(c, name, SymKind::DriveInput(self.drive_inputs.len()), Role::Input)?;
             self.drive_inputs.push(v);
         }
-        for (name, _) in steer {
+        for name in steer {
             let v = self.declare(c, name, SymKind::SteerInput(self.steer_inputs.len()), Role::Input)?;
             self.steer_inputs.push(v);
         }
@@ -271,17 +271,12 @@ impl Loader<'_> {
             "rear" => Ok(false),
             other => Err(d.error(format!("unknown drive `{other}` (expected `front` or `rear`)"))),
         })?;
-        let default = |names: &[&str]| names.iter().map(|n| (n.to_string(), String::new())).collect::<Vec<_>>();
+        let default = |names: &[&str]| names.iter().map(|n| n.to_string()).collect::<Vec<_>>();
         let pose = c.optional("pose", |p| names_list(p, Some(3)))?.unwrap_or_else(|| default(&["x", "y", "theta"]));
-        let steering = c
-            .optional("steering", |s| Ok(vec![(identifier(s, true)?, s.path())]))?
-            .unwrap_or_else(|| default(&["phi"]));
-        let drive = c
-            .optional("drive_input", |s| Ok(vec![(identifier(s, true)?, s.path())]))?
-            .unwrap_or_else(|| default(&["v"]));
-        let steer = c
-            .optional("steering_input", |s| Ok(vec![(identifier(s, true)?, s.path())]))?
-            .unwrap_or_else(|| default(&["omega"]));
+        let steering = c.optional("steering", |s| Ok(vec![identifier(s, true)?]))?.unwrap_or_else(|| default(&["phi"]));
+        let drive = c.optional("drive_input", |s| Ok(vec![identifier(s, true)?]))?.unwrap_or_else(|| default(&["v"]));
+        let steer =
+            c.optional("steering_input", |s| Ok(vec![identifier(s, true)?]))?.unwrap_or_else(|| default(&["omega"]));
         self.declare_base(c, &pose, &steering)?;
         self.declare_inputs(c, &drive, &steer)?;
         let wheelbase = c.field("wheelbase", |w| self.expr(w, PARAMS))?;
