@@ -49,6 +49,30 @@ pub struct Objects {
     pub fused: Vec<(&'static str, &'static str, Vec<f64>)>,
 }
 
+/// Drawing geometry at a configuration (see the generated `sketch`), in f64.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sketch {
+    /// Body frame (x, y, heading) and length, if the base kind defines a body.
+    pub body: Option<[f64; 4]>,
+    /// Wheel centres and headings (x, y, ψ).
+    pub wheels: Vec<[f64; 3]>,
+    /// Arm joints from the mount point to the end effector (x, y).
+    pub links: Vec<[f64; 2]>,
+}
+
+impl Sketch {
+    /// Splits the flat output of a generated `sketch` function.
+    pub fn from_flat(v: &[f64], body: bool, wheels: usize, links: usize) -> Sketch {
+        let (body, rest) = if body { (Some([v[0], v[1], v[2], v[3]]), &v[4..]) } else { (None, v) };
+        let (w, l) = rest.split_at(3 * wheels);
+        Sketch {
+            body,
+            wheels: w.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+            links: l[..2 * links].chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+        }
+    }
+}
+
 /// Evaluates every generated function of a model in one scalar type.
 pub type Evaluator = fn(&Point) -> Result<Objects, String>;
 
@@ -67,6 +91,8 @@ pub struct Entry {
     pub params: fn() -> Vec<(&'static str, f64)>,
     pub eval_f64: Evaluator,
     pub eval_f32: Evaluator,
+    /// Drawing geometry at q, in f64.
+    pub sketch: fn(&[f64]) -> Result<Sketch, String>,
     /// Runs a scenario on the model in f64 or f32.
     pub simulate_f64: Simulator,
     pub simulate_f32: Simulator,
@@ -156,6 +182,11 @@ macro_rules! registry_entry {
                 ],
             })
         }
+        fn sketch(q: &[f64]) -> Result<$crate::registry::Sketch, String> {
+            let q = $crate::registry::vector::<f64, { $m::NQ }>(q, "q")?;
+            let flat = $crate::registry::entries(&$m::sketch(&q, &$m::Params::default()));
+            Ok($crate::registry::Sketch::from_flat(&flat, $m::SKETCH_BODY, $m::SKETCH_WHEELS, $m::SKETCH_LINK_POINTS))
+        }
         fn params() -> Vec<(&'static str, f64)> {
             $m::PARAMS.to_vec()
         }
@@ -168,6 +199,7 @@ macro_rules! registry_entry {
             inputs: &$m::INPUTS,
             task: &$m::TASK,
             params,
+            sketch,
             eval_f64: eval::<f64>,
             eval_f32: eval::<f32>,
             simulate_f64: |s| $crate::sim::simulate(&$m::Model::<f64>::default(), s, &$m::INPUTS),

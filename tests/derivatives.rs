@@ -245,3 +245,41 @@ fn f32_agrees_with_f64_to_single_precision() {
     }
     println!("worst f32 vs f64 relative error {worst:.2e}; H and ∇H: {worst_h:.1} ε_f32 κ");
 }
+
+#[test]
+fn every_wheel_rolls_without_slipping_along_each_column_of_gp() {
+    // For each driving input i, move along q̇ = (0, g_(p,i), 0): every wheel centre's velocity
+    // must lie in the wheel's plane, -ẋ sin ψ + ẏ cos ψ = 0 (the rolling constraint), for
+    // steering wheels at their current orientation.
+    for_all_points(8, |e, p, worst| {
+        let d = e.dims;
+        let sketch = |q: &[f64]| (e.sketch)(q).unwrap();
+        let here = sketch(&p.q);
+        for i in 0..d.mp {
+            let (u_m, u_p, u_phi) = (vec![0.0; d.nm], unit(d.mp, i), vec![0.0; d.nphi]);
+            let rates = d1(|s| sketch(&flow(e, &p.q, &u_m, &u_p, &u_phi, s)).wheels.concat(), H1);
+            let slip: Vec<f64> = here
+                .wheels
+                .iter()
+                .enumerate()
+                .map(|(w, [_, _, psi])| -rates[3 * w] * psi.sin() + rates[3 * w + 1] * psi.cos())
+                .collect();
+            let speed: f64 = rates.iter().fold(1.0, |m: f64, x| m.max(x.abs()));
+            let zeros = vec![0.0; slip.len()];
+            check(e, "rolling", &slip.iter().map(|x| x / speed).collect::<Vec<_>>(), &zeros, p, worst);
+        }
+    });
+}
+
+#[test]
+fn car_like_bases_sketch_both_wheels() {
+    // The rolling check above is only as good as the wheels it sees.
+    for name in ["car_2r", "car_2r_rear"] {
+        let e = nmm::registry::find(name).unwrap();
+        let s = (e.sketch)(&[0.0, 0.0, 1.0, 2.0, 0.5, 0.3]).unwrap();
+        assert_eq!(s.wheels.len(), 2, "{name}");
+        let [fx, fy, fpsi] = s.wheels[1];
+        assert!((fx - (1.0 + 0.7 * 0.5f64.cos())).abs() < 1e-15 && (fy - (2.0 + 0.7 * 0.5f64.sin())).abs() < 1e-15);
+        assert!((fpsi - 0.8).abs() < 1e-15);
+    }
+}

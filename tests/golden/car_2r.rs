@@ -28,6 +28,14 @@ pub mod car_2r {
     pub const NBAR: usize = 3;
     /// μ_u = μ_m + μ_p + μ_φ, inputs.
     pub const NU: usize = 4;
+    /// Whether [`sketch`] starts with the body frame and length.
+    pub const SKETCH_BODY: bool = true;
+    /// Wheels in [`sketch`].
+    pub const SKETCH_WHEELS: usize = 2;
+    /// Arm points in [`sketch`].
+    pub const SKETCH_LINK_POINTS: usize = 3;
+    /// Length of [`sketch`]'s output.
+    pub const NSKETCH: usize = 16;
     /// Names of q in order: arm joints, pose, steering.
     pub const CONFIGURATION: [&str; NQ] = ["theta1", "theta2", "x", "y", "theta", "phi"];
     /// Names of u in order: arm joint velocities, driving, steering velocities.
@@ -428,6 +436,46 @@ pub mod car_2r {
                 * (t49
                     * (c_2 * (t32 * (t25 * t28)) - c_2 * (t40 * (t24 * t27))
                         - c_2 * (t36 * (t24 * t28 - t25 * t27)))),
+        ])
+    }
+    /// Drawing geometry in the world plane: body (x, y, heading, length) if the base has one, each wheel's centre and heading (x, y, ψ), then the arm's joints and end effector (x, y).
+    ///
+    /// Operation count after CSE: 36 ops: 17 add, 16 mul, 0 div, 0 neg, 3 sin_cos.
+    #[inline]
+    pub fn sketch<T: ::nmm_runtime::nalgebra::RealField + Copy>(
+        q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        params: &Params<T>,
+    ) -> ::nmm_runtime::nalgebra::SVector<T, NSKETCH> {
+        let [theta1, theta2, x, y, theta, phi] = q.data.0[0];
+        let l = params.l;
+        let d = params.d;
+        let l1 = params.l1;
+        let l2 = params.l2;
+        let (t0, t1) = theta.sin_cos();
+        let (t2, t3) = theta1.sin_cos();
+        let t4 = l1 * t2;
+        let t5 = d + l1 * t3;
+        let t6 = theta1 + theta2;
+        let (t7, t8) = t6.sin_cos();
+        let t9 = t5 + l2 * t8;
+        let t10 = t4 + l2 * t7;
+        ::nmm_runtime::nalgebra::SVector::from([
+            x,
+            y,
+            theta,
+            l,
+            x,
+            y,
+            theta,
+            x + l * t1,
+            y + l * t0,
+            theta + phi,
+            x + d * t1,
+            y + d * t0,
+            x + (t1 * t5 - t0 * t4),
+            y + (t0 * t5 + t1 * t4),
+            x + (t1 * t9 - t0 * t10),
+            y + (t0 * t9 + t1 * t10),
         ])
     }
     /// Fused: f, J_m and J_p G_p in one pass, for law (5).

@@ -103,6 +103,13 @@ fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
             Value::Vector(o.grad_h.clone()),
         ),
         f(
+            "sketch",
+            "Drawing geometry in the world plane: body (x, y, heading, length) if the base has one, each wheel's centre and heading (x, y, ψ), then the arm's joints and end effector (x, y).".to_string(),
+            vec![q],
+            quote!(::nmm_runtime::nalgebra::SVector<T, NSKETCH>),
+            Value::Vector(robot.sketch.flatten()),
+        ),
+        f(
             "velocity_terms",
             "Fused: f, J_m and J_p G_p in one pass, for law (5).".to_string(),
             vec![q],
@@ -148,6 +155,9 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
     let name = ident(&robot.name);
     let name_str = &robot.name;
     let [nq, nm, np, nphi, mp, nt, nbar, nu] = [d.nq, d.nm, d.np, d.nphi, d.mp, d.nt, d.nbar(), d.nu()].map(usize_lit);
+    let sketch_body = robot.sketch.body.is_some();
+    let [sketch_wheels, sketch_links, nsketch] =
+        [robot.sketch.wheels.len(), robot.sketch.links.len(), robot.sketch.flatten().len()].map(usize_lit);
     let config = str_array(robot.configuration().map(|v| v.name.clone()));
     let inputs = str_array(robot.inputs().map(|v| v.name.clone()));
     let task = str_array(robot.task.iter().map(|v| v.name.clone()));
@@ -223,6 +233,14 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
             pub const NBAR: usize = #nbar;
             /// μ_u = μ_m + μ_p + μ_φ, inputs.
             pub const NU: usize = #nu;
+            /// Whether [`sketch`] starts with the body frame and length.
+            pub const SKETCH_BODY: bool = #sketch_body;
+            /// Wheels in [`sketch`].
+            pub const SKETCH_WHEELS: usize = #sketch_wheels;
+            /// Arm points in [`sketch`].
+            pub const SKETCH_LINK_POINTS: usize = #sketch_links;
+            /// Length of [`sketch`]'s output.
+            pub const NSKETCH: usize = #nsketch;
             /// Names of q in order: arm joints, pose, steering.
             pub const CONFIGURATION: [&str; NQ] = #config;
             /// Names of u in order: arm joint velocities, driving, steering velocities.

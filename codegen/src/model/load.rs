@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use serde_json::Value;
 
 use super::json::Cursor;
-use super::robot::{Output, Param, Robot, Var};
+use super::robot::{Output, Param, Robot, Sketch, Var};
 use crate::error::Result;
 use crate::expr::parse::parse;
 use crate::expr::{Func, Graph, Id, SymKind};
@@ -54,6 +54,7 @@ struct Loader<'a> {
     steering: Vec<Var>,
     drive_inputs: Vec<Var>,
     steer_inputs: Vec<Var>,
+    sketch: Sketch,
 }
 
 /// Parses and validates one model file.
@@ -79,6 +80,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         steering: Vec::new(),
         drive_inputs: Vec::new(),
         steer_inputs: Vec::new(),
+        sketch: Sketch::default(),
     };
     root.optional("parameters", |c| l.parameters(c))?;
     let arm_kind = root.field("arm", |c| l.arm_joints(c))?;
@@ -103,6 +105,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         steer_inputs: l.steer_inputs,
         gp_columns,
         task,
+        sketch: l.sketch,
     })
 }
 
@@ -292,6 +295,11 @@ impl Loader<'_> {
             let tp = g.call(Func::Tan, phi);
             vec![ct, st, g.div(tp, wheelbase)]
         };
+        // Rear wheel at the reference point along the body; front wheel ℓ ahead, turned by φ.
+        let (dx, dy) = (g.mul(wheelbase, ct), g.mul(wheelbase, st));
+        let front = [g.add(x, dx), g.add(y, dy), g.add(theta, phi)];
+        self.sketch.body = Some(([x, y, theta], wheelbase));
+        self.sketch.wheels = vec![[x, y, theta], front];
         Ok((Frame { x, y, heading: theta }, vec![column]))
     }
 
@@ -364,7 +372,17 @@ impl Loader<'_> {
 
         // Point in the base frame: mount + Σ ℓ_k (cos α_k, sin α_k), α_k = mount angle + θ_1 + … + θ_k.
         let g = &mut self.graph;
+        let (ct, st) = (g.call(Func::Cos, frame.heading), g.call(Func::Sin, frame.heading));
+        // A point of the base frame in the world plane: (x, y) + R(θ) (px, py).
+        let world = |g: &mut Graph, px: Id, py: Id| {
+            let (a, b) = (g.mul(ct, px), g.mul(st, py));
+            let rx = g.sub(a, b);
+            let (a, b) = (g.mul(st, px), g.mul(ct, py));
+            let ry = g.add(a, b);
+            [g.add(frame.x, rx), g.add(frame.y, ry)]
+        };
         let (mut px, mut py, mut angle) = (mount[0], mount[1], mount_angle);
+        let mut links = vec![world(g, px, py)];
         for (joint, length) in self.arm.iter().zip(lengths) {
             angle = g.add(angle, joint.node);
             let (ca, sa) = (g.call(Func::Cos, angle), g.call(Func::Sin, angle));
@@ -372,15 +390,11 @@ impl Loader<'_> {
             let dy = g.mul(length, sa);
             px = g.add(px, dx);
             py = g.add(py, dy);
+            links.push(world(g, px, py));
         }
-        let (ct, st) = (g.call(Func::Cos, frame.heading), g.call(Func::Sin, frame.heading));
-        let (a, b) = (g.mul(ct, px), g.mul(st, py));
-        let rx = g.sub(a, b);
-        let (a, b) = (g.mul(st, px), g.mul(ct, py));
-        let ry = g.add(a, b);
-        let x = g.add(frame.x, rx);
-        let y = g.add(frame.y, ry);
+        let [x, y] = links[links.len() - 1];
         let heading = g.add(frame.heading, angle);
+        self.sketch.links = links;
         Ok(Some([x, y, heading]))
     }
 

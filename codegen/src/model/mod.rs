@@ -5,4 +5,4 @@ pub mod load;
 pub mod robot;
 
 pub use load::load;
-pub use robot::{Dims, Output, Param, Robot, Var};
+pub use robot::{Dims, Output, Param, Robot, Sketch, Var};

@@ -24,6 +24,32 @@ pub struct Output {
     pub expr: Id,
 }
 
+/// Geometry for drawing the robot and for checking its wheels, as expressions of q.
+#[derive(Clone, Debug, Default)]
+pub struct Sketch {
+    /// Body frame (x, y, heading) and the body length to draw, if the base kind knows them.
+    pub body: Option<([Id; 3], Id)>,
+    /// Each wheel's centre and heading (x, y, ψ) in the world plane.
+    pub wheels: Vec<[Id; 3]>,
+    /// The arm's joints and end effector in the world plane, from the mount point on.
+    pub links: Vec<[Id; 2]>,
+}
+
+impl Sketch {
+    /// All expressions in the order the generated `sketch` function returns them:
+    /// body (x, y, heading, length), then wheels (x, y, ψ), then link points (x, y).
+    pub fn flatten(&self) -> Vec<Id> {
+        let mut out = Vec::new();
+        if let Some((frame, length)) = &self.body {
+            out.extend(frame);
+            out.push(*length);
+        }
+        out.extend(self.wheels.iter().flatten());
+        out.extend(self.links.iter().flatten());
+        out
+    }
+}
+
 /// A robot as the paper models it: q = (q_m, p, φ), q̇_m = u_m, ṗ = G_p(q_b) u_p, φ̇ = u_φ,
 /// and a task t = f(q_m, p).
 #[derive(Clone, Debug)]
@@ -50,6 +76,7 @@ pub struct Robot {
     /// Columns g_{p,i} of G_p, each with one entry per pose variable.
     pub gp_columns: Vec<Vec<Id>>,
     pub task: Vec<Output>,
+    pub sketch: Sketch,
 }
 
 impl Robot {
