@@ -9,6 +9,8 @@ pub use nmm_runtime as runtime;
 
 pub mod models;
 #[cfg(feature = "std")]
+pub mod plot;
+#[cfg(feature = "std")]
 pub mod registry;
 #[cfg(feature = "std")]
 pub mod scenario;

@@ -7,14 +7,16 @@ mod run;
 use std::io::Write;
 
 const USAGE: &str =
-    "usage: nmm [run SCENARIO... [--out DIR] | models | eval MODEL | codegen MODEL|FILE.json | ops MODEL|FILE.json | help]";
+    "usage: nmm [run SCENARIO... [--out DIR] | figures [SCENARIO...] [--out DIR] | models | eval MODEL | codegen MODEL|FILE.json | ops MODEL|FILE.json | help]";
 
 /// Runs the subcommand in `args`; errors are one-line messages.
 pub fn run(args: &[String]) -> Result<(), String> {
     let rest = || args.iter().skip(1).map(String::as_str).collect::<Vec<_>>();
     match args.first().map(String::as_str) {
-        None => run::run(&run::PAPER, std::path::Path::new("out")),
-        Some("run") => {
+        None => run::run(&run::PAPER, std::path::Path::new("out"), run::Output::Everything),
+        Some(cmd @ ("run" | "figures")) => {
+            let (output, default_out) =
+                if cmd == "run" { (run::Output::Everything, "out") } else { (run::Output::Figures, "docs/figures") };
             let rest = rest();
             let (files, out) = match rest.iter().position(|a| *a == "--out") {
                 Some(i) => match rest.get(i + 1) {
@@ -22,15 +24,16 @@ pub fn run(args: &[String]) -> Result<(), String> {
                     Some(_) => return Err(format!("--out DIR must come last; {USAGE}")),
                     None => return Err("--out needs a directory".to_string()),
                 },
-                None => (&rest[..], "out"),
+                None => (&rest[..], default_out),
             };
+            let files = if files.is_empty() && cmd == "figures" { &run::PAPER[..] } else { files };
             if files.is_empty() {
                 return Err(format!("missing scenario file; {USAGE}"));
             }
             if let Some(flag) = files.iter().find(|f| f.starts_with("--")) {
                 return Err(format!("unknown option `{flag}`; {USAGE}"));
             }
-            run::run(files, std::path::Path::new(out))
+            run::run(files, std::path::Path::new(out), output)
         }
         Some("models") => no_more(&rest()).and_then(|()| info::models()),
         Some("eval") => eval::eval(&one(&rest(), "eval MODEL")?),

@@ -36,8 +36,17 @@ fn fmt_time(t: Option<f64>) -> String {
     t.map_or("-".to_string(), |t| format!("{t:.2}"))
 }
 
-/// Runs every scenario, writes `DIR/<name>/{log.csv,summary.json}`, prints one table.
-pub fn run(files: &[&str], out: &Path) -> Result<(), String> {
+/// What a run writes besides the table.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Output {
+    /// `log.csv`, `summary.json` and the figures.
+    Everything,
+    /// The figures only (for docs/figures).
+    Figures,
+}
+
+/// Runs every scenario, writes `DIR/<name>/` (see [`Output`]), prints one table.
+pub fn run(files: &[&str], out: &Path, output: Output) -> Result<(), String> {
     let scenarios: Vec<Scenario> = files.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
     let mut table = String::new();
     let _ = writeln!(
@@ -51,9 +60,13 @@ pub fn run(files: &[&str], out: &Path) -> Result<(), String> {
         let summary: Summary = summarize(&log, e.inputs);
         let dir: PathBuf = out.join(&s.name);
         std::fs::create_dir_all(&dir).map_err(|err| format!("cannot create {}: {err}", dir.display()))?;
-        write_csv(&dir.join("log.csv"), &log)?;
-        let json = serde_json::to_string_pretty(&summary.to_json()).map_err(|err| err.to_string())?;
-        std::fs::write(dir.join("summary.json"), json).map_err(|err| format!("cannot write summary: {err}"))?;
+        if output == Output::Everything {
+            write_csv(&dir.join("log.csv"), &log)?;
+            let json = serde_json::to_string_pretty(&summary.to_json()).map_err(|err| err.to_string())?;
+            std::fs::write(dir.join("summary.json"), json).map_err(|err| format!("cannot write summary: {err}"))?;
+        }
+        let title = format!("{} law {}", s.name, s.law.name());
+        nmm::plot::figures(&dir, &log, e, &title)?;
         let inputs: Vec<String> = summary.max_input.iter().map(|(n, v)| format!("{n} {v:.3}")).collect();
         let _ = writeln!(
             table,

@@ -1,0 +1,229 @@
+//! PNG figures of a run, in the manner of the paper's Figs. 2–11: task errors with the
+//! manipulability (or sqrt(det A Aᵀ) for law (10)), the inputs, and snapshots of the motion in
+//! the plane (body, steered wheels, arm, desired path and end-effector trace).
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::registry::{Entry, Sketch};
+use crate::sim::Log;
+
+/// The plotting font is compiled in (DejaVu Sans, see assets/), so figures look the same on
+/// every machine and need no system fonts.
+fn register_font() -> Result<(), String> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            plotters::style::register_font("sans-serif", FontStyle::Normal, include_bytes!("../assets/DejaVuSans.ttf"))
+                .map_err(|_| "the bundled font cannot be read".to_string())
+        })
+        .clone()
+}
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+
+fn err<E: std::fmt::Display>(e: E) -> String {
+    format!("cannot draw figure: {e}")
+}
+
+/// The range of `values` with a margin, never empty.
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) =
+        values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-3);
+    (lo - pad, hi + pad)
+}
+
+/// One panel of time series: `(label, values)` against `t`.
+fn time_panel(
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    title: &str,
+    y_label: &str,
+    t: &[f64],
+    series: &[(String, Vec<f64>)],
+) -> Result<(), String> {
+    let (y0, y1) = range(series.iter().flat_map(|(_, v)| v.iter().copied()));
+    let t_end = t.last().copied().unwrap_or(1.0);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_end, y0..y1)
+        .map_err(err)?;
+    chart.configure_mesh().x_desc("t [s]").y_desc(y_label).label_style(("sans-serif", 14)).draw().map_err(err)?;
+    for (i, (label, values)) in series.iter().enumerate() {
+        let color = COLORS[i % COLORS.len()];
+        // Every 10th sample is plenty for a 30 s run at 1 kHz and keeps the files small.
+        let stride = (t.len() / 3000).max(1);
+        let points = t.iter().zip(values).step_by(stride).map(|(a, b)| (*a, *b));
+        chart
+            .draw_series(LineSeries::new(points, color.stroke_width(2)))
+            .map_err(err)?
+            .label(label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
+fn columns(log: &Log, names: &[String]) -> Vec<(String, Vec<f64>)> {
+    names.iter().filter_map(|n| log.column(n).map(|v| (n.clone(), v))).collect()
+}
+
+/// `errors.png`: task errors (left) and H, or sqrt(det A Aᵀ) for law (10) (right).
+fn errors(path: &Path, log: &Log, entry: &Entry, title: &str) -> Result<(), String> {
+    let root = BitMapBackend::new(path, (1200, 450)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (left, right) = root.split_horizontally(600);
+    let t = log.column("t").unwrap_or_default();
+    let names: Vec<String> = entry.task.iter().map(|n| format!("e_{n}")).collect();
+    time_panel(&left, &format!("{title}: task errors"), "[m]", &t, &columns(log, &names))?;
+    let measure = if log.column("sqrt_det_aat").is_some() { "sqrt_det_aat" } else { "H" };
+    let label = if measure == "H" { "manipulability H" } else { "sqrt(det A Aᵀ)" };
+    time_panel(&right, &format!("{title}: {label}"), "", &t, &columns(log, &[measure.to_string()]))?;
+    root.present().map_err(err)
+}
+
+/// `inputs.png`: arm joint velocities (top) and base inputs (bottom).
+fn inputs(path: &Path, log: &Log, entry: &Entry, title: &str) -> Result<(), String> {
+    let root = BitMapBackend::new(path, (900, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (top, bottom) = root.split_vertically(350);
+    let t = log.column("t").unwrap_or_default();
+    let (arm, base) = entry.inputs.split_at(entry.dims.nm);
+    let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    time_panel(&top, &format!("{title}: arm inputs"), "[rad/s]", &t, &columns(log, &names(arm)))?;
+    time_panel(&bottom, &format!("{title}: base inputs"), "[m/s], [rad/s]", &t, &columns(log, &names(base)))?;
+    root.present().map_err(err)
+}
+
+/// Outline of the body and its wheels in the world plane, as polylines.
+fn robot_outline(s: &Sketch) -> (Vec<Vec<(f64, f64)>>, Vec<Vec<(f64, f64)>>) {
+    let mut body = Vec::new();
+    let mut wheels = Vec::new();
+    let length = s.body.map_or(0.5, |b| b[3].abs().max(0.1));
+    let half_width = 0.3 * length;
+    let wheel = 0.15 * length;
+    let at = |x: f64, y: f64, psi: f64, dx: f64, dy: f64| {
+        (x + dx * psi.cos() - dy * psi.sin(), y + dx * psi.sin() + dy * psi.cos())
+    };
+    if let Some([x, y, th, l]) = s.body {
+        let corners = [
+            (-0.25 * l, -half_width),
+            (1.25 * l, -half_width),
+            (1.25 * l, half_width),
+            (-0.25 * l, half_width),
+            (-0.25 * l, -half_width),
+        ];
+        body.push(corners.iter().map(|&(dx, dy)| at(x, y, th, dx, dy)).collect());
+        // The axles, from the body's centre line to both sides.
+        for &[wx, wy, _] in &s.wheels {
+            body.push(vec![at(wx, wy, th, 0.0, -half_width), at(wx, wy, th, 0.0, half_width)]);
+        }
+    }
+    let heading = s.body.map_or(0.0, |b| b[2]);
+    for &[wx, wy, psi] in &s.wheels {
+        // A wheel on each side of the axle, turned by its own heading ψ.
+        for side in [-half_width, half_width] {
+            let (cx, cy) = at(wx, wy, heading, 0.0, side);
+            wheels.push(vec![at(cx, cy, psi, -wheel, 0.0), at(cx, cy, psi, wheel, 0.0)]);
+        }
+    }
+    (body, wheels)
+}
+
+/// `motion.png`: four snapshots at 0, T/3, 2T/3 and T.
+fn motion(path: &Path, log: &Log, entry: &Entry, title: &str) -> Result<(), String> {
+    let d = entry.dims;
+    let t = log.column("t").unwrap_or_default();
+    let q_of =
+        |k: usize| -> Vec<f64> { entry.configuration.iter().map(|n| log.column(n).map_or(0.0, |c| c[k])).collect() };
+    let sketches: Vec<Sketch> =
+        (0..t.len()).step_by((t.len() / 600).max(1)).map(|k| (entry.sketch)(&q_of(k))).collect::<Result<_, _>>()?;
+    let desired: Vec<(f64, f64)> = if d.nt >= 2 {
+        let (xd, yd) = (log.column(&format!("{}_d", entry.task[0])), log.column(&format!("{}_d", entry.task[1])));
+        xd.zip(yd).map(|(x, y)| x.into_iter().zip(y).step_by(20).collect()).unwrap_or_default()
+    } else {
+        Vec::new()
+    };
+    // One frame for all panels with equal scales on both axes.
+    let mut xs: Vec<f64> = desired.iter().map(|p| p.0).collect();
+    let mut ys: Vec<f64> = desired.iter().map(|p| p.1).collect();
+    for s in &sketches {
+        let (body, wheels) = robot_outline(s);
+        for p in body.iter().chain(&wheels).flatten() {
+            xs.push(p.0);
+            ys.push(p.1);
+        }
+        for p in &s.links {
+            xs.push(p[0]);
+            ys.push(p[1]);
+        }
+    }
+    let ((x0, x1), (y0, y1)) = (range(xs.into_iter()), range(ys.into_iter()));
+    let span = (x1 - x0).max(y1 - y0);
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let (x0, x1, y0, y1) = (cx - span / 2.0, cx + span / 2.0, cy - span / 2.0, cy + span / 2.0);
+
+    let root = BitMapBackend::new(path, (1000, 1000)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let panels = root.split_evenly((2, 2));
+    let n = sketches.len();
+    for (panel, frac) in panels.iter().zip([0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0]) {
+        let k = ((n - 1) as f64 * frac).round() as usize;
+        let time = t[(k * (t.len() / 600).max(1)).min(t.len() - 1)];
+        let mut chart = ChartBuilder::on(panel)
+            .caption(format!("{title}, t = {time:.1} s"), ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(40)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart.configure_mesh().x_desc("x [m]").y_desc("y [m]").label_style(("sans-serif", 12)).draw().map_err(err)?;
+        chart
+            .draw_series(LineSeries::new(desired.iter().copied(), RGBColor(150, 150, 150).stroke_width(2)))
+            .map_err(err)?;
+        let trace = sketches[..=k].iter().filter_map(|s| s.links.last().map(|p| (p[0], p[1])));
+        chart.draw_series(LineSeries::new(trace, COLORS[0].stroke_width(2))).map_err(err)?;
+        let s = &sketches[k];
+        let (body, wheels) = robot_outline(s);
+        for line in body {
+            chart.draw_series(LineSeries::new(line, BLACK.stroke_width(2))).map_err(err)?;
+        }
+        for line in wheels {
+            chart.draw_series(LineSeries::new(line, BLACK.stroke_width(6))).map_err(err)?;
+        }
+        let arm: Vec<(f64, f64)> = s.links.iter().map(|p| (p[0], p[1])).collect();
+        chart.draw_series(LineSeries::new(arm.iter().copied(), COLORS[1].stroke_width(4))).map_err(err)?;
+        chart.draw_series(arm.iter().map(|&p| Circle::new(p, 4, COLORS[1].filled()))).map_err(err)?;
+    }
+    root.present().map_err(err)
+}
+
+/// Writes `errors.png`, `inputs.png` and `motion.png` of a run into `dir`.
+pub fn figures(dir: &Path, log: &Log, entry: &Entry, title: &str) -> Result<(), String> {
+    register_font()?;
+    errors(&dir.join("errors.png"), log, entry, title)?;
+    inputs(&dir.join("inputs.png"), log, entry, title)?;
+    motion(&dir.join("motion.png"), log, entry, title)
+}
