@@ -117,8 +117,11 @@ fn inputs(path: &Path, log: &Log, entry: &Entry, title: &str) -> Result<(), Stri
     root.present().map_err(err)
 }
 
-/// Outline of the body and its wheels in the world plane, as polylines.
-fn robot_outline(s: &Sketch) -> (Vec<Vec<(f64, f64)>>, Vec<Vec<(f64, f64)>>) {
+/// A polyline in the world plane.
+type Polyline = Vec<(f64, f64)>;
+
+/// Outline of the body (with its axles) and of its wheels in the world plane.
+fn robot_outline(s: &Sketch) -> (Vec<Polyline>, Vec<Polyline>) {
     let mut body = Vec::new();
     let mut wheels = Vec::new();
     let length = s.body.map_or(0.5, |b| b[3].abs().max(0.1));
