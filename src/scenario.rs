@@ -165,12 +165,7 @@ fn trajectory(c: Cursor<'_>, nt: usize) -> Result<TrajectorySpec> {
                 let v = c.field("peak_speed", positive)?;
                 let a = c.field("acceleration", positive)?;
                 let length = start.iter().zip(&end).map(|(a, b)| (b - a) * (b - a)).sum::<f64>().sqrt();
-                let ta = v / a;
-                if length / v >= ta {
-                    (ta, length / v - ta)
-                } else {
-                    ((length / a).sqrt(), 0.0)
-                }
+                nmm_runtime::trapezoid_phases(length, v, a)
             } else {
                 (c.field("accel_time", positive)?, c.field("coast_time", nonnegative)?)
             };

@@ -18,4 +18,4 @@ pub mod trajectory;
 pub use kinematics::{matrix, AccelerationTerms, GradientTerms, Kinematics, VelocityTerms};
 pub use laws::{Command, ControlError, Dynamic, Gradient, Pseudoinverse, StepSize};
 pub use pinv::{InversionReport, Regularization};
-pub use trajectory::{Circle, Desired, Fixed, Line, Trajectory};
+pub use trajectory::{trapezoid_phases, Circle, Desired, Fixed, Line, Trajectory};

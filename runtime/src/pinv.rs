@@ -124,3 +124,38 @@ impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
         self.vectors * coords.component_mul(&self.inverse_values)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix2, Matrix3, Vector2};
+
+    #[test]
+    fn jacobi_diagonalises_symmetric_matrices() {
+        let m = Matrix3::new(4.0, 1.0, -2.0, 1.0, 3.0, 0.5, -2.0, 0.5, 5.0);
+        let (values, vectors) = symmetric_eigen(&m);
+        let rebuilt = vectors * Matrix3::from_diagonal(&values) * vectors.transpose();
+        assert!((rebuilt - m).norm() < 1e-12);
+        assert!((vectors.transpose() * vectors - Matrix3::identity()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn without_damping_it_is_the_inverse_and_filtering_only_acts_below_epsilon() {
+        let g = Matrix2::new(2.0, 0.5, 0.5, 1.0);
+        let y = Vector2::new(0.3, -0.7);
+        let exact = g.try_inverse().unwrap() * y;
+        let plain = GramInverse::new(&g, Regularization::Filtering { epsilon: 0.1, lambda_max: 0.5 });
+        assert!(!plain.report.filtered && (plain.solve(&y) - exact).norm() < 1e-12);
+        let det: f64 = g.determinant();
+        assert!((plain.report.sqrt_det - nalgebra::ComplexField::sqrt(det)).abs() < 1e-12);
+        // A rank-one Gram matrix: the smallest singular value is 0, damping is λ_max².
+        let singular = Matrix2::new(1.0, 1.0, 1.0, 1.0);
+        let f = GramInverse::new(&singular, Regularization::Filtering { epsilon: 0.1, lambda_max: 0.5 });
+        assert!(f.report.filtered && f.report.sigma_min < 1e-8);
+        let s = f.solve(&Vector2::new(1.0, -1.0));
+        // Along the null direction (1, -1)/√2 the inverse is 1/λ_max² = 4: bounded.
+        assert!((s - Vector2::new(4.0, -4.0)).norm() < 1e-9, "{s}");
+        let d = GramInverse::new(&singular, Regularization::Damped { lambda: 0.5 });
+        assert!(d.report.filtered && (d.solve(&Vector2::new(1.0, -1.0)) - Vector2::new(4.0, -4.0)).norm() < 1e-9);
+    }
+}

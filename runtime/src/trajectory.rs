@@ -27,6 +27,18 @@ impl<T: RealField + Copy, const NT: usize> Trajectory<T, NT> for Fixed<T, NT> {
     }
 }
 
+/// Acceleration and coast times of a trapezoidal profile over `length` with the given peak
+/// speed and acceleration; a triangular profile (no coast) if the peak cannot be reached.
+pub fn trapezoid_phases<T: RealField + Copy>(length: T, peak_speed: T, acceleration: T) -> (T, T) {
+    let accel_time = peak_speed / acceleration;
+    let coast = length / peak_speed - accel_time;
+    if coast >= T::zero() {
+        (accel_time, coast)
+    } else {
+        ((length / acceleration).sqrt(), T::zero())
+    }
+}
+
 /// A straight segment travelled with a trapezoidal speed profile: constant acceleration for
 /// `accel_time`, constant speed for `coast_time`, constant deceleration for `accel_time`, then
 /// rest at `end`.
@@ -42,14 +54,8 @@ impl<T: RealField + Copy, const NT: usize> Line<T, NT> {
     /// The segment travelled at `peak_speed` with `acceleration`; the coast time follows
     /// from the length (a triangular profile if the segment is too short to reach the peak).
     pub fn from_speed(start: SVector<T, NT>, end: SVector<T, NT>, peak_speed: T, acceleration: T) -> Self {
-        let length = (end - start).norm();
-        let accel_time = peak_speed / acceleration;
-        let coast = length / peak_speed - accel_time;
-        if coast >= T::zero() {
-            Line { start, end, accel_time, coast_time: coast }
-        } else {
-            Line { start, end, accel_time: (length / acceleration).sqrt(), coast_time: T::zero() }
-        }
+        let (accel_time, coast_time) = trapezoid_phases((end - start).norm(), peak_speed, acceleration);
+        Line { start, end, accel_time, coast_time }
     }
 
     /// Peak speed and acceleration of the profile.
@@ -117,5 +123,53 @@ impl<T: RealField + Copy, const NT: usize> Trajectory<T, NT> for Circle<T, NT> {
             d.t_ddot[1] = -r * w * w * s;
         }
         d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector2;
+
+    fn paper_line() -> Line<f64, 2> {
+        Line { start: Vector2::new(1.0, -1.0), end: Vector2::new(-2.0, 4.2), accel_time: 11.0, coast_time: 4.0 }
+    }
+
+    #[test]
+    fn the_paper_profile_has_the_printed_peak_speed_and_acceleration() {
+        // 6.0 m in 11 + 4 + 11 s: 0.400 m/s and 0.0364 m/s², the numbers of Sect. V-A.
+        let (v, a) = paper_line().peak();
+        assert!((v - 0.4002).abs() < 1e-4 && (a - 0.03638).abs() < 1e-5, "{v} {a}");
+        let from_speed = Line::from_speed(paper_line().start, paper_line().end, v, a);
+        assert!((from_speed.accel_time - 11.0).abs() < 1e-12 && (from_speed.coast_time - 4.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn line_velocity_and_acceleration_are_derivatives_of_the_position() {
+        let line = paper_line();
+        let h = 1e-4;
+        for k in 1..300 {
+            let t = k as f64 * 0.1 + 0.0123;
+            let d = line.at(t);
+            let v = (line.at(t + h).t - line.at(t - h).t) / (2.0 * h);
+            let a = (line.at(t + h).t_dot - line.at(t - h).t_dot) / (2.0 * h);
+            assert!((v - d.t_dot).norm() < 1e-8 && (a - d.t_ddot).norm() < 1e-6, "t = {t}");
+        }
+        assert!((line.at(0.0).t - line.start).norm() == 0.0);
+        assert!((line.at(26.0).t - line.end).norm() < 1e-12 && line.at(40.0).t_dot.norm() == 0.0);
+    }
+
+    #[test]
+    fn circle_derivatives_are_consistent() {
+        let c = Circle { center: Vector2::new(1.0, 2.0), radius: 0.5, rate: 0.3, phase: 0.2 };
+        let h = 1e-5;
+        for k in 0..50 {
+            let t = k as f64 * 0.7;
+            let d = c.at(t);
+            assert!(((d.t - c.center).norm() - 0.5).abs() < 1e-15);
+            let v = (c.at(t + h).t - c.at(t - h).t) / (2.0 * h);
+            let a = (c.at(t + h).t_dot - c.at(t - h).t_dot) / (2.0 * h);
+            assert!((v - d.t_dot).norm() < 1e-9 && (a - d.t_ddot).norm() < 1e-9);
+        }
     }
 }
