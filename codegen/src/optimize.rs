@@ -20,6 +20,9 @@ pub struct Schedule {
     pub sincos: HashMap<Id, (Id, Id)>,
 }
 
+/// Deepest nesting of an inline (unbound) expression in generated code.
+pub const MAX_INLINE_DEPTH: usize = 24;
+
 fn is_atom(node: &Node) -> bool {
     matches!(node, Node::Const(_) | Node::Sym(_))
 }
@@ -83,6 +86,23 @@ pub fn schedule(g: &Graph, roots: &[Id]) -> Schedule {
                 bound.insert(x);
             }
             _ => {}
+        }
+    }
+    // Inline expressions are printed recursively; bind any node whose inline expression
+    // would nest deeper than MAX_INLINE_DEPTH, so printing (and rustc) never recurse deeply,
+    // however long a chain of single-use nodes a model builds.
+    let mut depth: HashMap<Id, usize> = HashMap::with_capacity(cone.len());
+    for &id in &cone {
+        let node = g.node(id);
+        if is_atom(node) {
+            continue;
+        }
+        let d = 1 + node.children().map(|c| depth.get(&c).copied().unwrap_or(0)).max().unwrap_or(0);
+        if bound.contains(&id) || d > MAX_INLINE_DEPTH {
+            bound.insert(id);
+            depth.insert(id, 0);
+        } else {
+            depth.insert(id, d);
         }
     }
     Schedule { cone, bound, sincos }

@@ -3,6 +3,7 @@
 /// The paper's Sect. V robot: front-wheel-drive car-like base carrying a planar 2R arm.
 ///
 /// Configuration q = (theta1, theta2, x, y, theta, phi); inputs u = (theta1_dot, theta2_dot, v, omega); task t = (x_ee, y_ee). Base `car_like`, arm `planar`, task `planar_position`; generated from `models/car_2r.json`.
+#[deny(warnings, missing_docs)]
 #[allow(
     clippy::approx_constant,
     clippy::excessive_precision,
@@ -74,6 +75,7 @@ pub mod car_2r {
     /// `car_2r` with its parameters; implements [`nmm_runtime::Kinematics`].
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Model<T> {
+        /// The parameter values the model is evaluated with.
         pub params: Params<T>,
     }
     impl<T: ::nmm_runtime::nalgebra::RealField + Copy> Default for Model<T> {

@@ -213,6 +213,7 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
         #[doc = #description]
         #[doc = ""]
         #[doc = #layout]
+        #[deny(warnings, missing_docs)]
         #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::too_many_arguments, clippy::many_single_char_names)]
         pub mod #name {
             /// Model name.
@@ -266,6 +267,7 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
             #[doc = #model_doc]
             #[derive(Clone, Copy, Debug, PartialEq)]
             pub struct Model<T> {
+                /// The parameter values the model is evaluated with.
                 pub params: Params<T>,
             }
 

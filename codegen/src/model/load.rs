@@ -27,6 +27,9 @@ const PARAMS: &[Role] = &[Role::Param];
 const BASE_STATE: &[Role] = &[Role::Param, Role::Pose, Role::Steering];
 const CONFIGURATION: &[Role] = &[Role::Param, Role::Arm, Role::Pose, Role::Steering];
 
+/// Task dimensions beyond this are refused: H needs det J̄ J̄ᵀ, expanded over 2^σ_t minors.
+pub const MAX_TASK: usize = 12;
+
 /// Names the generated code uses itself, or Rust keywords.
 const RESERVED: &[&str] = &[
     "q", "u_m", "u_p", "u_phi", "params", "zero", "T", "as", "break", "const", "continue", "crate", "else", "enum",
@@ -435,6 +438,9 @@ impl Loader<'_> {
                 });
             }
         };
+        if outputs.len() > MAX_TASK {
+            return Err(c.error(format!("{} task coordinates; at most {MAX_TASK} are supported", outputs.len())));
+        }
         // Eq. (3): the task may not depend on the steering angles.
         for out in &outputs {
             let steering: Vec<&str> = self.steering.iter().map(|v| v.name.as_str()).collect();

@@ -1,0 +1,60 @@
+//! Generator limits: deep nesting and very large expressions end in a result or a clear
+//! error, never a stack overflow or a hang.
+
+fn model_with_task(expr: &str) -> String {
+    format!(
+        r#"{{ "name": "big", "arm": {{ "kind": "custom", "joints": [{{ "name": "a" }}] }},
+  "base": {{ "kind": "custom", "pose": ["x", "y"], "steering": ["phi"], "drive_inputs": ["v"],
+            "steering_inputs": ["w"], "gp_columns": [["cos(phi)", "sin(phi)"]] }},
+  "task": {{ "kind": "custom", "outputs": [{{ "name": "out", "expr": "{expr}" }}] }} }}"#
+    )
+}
+
+#[test]
+fn nesting_10000_deep_is_refused_with_a_located_error() {
+    for expr in [
+        format!("{}a{}", "(".repeat(10_000), ")".repeat(10_000)),
+        format!("{}a", "-".repeat(10_000)),
+        format!("a{}", "^a".repeat(10_000)),
+        format!("{}a{}", "sin(".repeat(10_000), ")".repeat(10_000)),
+    ] {
+        let err = nmm_codegen::generate("models/big.json", &model_with_task(&expr)).unwrap_err();
+        assert_eq!(err.path, "task.outputs[0].expr");
+        assert!(err.message.contains("nested deeper than 256 levels"), "{}", err.message);
+    }
+}
+
+#[test]
+fn a_chain_of_10000_operations_generates_without_deep_recursion() {
+    // Left-associative sums and products are parsed iteratively, but they build a DAG that is
+    // 10,000 nodes deep; differentiation, scheduling and printing must all cope.
+    let terms: Vec<String> = (1..=10_000).map(|k| format!("{k} * a * x")).collect();
+    let sum = terms.join(" + ");
+    let g = nmm_codegen::generate("models/big.json", &model_with_task(&sum));
+    // Like terms fold: the whole sum is one multiple of a * x.
+    let g = g.unwrap();
+    assert!(g.code.contains("50005000"), "the sum of 1..10000 is folded");
+
+    let chain: String = (1..=10_000).fold("a".to_string(), |acc, k| format!("{acc} * x + {k}"));
+    let start = std::time::Instant::now();
+    let g = nmm_codegen::generate("models/big.json", &model_with_task(&chain)).unwrap();
+    assert!(start.elapsed().as_secs() < 30, "took {:?}", start.elapsed());
+    // Inline expressions are cut into bindings; no line of the output nests deeply.
+    let deepest = g.code.lines().map(|l| l.matches('(').count()).max().unwrap_or(0);
+    assert!(deepest < 64, "a line with {deepest} parentheses");
+}
+
+#[test]
+fn deeply_nested_json_is_refused() {
+    let doc = format!("{}{}", "[".repeat(10_000), "]".repeat(10_000));
+    let err = nmm_codegen::generate("models/big.json", &doc).unwrap_err();
+    assert!(err.message.starts_with("invalid JSON"), "{}", err.message);
+}
+
+#[test]
+fn too_many_task_coordinates_are_refused() {
+    let outputs: Vec<String> = (0..13).map(|i| format!(r#"{{ "name": "o{i}", "expr": "a + {i} * x" }}"#)).collect();
+    let doc = model_with_task("a").replace(r#"[{ "name": "out", "expr": "a" }]"#, &format!("[{}]", outputs.join(",")));
+    let err = nmm_codegen::generate("models/big.json", &doc).unwrap_err();
+    assert_eq!(err.to_string(), "models/big.json: at `task`: 13 task coordinates; at most 12 are supported");
+}
