@@ -1,5 +1,7 @@
 //! The `nmm` command line. Every failure is one line on stderr and exit code 2.
 
+#![forbid(unsafe_code)]
+
 mod cli;
 
 fn main() {

@@ -5,6 +5,7 @@
 //! [`derive`] (the paper's objects, by symbolic differentiation) → [`optimize`] (CSE
 //! schedule, sin/cos fusion) → [`emit`] (tokens, formatted source). Only [`write`] touches
 //! the file system.
+#![forbid(unsafe_code)]
 
 pub mod derive;
 pub mod emit;

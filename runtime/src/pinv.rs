@@ -21,6 +21,30 @@ pub enum Regularization<T> {
     Damped { lambda: T },
 }
 
+impl<T: RealField + Copy> Regularization<T> {
+    /// The largest gain σ/(σ² + δ(σ)) of the regularised inverse over every singular value
+    /// σ ≥ 0: ‖M† y‖ ≤ gain_bound · ‖y‖ however close M is to losing rank.
+    ///
+    /// Filtering: for σ ≥ ε the gain is 1/σ ≤ 1/ε. Below ε it is σ/(aσ² + λ²) with
+    /// a = 1 − λ²/ε²; if a ≤ 0 it grows up to ε (gain 1/ε), otherwise it peaks at σ* = λ/√a
+    /// with gain 1/(2λ√a) when σ* < ε. Damped least squares: σ/(σ² + λ²) ≤ 1/(2λ).
+    pub fn gain_bound(&self) -> T {
+        let two: T = nalgebra::convert(2.0);
+        match *self {
+            Regularization::Filtering { epsilon, lambda_max } => {
+                let a = T::one() - (lambda_max * lambda_max) / (epsilon * epsilon);
+                let edge = T::one() / epsilon;
+                if a > T::zero() && lambda_max / a.sqrt() < epsilon {
+                    edge.max(T::one() / (two * lambda_max * a.sqrt()))
+                } else {
+                    edge
+                }
+            }
+            Regularization::Damped { lambda } => T::one() / (two * lambda),
+        }
+    }
+}
+
 /// Facts about one inversion, reported with every control step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InversionReport<T> {
@@ -129,6 +153,27 @@ impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
 mod tests {
     use super::*;
     use nalgebra::{Matrix2, Matrix3, Vector2};
+
+    #[test]
+    fn the_gain_bound_holds_for_every_singular_value() {
+        for reg in [
+            Regularization::Filtering { epsilon: 0.2, lambda_max: 0.2 },
+            Regularization::Filtering { epsilon: 0.2, lambda_max: 0.05 },
+            Regularization::Filtering { epsilon: 0.1, lambda_max: 0.5 },
+            Regularization::Damped { lambda: 0.1 },
+        ] {
+            let bound = reg.gain_bound();
+            let mut worst: f64 = 0.0;
+            for k in 0..=20000 {
+                let sigma = k as f64 * 1e-4;
+                let g = GramInverse::new(&Matrix2::new(sigma * sigma, 0.0, 0.0, 1.0), reg);
+                // Gain along the first direction: σ · (σ² + δ)⁻¹.
+                worst = worst.max(sigma * g.solve(&Vector2::new(1.0, 0.0))[0]);
+            }
+            assert!(worst <= bound * (1.0 + 1e-12), "{reg:?}: gain {worst} above bound {bound}");
+            assert!(worst >= bound * 0.999, "{reg:?}: bound {bound} not tight (gain {worst})");
+        }
+    }
 
     #[test]
     fn jacobi_diagonalises_symmetric_matrices() {
