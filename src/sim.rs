@@ -150,13 +150,22 @@ where
         if k == steps {
             break;
         }
-        q = rk4(model, &q, &cmd, dt);
+        q = advance(model, &q, &cmd, dt);
     }
     Ok(log)
 }
 
-/// One RK4 step of q̇ = (u_m, G_p(q) u_p, u_φ) with the command held.
-fn rk4<T, M, const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+/// One RK4 step of q̇ = (u_m, G_p(q) u_p, u_φ) with the command held (zero-order hold).
+pub fn advance<
+    T,
+    M,
+    const NQ: usize,
+    const NT: usize,
+    const NM: usize,
+    const NP: usize,
+    const NPHI: usize,
+    const MP: usize,
+>(
     model: &M,
     q: &SVector<T, NQ>,
     c: &Command<T, NT, NM, MP, NPHI>,

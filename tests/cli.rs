@@ -74,7 +74,7 @@ fn ops_prints_a_table_of_every_function() {
 
 #[test]
 fn bad_arguments_get_one_line_and_exit_code_2() {
-    let cases: [&[&str]; 12] = [
+    let cases: [&[&str]; 23] = [
         &["frobnicate"],
         &["eval"],
         &["eval", "no_such_model"],
@@ -87,6 +87,17 @@ fn bad_arguments_get_one_line_and_exit_code_2() {
         &["run", "scenarios/paper_law5.json", "--out"],
         &["run", "tests/bad_scenarios/unknown_law.json"],
         &["run", "tests/bad_scenarios/bad_gain.json"],
+        &["run", "tests/bad_scenarios/malformed.json"],
+        &["run", "tests/bad_scenarios/huge_number.json"],
+        &["run", "--frobnicate", "scenarios/paper_law5.json"],
+        &["run", "scenarios/paper_law5.json", "--out", "a", "b"],
+        &["figures", "--out"],
+        &["figures", "scenarios/no_such.json"],
+        &["ops"],
+        &["codegen", "no_such_model"],
+        &["codegen", "a", "b"],
+        &["eval", "tests/bad_models/bad_drive.json"],
+        &["--version-please"],
     ];
     for args in cases {
         let out = nmm(args, "");
@@ -135,4 +146,26 @@ fn run_writes_the_log_and_the_summary() {
         assert!(png.len() > 20_000, "{figure} has content");
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_same_scenario_gives_a_bitwise_identical_log() {
+    let file = "scenarios/paper_law8_alpha025.json";
+    let s = nmm::scenario::parse(file, &std::fs::read_to_string(file).unwrap()).unwrap();
+    let e = nmm::registry::find(&s.model).unwrap();
+    let (a, b) = ((e.simulate_f64)(&s).unwrap(), (e.simulate_f64)(&s).unwrap());
+    assert_eq!(a.columns, b.columns);
+    let bits = |l: &nmm::sim::Log| l.rows.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a), bits(&b));
+    // And across processes: two runs of the binary write the same log.csv.
+    let dirs: Vec<_> =
+        (0..2).map(|i| std::env::temp_dir().join(format!("nmm-det-{}-{i}", std::process::id()))).collect();
+    for d in &dirs {
+        assert!(nmm(&["run", file, "--out", d.to_str().unwrap()], "").status.success());
+    }
+    let read = |d: &std::path::Path| std::fs::read(d.join("paper_law8_alpha025/log.csv")).unwrap();
+    assert!(read(&dirs[0]) == read(&dirs[1]), "log.csv differs between runs");
+    for d in &dirs {
+        std::fs::remove_dir_all(d).unwrap();
+    }
 }

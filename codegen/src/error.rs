@@ -15,12 +15,19 @@ pub struct Error {
 
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.path.is_empty() {
-            write!(f, "{}: {}", self.file, self.message)
+        let (file, path, message) = (one_line(&self.file), one_line(&self.path), one_line(&self.message));
+        if path.is_empty() {
+            write!(f, "{file}: {message}")
         } else {
-            write!(f, "{}: at `{}`: {}", self.file, self.path, self.message)
+            write!(f, "{file}: at `{path}`: {message}")
         }
     }
+}
+
+/// Messages quote names from the model file, which may hold control characters; escaping
+/// them keeps every message on one line.
+fn one_line(s: &str) -> String {
+    s.chars().flat_map(|c| if c.is_control() { c.escape_default().collect::<Vec<_>>() } else { vec![c] }).collect()
 }
 
 impl std::error::Error for Error {}

@@ -9,6 +9,16 @@ use nmm_codegen::expr::{Graph, SymKind};
 
 const CASES: u32 = 2000;
 
+/// A fixed seed keeps `cargo test` deterministic; the fuzz targets (fuzz/) explore further.
+/// Cases that once failed are replayed from robustness.proptest-regressions.
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        cases: CASES,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x6e6d6d),
+        ..ProptestConfig::default()
+    }
+}
+
 fn parse_str(src: &str) -> Result<(), (usize, String)> {
     let mut g = Graph::new();
     let x = g.declare("x", SymKind::Config(0));
@@ -30,7 +40,7 @@ fn check_parse(src: &str) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(CASES))]
+    #![proptest_config(config())]
 
     #[test]
     fn parser_never_panics_on_arbitrary_strings(src in any::<String>()) {
@@ -168,7 +178,7 @@ fn check_load(file: &str, text: &str) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(CASES))]
+    #![proptest_config(config())]
 
     #[test]
     fn loader_never_panics_on_mutated_model_files(

@@ -236,7 +236,7 @@ impl Graph {
         }
         // Like terms: c1*x + c2*x = (c1 + c2)*x, which also covers x - x = 0 and x + x = 2x.
         if let ((ca, Some(xa)), (cb, Some(xb))) = (self.coefficient(a), self.coefficient(b)) {
-            if xa == xb {
+            if xa == xb && (ca + cb).is_finite() {
                 let c = self.constant(ca + cb);
                 return self.mul(c, xa);
             }
@@ -317,7 +317,8 @@ impl Graph {
     /// `c * x` for a constant `c` not in {0, 1, -1} and a non-constant `x`.
     fn scale(&mut self, c: f64, x: Id) -> Id {
         match self.nodes[x.index()].clone() {
-            Node::Mul(k, y) if self.as_const(k).is_some() => {
+            // Fold c * (k * y) into (c k) * y unless c k overflows.
+            Node::Mul(k, y) if self.as_const(k).is_some_and(|k| (c * k).is_finite()) => {
                 let k = self.as_const(k).unwrap_or(1.0);
                 let ck = self.constant(c * k);
                 self.mul(ck, y)

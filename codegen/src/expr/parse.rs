@@ -67,6 +67,9 @@ fn lex(src: &str) -> Result<Vec<Lexed>, ParseError> {
             let text: String = chars[start..i].iter().collect();
             let value: f64 =
                 text.parse().map_err(|_| ParseError { column, message: format!("malformed number `{text}`") })?;
+            if !value.is_finite() {
+                return Err(ParseError { column, message: format!("number `{text}` is out of range") });
+            }
             out.push(Lexed { tok: Tok::Num(value), column });
         } else if c.is_alphabetic() || c == '_' {
             let start = i;
