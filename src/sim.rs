@@ -140,11 +140,11 @@ where
         row.extend(cmd.error.iter().map(|&x| f64_of(x)));
         row.push(f64_of(cmd.error.norm()));
         row.push(f64_of(h));
-        row.push(f64_of(cmd.inversion.sigma_min));
+        row.push(f64_of(cmd.inversion.sigma_min()));
         row.push(if cmd.inversion.filtered { 1.0 } else { 0.0 });
         row.push(if failed { 1.0 } else { 0.0 });
         if dynamic {
-            row.push(f64_of(cmd.inversion.sqrt_det));
+            row.push(f64_of(cmd.inversion.sqrt_det()));
         }
         log.rows.push(row);
         if k == steps {

@@ -109,5 +109,5 @@ fn law10_with_the_base_at_rest_uses_j_and_never_turns_the_wheels() {
     law10.u_p = SVector::zeros();
     let c = law10.step(&model, &q, &desired(), 1e-3).unwrap();
     assert_eq!(c.u_phi[0], 0.0);
-    assert!(c.inversion.sqrt_det > 0.1, "J has full rank here, so A does too");
+    assert!(c.inversion.sqrt_det() > 0.1, "J has full rank here, so A does too");
 }

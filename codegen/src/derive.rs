@@ -63,6 +63,7 @@ pub struct Objects {
 fn sym_of(g: &Graph, node: Id) -> Sym {
     match g.node(node) {
         Node::Sym(s) => *s,
+        // The loader declares every variable with `Graph::declare`, which returns a symbol node.
         other => unreachable!("model variables are symbols, found {other:?}"),
     }
 }
@@ -73,6 +74,8 @@ fn jacobian(g: &mut Graph, f: &[Id], vars: &[Id]) -> Mat {
 }
 
 fn product(g: &mut Graph, a: &Mat, b: &Mat) -> Mat {
+    // Internal invariant: every product below is of matrices whose shapes come from the
+    // model's dimensions (σ_t × ν_p times ν_p × μ_p, …).
     assert_eq!(a.cols, b.rows, "matrix product shapes");
     let mut data = Vec::with_capacity(a.rows * b.cols);
     for i in 0..a.rows {
@@ -103,8 +106,9 @@ fn hcat(parts: &[&Mat]) -> Mat {
 /// Determinant by Laplace expansion along rows, memoised over column subsets so that
 /// every minor is built once (2^n minors instead of n! terms).
 fn determinant(g: &mut Graph, m: &Mat) -> Id {
+    // Internal invariants: J̄ J̄ᵀ is square, and the loader refuses σ_t > MAX_TASK (12).
     assert_eq!(m.rows, m.cols, "determinant of a square matrix");
-    assert!(m.rows <= 16, "symbolic determinant limited to 16 rows");
+    assert!(m.rows <= crate::model::load::MAX_TASK, "symbolic determinant limited to MAX_TASK rows");
     fn minor(g: &mut Graph, m: &Mat, row: usize, cols: u32, memo: &mut HashMap<u32, Id>) -> Id {
         if row == m.rows {
             return g.one();

@@ -44,7 +44,7 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, con
             u_phi: SVector::zeros(),
             task: SVector::zeros(),
             error: SVector::zeros(),
-            inversion: InversionReport { sigma_min: T::zero(), sqrt_det: T::zero(), filtered: false },
+            inversion: InversionReport::none(),
         }
     }
 

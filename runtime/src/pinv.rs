@@ -45,21 +45,38 @@ impl<T: RealField + Copy> Regularization<T> {
     }
 }
 
-/// Facts about one inversion, reported with every control step.
+/// Facts about one inversion, reported with every control step. The squares are stored and
+/// the square roots taken on demand, so a control step that does not look pays nothing.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InversionReport<T> {
-    /// Smallest singular value of M.
-    pub sigma_min: T,
-    /// sqrt(det M Mᵀ), the product of the singular values.
-    pub sqrt_det: T,
+    /// σ_min², the smallest eigenvalue of M Mᵀ.
+    pub sigma_min_squared: T,
+    /// det M Mᵀ, the product of the squared singular values.
+    pub gram_det: T,
     /// Whether damping changed the inverse.
     pub filtered: bool,
 }
 
+impl<T: RealField + Copy> InversionReport<T> {
+    /// The report of a step that did not invert anything.
+    pub fn none() -> Self {
+        InversionReport { sigma_min_squared: T::zero(), gram_det: T::zero(), filtered: false }
+    }
+
+    /// Smallest singular value of M.
+    pub fn sigma_min(&self) -> T {
+        self.sigma_min_squared.max(T::zero()).sqrt()
+    }
+
+    /// sqrt(det M Mᵀ), the product of the singular values.
+    pub fn sqrt_det(&self) -> T {
+        self.gram_det.max(T::zero()).sqrt()
+    }
+}
+
 /// The regularised inverse of a Gram matrix: apply with [`GramInverse::solve`].
 pub struct GramInverse<T: RealField + Copy, const N: usize> {
-    vectors: SMatrix<T, N, N>,
-    inverse_values: SVector<T, N>,
+    inverse: SMatrix<T, N, N>,
     pub report: InversionReport<T>,
 }
 
@@ -112,40 +129,95 @@ pub fn symmetric_eigen<T: RealField + Copy, const N: usize>(m: &SMatrix<T, N, N>
     (SVector::from_fn(|i, _| a[(i, i)]), v)
 }
 
+/// The damping δ(σ) that `reg` adds along a singular direction with singular value σ.
+fn damping<T: RealField + Copy>(reg: Regularization<T>, sigma: T) -> T {
+    damping_squared(reg, sigma * sigma)
+}
+
+/// δ as a function of σ²: λ_max² (1 − σ²/ε²) below ε, no square root needed.
+fn damping_squared<T: RealField + Copy>(reg: Regularization<T>, sigma2: T) -> T {
+    match reg {
+        Regularization::Filtering { epsilon, lambda_max } if sigma2 < epsilon * epsilon => {
+            lambda_max * lambda_max * (T::one() - sigma2 / (epsilon * epsilon))
+        }
+        Regularization::Filtering { .. } => T::zero(),
+        Regularization::Damped { lambda } => lambda * lambda,
+    }
+}
+
 impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
     /// Regularised inverse of the Gram matrix `gram` = M Mᵀ.
     pub fn new(gram: &SMatrix<T, N, N>, reg: Regularization<T>) -> Self {
+        if N == 2 {
+            return Self::closed_form_2(gram, reg);
+        }
         let (values, vectors) = symmetric_eigen(gram);
         // Rounding can leave eigenvalues of a PSD matrix slightly negative.
         let values = values.map(|l| l.max(T::zero()));
         let mut inverse_values = SVector::<T, N>::zeros();
         let mut filtered = false;
-        let mut sigma_min = T::max_value().unwrap_or(T::one());
+        let mut smallest = T::max_value().unwrap_or(T::one());
         let mut det = T::one();
         for i in 0..N {
             let sigma = values[i].sqrt();
-            sigma_min = sigma_min.min(sigma);
+            smallest = smallest.min(values[i]);
             det *= values[i];
-            let damping = match reg {
-                Regularization::Filtering { epsilon, lambda_max } if sigma < epsilon => {
-                    let r = sigma / epsilon;
-                    lambda_max * lambda_max * (T::one() - r * r)
-                }
-                Regularization::Filtering { .. } => T::zero(),
-                Regularization::Damped { lambda } => lambda * lambda,
-            };
-            filtered |= damping > T::zero();
-            let d = values[i] + damping;
+            let delta = damping(reg, sigma);
+            filtered |= delta > T::zero();
+            let d = values[i] + delta;
             inverse_values[i] = if d > T::zero() { T::one() / d } else { T::zero() };
         }
-        let report = InversionReport { sigma_min, sqrt_det: det.sqrt(), filtered };
-        GramInverse { vectors, inverse_values, report }
+        let inverse = vectors * SMatrix::from_diagonal(&inverse_values) * vectors.transpose();
+        GramInverse { inverse, report: InversionReport { sigma_min_squared: smallest, gram_det: det, filtered } }
+    }
+
+    /// The 2×2 case (planar tasks) in closed form, without iterations or trigonometry:
+    /// eigenvalues (a+c)/2 ± sqrt(((a−c)/2)² + b²), the eigenvector of the smaller one from a
+    /// row of G − λI, and the inverse of G + Δ by the 2×2 formula.
+    fn closed_form_2(gram: &SMatrix<T, N, N>, reg: Regularization<T>) -> Self {
+        let half: T = nalgebra::convert(0.5);
+        let (a, b, c) = (gram[(0, 0)], gram[(0, 1)], gram[(1, 1)]);
+        let mean = (a + c) * half;
+        let radius = ((a - c) * half * ((a - c) * half) + b * b).sqrt();
+        let (small, large) = ((mean - radius).max(T::zero()), (mean + radius).max(T::zero()));
+        let (d_small, d_large) = (damping_squared(reg, small), damping_squared(reg, large));
+        let filtered = d_small > T::zero() || d_large > T::zero();
+        // G + Δ = G + d_small v vᵀ + d_large w wᵀ with (v, w) the eigenvectors. Both terms
+        // together are d_large I + (d_small − d_large) v vᵀ.
+        let (mut g00, mut g01, mut g11) = (a + d_large, b, c + d_large);
+        if d_small != d_large {
+            // v is orthogonal to the better-conditioned row of G − λ_small I.
+            let (r0, r1) = ((a - small, b), (b, c - small));
+            let (vx, vy) =
+                if r0.0 * r0.0 + r0.1 * r0.1 >= r1.0 * r1.0 + r1.1 * r1.1 { (-r0.1, r0.0) } else { (-r1.1, r1.0) };
+            let norm2 = vx * vx + vy * vy;
+            let (vx, vy) = if norm2 > T::zero() {
+                let n = norm2.sqrt();
+                (vx / n, vy / n)
+            } else {
+                (T::one(), T::zero())
+            };
+            let k = d_small - d_large;
+            g00 += k * vx * vx;
+            g01 += k * vx * vy;
+            g11 += k * vy * vy;
+        }
+        let det = g00 * g11 - g01 * g01;
+        let mut inverse = SMatrix::<T, N, N>::zeros();
+        if det > T::zero() {
+            let r = T::one() / det;
+            inverse[(0, 0)] = g11 * r;
+            inverse[(0, 1)] = -g01 * r;
+            inverse[(1, 0)] = -g01 * r;
+            inverse[(1, 1)] = g00 * r;
+        }
+        let report = InversionReport { sigma_min_squared: small, gram_det: (a * c - b * b).max(T::zero()), filtered };
+        GramInverse { inverse, report }
     }
 
     /// (G + Δ)⁻¹ y.
     pub fn solve(&self, y: &SVector<T, N>) -> SVector<T, N> {
-        let coords = self.vectors.transpose() * y;
-        self.vectors * coords.component_mul(&self.inverse_values)
+        self.inverse * y
     }
 }
 
@@ -176,6 +248,42 @@ mod tests {
     }
 
     #[test]
+    fn the_closed_form_2x2_agrees_with_the_eigen_decomposition() {
+        // Compare with the general path, written out here on the Jacobi eigen-decomposition.
+        let regs = [
+            Regularization::Filtering { epsilon: 0.2, lambda_max: 0.2 },
+            Regularization::Filtering { epsilon: 2.0, lambda_max: 0.3 },
+            Regularization::Damped { lambda: 0.1 },
+        ];
+        let mut s = 1u64;
+        let mut next = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for k in 0..2000 {
+            let m = nalgebra::Matrix2x3::from_fn(|_, _| next()) * if k % 3 == 0 { 0.05 } else { 1.0 };
+            let g = m * m.transpose();
+            for reg in regs {
+                let fast = GramInverse::new(&g, reg);
+                let (values, vectors) = symmetric_eigen(&g);
+                let inv_values = values.map(|l| {
+                    let l = l.max(0.0);
+                    let d = l + damping(reg, nalgebra::ComplexField::sqrt(l));
+                    if d > 0.0 {
+                        1.0 / d
+                    } else {
+                        0.0
+                    }
+                });
+                let slow = vectors * Matrix2::from_diagonal(&inv_values) * vectors.transpose();
+                assert!((fast.inverse - slow).norm() <= 1e-9 * slow.norm().max(1.0), "{g} {reg:?}");
+                let smallest = values.min().max(0.0);
+                assert!((fast.report.sigma_min() - nalgebra::ComplexField::sqrt(smallest)).abs() < 1e-7);
+            }
+        }
+    }
+
+    #[test]
     fn jacobi_diagonalises_symmetric_matrices() {
         let m = Matrix3::new(4.0, 1.0, -2.0, 1.0, 3.0, 0.5, -2.0, 0.5, 5.0);
         let (values, vectors) = symmetric_eigen(&m);
@@ -192,11 +300,11 @@ mod tests {
         let plain = GramInverse::new(&g, Regularization::Filtering { epsilon: 0.1, lambda_max: 0.5 });
         assert!(!plain.report.filtered && (plain.solve(&y) - exact).norm() < 1e-12);
         let det: f64 = g.determinant();
-        assert!((plain.report.sqrt_det - nalgebra::ComplexField::sqrt(det)).abs() < 1e-12);
+        assert!((plain.report.sqrt_det() - nalgebra::ComplexField::sqrt(det)).abs() < 1e-12);
         // A rank-one Gram matrix: the smallest singular value is 0, damping is λ_max².
         let singular = Matrix2::new(1.0, 1.0, 1.0, 1.0);
         let f = GramInverse::new(&singular, Regularization::Filtering { epsilon: 0.1, lambda_max: 0.5 });
-        assert!(f.report.filtered && f.report.sigma_min < 1e-8);
+        assert!(f.report.filtered && f.report.sigma_min() < 1e-8);
         let s = f.solve(&Vector2::new(1.0, -1.0));
         // Along the null direction (1, -1)/√2 the inverse is 1/λ_max² = 4: bounded.
         assert!((s - Vector2::new(4.0, -4.0)).norm() < 1e-9, "{s}");
