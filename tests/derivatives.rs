@@ -133,9 +133,11 @@ fn a_and_b_match_second_differences_of_the_task_along_the_motion() {
             let a_fd: Vec<f64> = with.iter().zip(&b_fd).map(|(x, y)| x - y).collect();
             check(e, "A (u_φ)", &column(&o.a, d.nm + d.mp + j), &a_fd, p, worst);
         }
-        // The first μ_m + μ_p columns of A are J̄ (eq. (9)).
+        // The first μ_m + μ_p columns of A are J̄ (eq. (9)): the same expressions, rounded
+        // alike up to a shared reciprocal (x · (1/ℓ) in one function, x / ℓ in the other).
         for k in 0..d.nm + d.mp {
-            assert_eq!(column(&o.a, k), column(&o.jbar, k), "{}: A and J̄ differ in column {k}", e.name);
+            let err = rel_err(&column(&o.a, k), &column(&o.jbar, k));
+            assert!(err <= 1e-14, "{}: A and J̄ differ in column {k} by {err:e}", e.name);
         }
     });
 }

@@ -167,7 +167,9 @@ fn main() {
                 c.call($x);
                 diff = diff.max(max_rel(&$flat, &c.out.concat()));
             }
-            let (a, b, r) = time(&xs, |$x| { let $o = $ours; $flat[0] }, |x| c.call(x));
+            // Time ours without the flattening (a heap copy): black_box(&o) makes the result
+            // reach memory, as CasADi's writes into its output buffers do.
+            let (a, b, r) = time(&xs, |$x| { black_box(&$ours); 0.0 }, |x| c.call(x));
             println!(
                 "| {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.1e} |",
                 $name, ours_ops($name), ops.get(concat!("casadi_", $name)), a, b, r, diff
@@ -211,12 +213,9 @@ fn main() {
             };
             // dt = 1 makes the state change equal to (u̇_m, u̇_p).
             let c = law.step(&model, &x.q, &d, 1.0).unwrap_or_else(|_| nmm::runtime::Command::stop());
-            let mut v: Vec<f64> = (law.u_m - x.u_m).iter().copied().collect();
-            v.extend((law.u_p - x.u_p).iter());
-            v.extend(c.u_phi.iter());
-            v
+            (law.u_m - x.u_m, law.u_p - x.u_p, c.u_phi)
         },
-        |o| o
+        |o| [o.0.as_slice(), o.1.as_slice(), o.2.as_slice()].concat()
     );
 }
 

@@ -149,6 +149,14 @@ impl<'g> Printer<'g> {
         }
     }
 
+    /// `y` if `id` is an unnamed `1 / y`.
+    fn inline_reciprocal(&self, id: Id) -> Option<Id> {
+        match *self.g.node(id) {
+            Node::Div(one, y) if !self.names.contains_key(&id) && self.g.as_const(one) == Some(1.0) => Some(y),
+            _ => None,
+        }
+    }
+
     fn atom(&mut self, id: Id) -> TokenStream {
         let c = self.code(id);
         wrap(c, Prec::Atom)
@@ -184,11 +192,27 @@ impl<'g> Printer<'g> {
                 };
                 Code { tokens, prec: Prec::Sum }
             }
+            Node::Mul(a, b) if self.inline_reciprocal(b).is_some() || self.inline_reciprocal(a).is_some() => {
+                // x * (1/y) with the reciprocal used once: x / y.
+                let (x, y) = match self.inline_reciprocal(b) {
+                    Some(y) => (a, y),
+                    None => (b, self.inline_reciprocal(a).unwrap_or(a)),
+                };
+                self.ops.div += 1;
+                let (l, r) = (self.code(x), self.code(y));
+                let (l, r) = (wrap(l, Prec::Product), wrap(r, Prec::Unary));
+                Code { tokens: quote!(#l / #r), prec: Prec::Product }
+            }
             Node::Mul(a, b) => {
                 self.ops.mul += 1;
                 let (l, r) = (self.code(a), self.code(b));
                 let (l, r) = (wrap(l, Prec::Product), wrap(r, Prec::Unary));
                 Code { tokens: quote!(#l * #r), prec: Prec::Product }
+            }
+            Node::Div(one, b) if self.g.as_const(one) == Some(1.0) => {
+                self.ops.div += 1;
+                let r = wrap(self.code(b), Prec::Unary);
+                Code { tokens: quote!(T::one() / #r), prec: Prec::Product }
             }
             Node::Div(a, b) => {
                 self.ops.div += 1;

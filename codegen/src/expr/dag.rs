@@ -128,6 +128,8 @@ impl Node {
 #[derive(Clone, Debug, Default)]
 pub struct Graph {
     nodes: Vec<Node>,
+    /// Per node: whether it depends on parameters and constants only.
+    constant_in_q: Vec<bool>,
     interned: HashMap<Node, Id>,
     symbols: Vec<Symbol>,
 }
@@ -169,6 +171,11 @@ impl Graph {
         self.intern(Node::Sym(sym))
     }
 
+    /// Whether a node depends on parameters and constants only (not on q or the inputs).
+    pub fn is_parametric(&self, id: Id) -> bool {
+        self.constant_in_q[id.index()]
+    }
+
     /// The value of a constant node, if it is one.
     pub fn as_const(&self, id: Id) -> Option<f64> {
         match self.nodes[id.index()] {
@@ -183,6 +190,12 @@ impl Graph {
         }
         debug_assert!(node.children().all(|c| c.index() < self.nodes.len()));
         let id = Id(self.nodes.len() as u32);
+        let fixed = match node {
+            Node::Const(_) => true,
+            Node::Sym(s) => matches!(self.symbols[s.0 as usize].kind, SymKind::Param(_)),
+            _ => node.children().all(|c| self.constant_in_q[c.index()]),
+        };
+        self.constant_in_q.push(fixed);
         self.nodes.push(node.clone());
         self.interned.insert(node, id);
         id
@@ -370,6 +383,14 @@ impl Graph {
                 let q = self.div(x, b);
                 return self.scale(c, q);
             }
+        }
+        // Division by a parameter expression is a multiplication by its reciprocal, so that
+        // a function dividing by ℓ several times divides once; the printer writes a
+        // reciprocal used only once back as a division.
+        if self.is_parametric(b) && self.as_const(a) != Some(1.0) {
+            let one = self.one();
+            let r = self.intern(Node::Div(one, b));
+            return self.mul(a, r);
         }
         self.intern(Node::Div(a, b))
     }
