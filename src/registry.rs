@@ -45,6 +45,10 @@ pub struct Objects {
     pub b: Vec<f64>,
     pub h: f64,
     pub grad_h: Vec<f64>,
+    /// Orientation of each wheel w.r.t. the body, and its rolling speed, under u_p
+    /// (built-in bases; empty for custom ones).
+    pub wheel_angles: Vec<f64>,
+    pub wheel_speeds: Vec<f64>,
     /// The fused functions' outputs, by function and field, to check them against the above.
     pub fused: Vec<(&'static str, &'static str, Vec<f64>)>,
 }
@@ -160,6 +164,8 @@ macro_rules! registry_entry {
                 b: entries(&$m::b(&q, &u_m, &u_p, &k)),
                 h: scalar($m::h(&q, &k)),
                 grad_h: entries(&$m::grad_h(&q, &k)),
+                wheel_angles: entries(&$m::wheel_angles(&q, &u_p, &k)),
+                wheel_speeds: entries(&$m::wheel_speeds(&q, &u_p, &k)),
                 fused: vec![
                     ("velocity_terms", "f", entries(&v.f)),
                     ("velocity_terms", "jm", flat(&v.jm)),

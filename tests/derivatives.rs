@@ -11,12 +11,13 @@ use nmm::registry::{Entry, Point};
 /// Configurations per model and check.
 const POINTS: usize = 500;
 /// Relative error bound in f64 (see `rel_err`). The stencils are fourth order; with the
-/// steps below their truncation and rounding errors are about 1e-10, so 1e-6 leaves a wide
+/// steps below their truncation and rounding errors are about 1e-10 (away from the poles
+/// of G_p, see `random_point`), so 1e-6 leaves a wide
 /// margin without letting a wrong derivative (errors of order 1) through.
 const TOL: f64 = 1e-6;
 /// Steps of the first- and second-difference stencils.
-const H1: f64 = 1e-3;
-const H2: f64 = 2e-3;
+const H1: f64 = 2.5e-4;
+const H2: f64 = 5e-4;
 
 struct Worst {
     name: &'static str,
@@ -252,7 +253,9 @@ fn f32_agrees_with_f64_to_single_precision() {
 fn every_wheel_rolls_without_slipping_along_each_column_of_gp() {
     // For each driving input i, move along q̇ = (0, g_(p,i), 0): every wheel centre's velocity
     // must lie in the wheel's plane, -ẋ sin ψ + ẏ cos ψ = 0 (the rolling constraint), for
-    // steering wheels at their current orientation.
+    // steering wheels at their current orientation. Built-in bases give every wheel's
+    // orientation and rolling speed (`wheel_angles`, `wheel_speeds`): the centre's velocity
+    // must be that speed along that orientation. Custom bases give headings in the sketch.
     for_all_points(8, |e, p, worst| {
         let d = e.dims;
         let sketch = |q: &[f64]| (e.sketch)(q).unwrap();
@@ -260,15 +263,26 @@ fn every_wheel_rolls_without_slipping_along_each_column_of_gp() {
         for i in 0..d.mp {
             let (u_m, u_p, u_phi) = (vec![0.0; d.nm], unit(d.mp, i), vec![0.0; d.nphi]);
             let rates = d1(|s| sketch(&flow(e, &p.q, &u_m, &u_p, &u_phi, s)).wheels.concat(), H1);
-            let slip: Vec<f64> = here
-                .wheels
-                .iter()
-                .enumerate()
-                .map(|(w, [_, _, psi])| -rates[3 * w] * psi.sin() + rates[3 * w + 1] * psi.cos())
-                .collect();
+            let commands = eval(e, &Point { u_p: u_p.clone(), ..p.clone() });
+            let built_in = !commands.wheel_angles.is_empty();
+            if built_in {
+                assert_eq!(commands.wheel_angles.len(), here.wheels.len(), "{}: every wheel is drawn", e.name);
+            }
+            let heading = here.body.map_or(0.0, |b| b[2]);
+            let mut slip = Vec::new();
+            let mut speed_error = Vec::new();
+            for (w, [_, _, drawn]) in here.wheels.iter().enumerate() {
+                let psi = if built_in { heading + commands.wheel_angles[w] } else { *drawn };
+                let (vx, vy) = (rates[3 * w], rates[3 * w + 1]);
+                slip.push(-vx * psi.sin() + vy * psi.cos());
+                if built_in {
+                    speed_error.push(vx * psi.cos() + vy * psi.sin() - commands.wheel_speeds[w]);
+                }
+            }
             let speed: f64 = rates.iter().fold(1.0, |m: f64, x| m.max(x.abs()));
-            let zeros = vec![0.0; slip.len()];
-            check(e, "rolling", &slip.iter().map(|x| x / speed).collect::<Vec<_>>(), &zeros, p, worst);
+            let scaled = |v: &[f64]| v.iter().map(|x| x / speed).collect::<Vec<_>>();
+            check(e, "rolling", &scaled(&slip), &vec![0.0; slip.len()], p, worst);
+            check(e, "wheel speed", &scaled(&speed_error), &vec![0.0; speed_error.len()], p, worst);
         }
     });
 }

@@ -10,7 +10,7 @@ use std::collections::HashMap;
 
 use crate::expr::diff::{directional, partial};
 use crate::expr::{Func, Graph, Id, Node, Sym};
-use crate::model::Robot;
+use crate::model::{Robot, WheelAngle};
 
 /// A dense matrix of expressions, row-major.
 #[derive(Clone, Debug, PartialEq)]
@@ -58,6 +58,10 @@ pub struct Objects {
     pub h: Id,
     /// ∇_q H, ν_q.
     pub grad_h: Vec<Id>,
+    /// Each wheel's orientation w.r.t. the body axis, over q and u_p (built-in bases).
+    pub wheel_angles: Vec<Id>,
+    /// Each wheel's rolling speed along its orientation, over q and u_p.
+    pub wheel_speeds: Vec<Id>,
 }
 
 fn sym_of(g: &Graph, node: Id) -> Sym {
@@ -182,5 +186,32 @@ pub fn derive(robot: &mut Robot) -> Objects {
     let h = g.call(Func::Sqrt, det);
     let grad_h = config.iter().map(|&q| partial(g, &[h], sym_of(g, q))[0]).collect();
 
-    Objects { f, jm, jp, gp, jpgp, jbar, dgp_dphi, a_phi, a, b, h, grad_h }
+    let (wheel_angles, wheel_speeds) = robot.wheels.iter().map(|w| wheel_commands(g, w, &u_p)).unzip();
+
+    Objects { f, jm, jp, gp, jpgp, jbar, dgp_dphi, a_phi, a, b, h, grad_h, wheel_angles, wheel_speeds }
+}
+
+/// Σ_j u_j x_j.
+fn weighted(g: &mut Graph, u: &[Id], x: impl Iterator<Item = Id>) -> Id {
+    let mut acc = g.zero();
+    for (&u, x) in u.iter().zip(x) {
+        let t = g.mul(u, x);
+        acc = g.add(acc, t);
+    }
+    acc
+}
+
+/// A wheel's orientation and rolling speed under the driving inputs `u_p`.
+fn wheel_commands(g: &mut Graph, wheel: &crate::model::Wheel, u_p: &[Id]) -> (Id, Id) {
+    match &wheel.angle {
+        WheelAngle::Fixed(angle) => (*angle, weighted(g, u_p, wheel.speed.iter().copied())),
+        WheelAngle::Follows(velocity) => {
+            // The centre's velocity (v_x, v_y); the wheel points along it and rolls at |v|.
+            let vx = weighted(g, u_p, velocity.iter().map(|v| v.0));
+            let vy = weighted(g, u_p, velocity.iter().map(|v| v.1));
+            let (a, b) = (g.powi(vx, 2), g.powi(vy, 2));
+            let n = g.add(a, b);
+            (g.atan2(vy, vx), g.call(Func::Sqrt, n))
+        }
+    }
 }

@@ -38,12 +38,26 @@ pub const STEER: f64 = 1.2;
 /// [-STEER, STEER], inputs in [-1, 1].
 pub fn random_point(e: &Entry, rng: &mut Rng) -> Point {
     let pi = std::f64::consts::PI;
-    let mut q = rng.vec(e.dims.nq, -pi, pi);
-    for phi in &mut q[e.dims.nm + e.dims.np..] {
-        *phi = rng.uniform(-STEER, STEER);
+    loop {
+        let mut q = rng.vec(e.dims.nq, -pi, pi);
+        for phi in &mut q[e.dims.nm + e.dims.np..] {
+            *phi = rng.uniform(-STEER, STEER);
+        }
+        let p = Point { q, u_m: rng.vec(e.dims.nm, -1.0, 1.0), u_p: rng.vec(e.dims.mp, -1.0, 1.0) };
+        // Stay away from the poles of G_p (a steered wheel whose axle is parallel to the
+        // other's, the ICR at infinity off the axle) and from H = 0, where ∇H = ∇det / 2H:
+        // there every derivative is unbounded and finite differences lose their accuracy.
+        let o = eval(e, &p);
+        let bounded = |m: &[Vec<f64>]| m.iter().flatten().all(|g| g.abs() <= GP_BOUND);
+        if bounded(&o.gp) && o.dgp_dphi.iter().all(|d| bounded(d)) && o.h >= H_MIN {
+            return p;
+        }
     }
-    Point { q, u_m: rng.vec(e.dims.nm, -1.0, 1.0), u_p: rng.vec(e.dims.mp, -1.0, 1.0) }
 }
+
+/// Largest entry of G_p and ∂G_p/∂φ, and smallest H, of a test configuration.
+pub const GP_BOUND: f64 = 5.0;
+pub const H_MIN: f64 = 0.02;
 
 pub fn eval(e: &Entry, p: &Point) -> Objects {
     (e.eval_f64)(p).unwrap_or_else(|err| panic!("{}: {err}", e.name))

@@ -37,6 +37,8 @@ pub mod car_2r {
     pub const SKETCH_LINK_POINTS: usize = 3;
     /// Length of [`sketch`]'s output.
     pub const NSKETCH: usize = 16;
+    /// Wheels in [`wheel_angles`] and [`wheel_speeds`] (0 for custom bases).
+    pub const NWHEELS: usize = 2;
     /// Names of q in order: arm joints, pose, steering.
     pub const CONFIGURATION: [&str; NQ] = ["theta1", "theta2", "x", "y", "theta", "phi"];
     /// Names of u in order: arm joint velocities, driving, steering velocities.
@@ -165,9 +167,9 @@ pub mod car_2r {
     ) -> ::nmm_runtime::nalgebra::SMatrix<T, NP, MP> {
         let [_, _, _, _, theta, phi] = q.data.0[0];
         let l = params.l;
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = phi.sin_cos();
-        ::nmm_runtime::matrix([[t1 * t3], [t0 * t3], [t2 / l]])
+        let (t0, t1) = phi.sin_cos();
+        let (t2, t3) = theta.sin_cos();
+        ::nmm_runtime::matrix([[t1 * t3], [t1 * t2], [t0 / l]])
     }
     /// J̄ = (J_m  J_p G_p) of eq. (4), 2×3: ṫ = J̄ (u_m, u_p).
     ///
@@ -182,9 +184,9 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = phi.sin_cos();
-        let t4 = t2 / l;
+        let (t0, t1) = phi.sin_cos();
+        let t2 = t0 / l;
+        let (t3, t4) = theta.sin_cos();
         let (t5, t6) = theta1.sin_cos();
         let t7 = l1 * t6;
         let t8 = theta1 + theta2;
@@ -193,12 +195,12 @@ pub mod car_2r {
         let t12 = l2 * t9;
         let t13 = d + t7 + t11;
         let t14 = l1 * t5 + t12;
-        let t15 = t0 * t14;
-        let t16 = t1 * t14;
+        let t15 = t3 * t14;
+        let t16 = t4 * t14;
         let t17 = t7 + t11;
         ::nmm_runtime::matrix([
-            [-(t16 + t0 * t17), -(t1 * t12 + t0 * t11), t1 * t3 - t4 * (t0 * t13 + t16)],
-            [t1 * t17 - t15, t1 * t11 - t0 * t12, t0 * t3 + t4 * (t1 * t13 - t15)],
+            [-(t16 + t3 * t17), -(t4 * t12 + t3 * t11), t1 * t4 - t2 * (t3 * t13 + t16)],
+            [t4 * t17 - t15, t4 * t11 - t3 * t12, t1 * t3 + t2 * (t4 * t13 - t15)],
         ])
     }
     /// ∂G_p/∂φ_j for each steering angle φ_j (phi), 1 matrices of 3×1.
@@ -211,9 +213,9 @@ pub mod car_2r {
     ) -> [::nmm_runtime::nalgebra::SMatrix<T, NP, MP>; NPHI] {
         let [_, _, _, _, theta, phi] = q.data.0[0];
         let l = params.l;
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = phi.sin_cos();
-        [::nmm_runtime::matrix([[-(t1 * t2)], [-(t0 * t2)], [t3 / l]])]
+        let (t0, t1) = phi.sin_cos();
+        let (t2, t3) = theta.sin_cos();
+        [::nmm_runtime::matrix([[-(t0 * t3)], [-(t0 * t2)], [t1 / l]])]
     }
     /// Decoupling matrix A(q, u_p) of eq. (9), 2×4: ẗ = A (u̇_m, u̇_p, u_φ) + b.
     ///
@@ -230,10 +232,10 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = phi.sin_cos();
-        let t4 = T::one() / l;
-        let t5 = t2 * t4;
+        let (t0, t1) = phi.sin_cos();
+        let t2 = T::one() / l;
+        let t3 = t0 * t2;
+        let (t4, t5) = theta.sin_cos();
         let (t6, t7) = theta1.sin_cos();
         let t8 = l1 * t7;
         let t9 = theta1 + theta2;
@@ -242,24 +244,24 @@ pub mod car_2r {
         let t13 = l2 * t10;
         let t14 = d + t8 + t12;
         let t15 = l1 * t6 + t13;
-        let t16 = t0 * t15;
-        let t17 = t1 * t14 - t16;
-        let t18 = t1 * t15;
-        let t19 = t0 * t14 + t18;
+        let t16 = t4 * t15;
+        let t17 = t5 * t14 - t16;
+        let t18 = t5 * t15;
+        let t19 = t4 * t14 + t18;
         let t20 = t8 + t12;
-        let t21 = t3 * t4;
+        let t21 = t1 * t2;
         ::nmm_runtime::matrix([
             [
-                -(t18 + t0 * t20),
-                -(t1 * t13 + t0 * t12),
-                t1 * t3 - t5 * t19,
-                -(v * (t1 * t2 + t19 * t21)),
+                -(t18 + t4 * t20),
+                -(t5 * t13 + t4 * t12),
+                t1 * t5 - t3 * t19,
+                -(v * (t0 * t5 + t19 * t21)),
             ],
             [
-                t1 * t20 - t16,
-                t1 * t12 - t0 * t13,
-                t0 * t3 + t5 * t17,
-                v * (t17 * t21 - t0 * t2),
+                t5 * t20 - t16,
+                t5 * t12 - t4 * t13,
+                t1 * t4 + t3 * t17,
+                v * (t17 * t21 - t0 * t4),
             ],
         ])
     }
@@ -280,9 +282,9 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = phi.sin_cos();
-        let t4 = t2 / l;
+        let (t0, t1) = phi.sin_cos();
+        let t2 = t0 / l;
+        let (t3, t4) = theta.sin_cos();
         let (t5, t6) = theta1.sin_cos();
         let t7 = l1 * t6;
         let t8 = theta1 + theta2;
@@ -292,25 +294,25 @@ pub mod car_2r {
         let t13 = d + t7 + t11;
         let t14 = l1 * t5 + t12;
         let t15 = t7 + t11;
-        let t16 = v * t4;
-        let t17 = t0 * t16;
-        let t18 = t1 * t16;
+        let t16 = v * t2;
+        let t17 = t3 * t16;
+        let t18 = t4 * t16;
         let t19 = theta1_dot + theta2_dot;
         let t20 = l2 * (t9 * t19);
         let t21 = l2 * (t10 * t19);
         let t22 = l1 * (theta1_dot * t5) + t20;
         let t23 = l1 * (theta1_dot * t6) + t21;
-        let t24 = t1 * t22;
-        let t25 = t14 * t18 + t0 * t23;
-        let t26 = t0 * t22;
-        let t27 = t1 * t23 - t14 * t17;
+        let t24 = t4 * t22;
+        let t25 = t14 * t18 + t3 * t23;
+        let t26 = t3 * t22;
+        let t27 = t4 * t23 - t14 * t17;
         ::nmm_runtime::nalgebra::SVector::from([
             -(theta1_dot * (t27 + (t15 * t18 - t26))
-                + theta2_dot * (t1 * t21 - t12 * t17 + (t11 * t18 - t0 * t20))
-                + v * (t3 * t17 + t4 * (t13 * t18 - t26 + t27))),
-            v * (t3 * t18 - t4 * (t13 * t17 + t24 + t25))
+                + theta2_dot * (t4 * t21 - t12 * t17 + (t11 * t18 - t3 * t20))
+                + v * (t1 * t17 + t2 * (t13 * t18 - t26 + t27))),
+            v * (t1 * t18 - t2 * (t13 * t17 + t24 + t25))
                 - (theta1_dot * (t25 + (t24 + t15 * t17))
-                    + theta2_dot * (t12 * t18 + t0 * t21 + (t11 * t17 + t1 * t20))),
+                    + theta2_dot * (t12 * t18 + t3 * t21 + (t11 * t17 + t4 * t20))),
         ])
     }
     /// Manipulability H = sqrt(det J̄ J̄ᵀ), a scalar.
@@ -326,9 +328,9 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = phi.sin_cos();
-        let t4 = t2 / l;
+        let (t0, t1) = phi.sin_cos();
+        let t2 = t0 / l;
+        let (t3, t4) = theta.sin_cos();
         let (t5, t6) = theta1.sin_cos();
         let t7 = l1 * t6;
         let t8 = theta1 + theta2;
@@ -337,15 +339,15 @@ pub mod car_2r {
         let t12 = l2 * t9;
         let t13 = d + t7 + t11;
         let t14 = l1 * t5 + t12;
-        let t15 = t0 * t14;
-        let t16 = t1 * t14;
+        let t15 = t3 * t14;
+        let t16 = t4 * t14;
         let t17 = t7 + t11;
-        let t18 = t16 + t0 * t17;
-        let t19 = t1 * t17 - t15;
-        let t20 = t1 * t12 + t0 * t11;
-        let t21 = t1 * t11 - t0 * t12;
-        let t22 = t1 * t3 - t4 * (t0 * t13 + t16);
-        let t23 = t0 * t3 + t4 * (t1 * t13 - t15);
+        let t18 = t16 + t3 * t17;
+        let t19 = t4 * t17 - t15;
+        let t20 = t4 * t12 + t3 * t11;
+        let t21 = t4 * t11 - t3 * t12;
+        let t22 = t1 * t4 - t2 * (t3 * t13 + t16);
+        let t23 = t1 * t3 + t2 * (t4 * t13 - t15);
         let t24 = t22 * t23 - (t18 * t19 + t20 * t21);
         ((t18 * t18 + t20 * t20 + t22 * t22) * (t19 * t19 + t21 * t21 + t23 * t23)
             - t24 * t24)
@@ -368,10 +370,10 @@ pub mod car_2r {
         let zero = T::zero();
         let c_0_5: T = ::nmm_runtime::nalgebra::convert(0.5);
         let c_2: T = ::nmm_runtime::nalgebra::convert(2.0);
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = phi.sin_cos();
-        let t4 = T::one() / l;
-        let t5 = t2 * t4;
+        let (t0, t1) = phi.sin_cos();
+        let t2 = T::one() / l;
+        let t3 = t0 * t2;
+        let (t4, t5) = theta.sin_cos();
         let (t6, t7) = theta1.sin_cos();
         let t8 = l1 * t7;
         let t9 = theta1 + theta2;
@@ -380,20 +382,20 @@ pub mod car_2r {
         let t13 = l2 * t10;
         let t14 = d + t8 + t12;
         let t15 = l1 * t6 + t13;
-        let t16 = t0 * t15;
-        let t17 = t1 * t14 - t16;
-        let t18 = t1 * t15;
-        let t19 = t0 * t14 + t18;
+        let t16 = t4 * t15;
+        let t17 = t5 * t14 - t16;
+        let t18 = t5 * t15;
+        let t19 = t4 * t14 + t18;
         let t20 = t8 + t12;
-        let t21 = t18 + t0 * t20;
-        let t22 = t1 * t20 - t16;
-        let t23 = t1 * t13 + t0 * t12;
-        let t24 = t1 * t12 - t0 * t13;
-        let t25 = t1 * t3 - t5 * t19;
-        let t26 = t0 * t3 + t5 * t17;
-        let t27 = t3 * t4;
-        let t28 = t1 * t2 + t19 * t27;
-        let t29 = t17 * t27 - t0 * t2;
+        let t21 = t18 + t4 * t20;
+        let t22 = t5 * t20 - t16;
+        let t23 = t5 * t13 + t4 * t12;
+        let t24 = t5 * t12 - t4 * t13;
+        let t25 = t1 * t5 - t3 * t19;
+        let t26 = t1 * t4 + t3 * t17;
+        let t27 = t1 * t2;
+        let t28 = t0 * t5 + t19 * t27;
+        let t29 = t17 * t27 - t0 * t4;
         let t30 = t21 * t21;
         let t31 = t23 * t23;
         let t32 = t25 * t25;
@@ -408,16 +410,16 @@ pub mod car_2r {
         let t41 = t38 + t39 + t40;
         let t42 = t33 * t41 - t37 * t37;
         let t43 = t42.abs();
-        let t44 = t5 * t22;
-        let t45 = t5 * t21;
+        let t44 = t3 * t22;
+        let t45 = t3 * t21;
         let t46 = c_2 * t35;
         let t47 = c_2 * t34 + t46;
         let t48 = t39 - t31;
         let t49 = t38 - t30 + t48;
         let t50 = t42 / t43;
         let t51 = c_0_5 / t43.sqrt();
-        let t52 = t5 * t24;
-        let t53 = t5 * t23;
+        let t52 = t3 * t24;
+        let t53 = t3 * t23;
         let t54 = c_2 * t36;
         ::nmm_runtime::nalgebra::SVector::from([
             (t41 * (t47 - c_2 * (t25 * t44)) - t33 * (t47 + c_2 * (t26 * t45))
@@ -482,6 +484,37 @@ pub mod car_2r {
             y + (t0 * t9 + t1 * t10),
         ])
     }
+    /// Orientation of each wheel of the base w.r.t. the body axis, NWHEELS×1: the steering angles themselves, and those of the dependent wheels that keep every wheel rolling without slip (a wheel that follows the commanded motion points along its centre's velocity under u_p).
+    ///
+    /// Operation count after CSE: 0 ops: 0 add, 0 mul, 0 div, 0 neg.
+    #[inline]
+    pub fn wheel_angles<T: ::nmm_runtime::nalgebra::RealField + Copy>(
+        q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        _u_p: &::nmm_runtime::nalgebra::SVector<T, MP>,
+        _params: &Params<T>,
+    ) -> ::nmm_runtime::nalgebra::SVector<T, NWHEELS> {
+        let [_, _, _, _, _, phi] = q.data.0[0];
+        let zero = T::zero();
+        ::nmm_runtime::nalgebra::SVector::from([zero, phi])
+    }
+    /// Rolling speed of each wheel's centre along its orientation under u_p, NWHEELS×1: what each drive motor must do.
+    ///
+    /// Operation count after CSE: 8 ops: 1 add, 5 mul, 1 div, 0 neg, 1 sin_cos.
+    #[inline]
+    pub fn wheel_speeds<T: ::nmm_runtime::nalgebra::RealField + Copy>(
+        q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        u_p: &::nmm_runtime::nalgebra::SVector<T, MP>,
+        params: &Params<T>,
+    ) -> ::nmm_runtime::nalgebra::SVector<T, NWHEELS> {
+        let [_, _, _, _, _, phi] = q.data.0[0];
+        let [v] = u_p.data.0[0];
+        let l = params.l;
+        let (t0, t1) = phi.sin_cos();
+        ::nmm_runtime::nalgebra::SVector::from([
+            v * t1,
+            v * (t1 * t1 + t0 * (l * (t0 / l))),
+        ])
+    }
     /// Fused: f, J_m and J_p G_p in one pass, for law (5).
     ///
     /// Operation count after CSE: 40 ops: 15 add, 18 mul, 1 div, 2 neg, 4 sin_cos.
@@ -495,9 +528,9 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = phi.sin_cos();
-        let t4 = t2 / l;
+        let (t0, t1) = phi.sin_cos();
+        let t2 = t0 / l;
+        let (t3, t4) = theta.sin_cos();
         let (t5, t6) = theta1.sin_cos();
         let t7 = l1 * t6;
         let t8 = theta1 + theta2;
@@ -506,18 +539,18 @@ pub mod car_2r {
         let t12 = l2 * t9;
         let t13 = d + t7 + t11;
         let t14 = l1 * t5 + t12;
-        let t15 = t0 * t14;
-        let t16 = t1 * t13 - t15;
-        let t17 = t1 * t14;
-        let t18 = t0 * t13 + t17;
+        let t15 = t3 * t14;
+        let t16 = t4 * t13 - t15;
+        let t17 = t4 * t14;
+        let t18 = t3 * t13 + t17;
         let t19 = t7 + t11;
         ::nmm_runtime::VelocityTerms {
             f: ::nmm_runtime::nalgebra::SVector::from([x + t16, y + t18]),
             jm: ::nmm_runtime::matrix([
-                [-(t17 + t0 * t19), -(t1 * t12 + t0 * t11)],
-                [t1 * t19 - t15, t1 * t11 - t0 * t12],
+                [-(t17 + t3 * t19), -(t4 * t12 + t3 * t11)],
+                [t4 * t19 - t15, t4 * t11 - t3 * t12],
             ]),
-            jpgp: ::nmm_runtime::matrix([[t1 * t3 - t4 * t18], [t0 * t3 + t4 * t16]]),
+            jpgp: ::nmm_runtime::matrix([[t1 * t4 - t2 * t18], [t1 * t3 + t2 * t16]]),
         }
     }
     /// Fused: f, J_m, J_p G_p, G_p, H and ∇_q H (split as q_m, p, φ) in one pass, for law (8).
@@ -536,12 +569,12 @@ pub mod car_2r {
         let zero = T::zero();
         let c_0_5: T = ::nmm_runtime::nalgebra::convert(0.5);
         let c_2: T = ::nmm_runtime::nalgebra::convert(2.0);
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = phi.sin_cos();
-        let t4 = t1 * t3;
-        let t5 = t0 * t3;
-        let t6 = T::one() / l;
-        let t7 = t2 * t6;
+        let (t0, t1) = phi.sin_cos();
+        let t2 = T::one() / l;
+        let t3 = t0 * t2;
+        let (t4, t5) = theta.sin_cos();
+        let t6 = t1 * t5;
+        let t7 = t1 * t4;
         let (t8, t9) = theta1.sin_cos();
         let t10 = l1 * t9;
         let t11 = theta1 + theta2;
@@ -550,20 +583,20 @@ pub mod car_2r {
         let t15 = l2 * t12;
         let t16 = d + t10 + t14;
         let t17 = l1 * t8 + t15;
-        let t18 = t0 * t17;
-        let t19 = t1 * t16 - t18;
-        let t20 = t1 * t17;
-        let t21 = t0 * t16 + t20;
+        let t18 = t4 * t17;
+        let t19 = t5 * t16 - t18;
+        let t20 = t5 * t17;
+        let t21 = t4 * t16 + t20;
         let t22 = t10 + t14;
-        let t23 = t20 + t0 * t22;
-        let t24 = t1 * t22 - t18;
-        let t25 = t1 * t15 + t0 * t14;
-        let t26 = t1 * t14 - t0 * t15;
-        let t27 = t4 - t7 * t21;
-        let t28 = t5 + t7 * t19;
-        let t29 = t3 * t6;
-        let t30 = t1 * t2 + t21 * t29;
-        let t31 = t19 * t29 - t0 * t2;
+        let t23 = t20 + t4 * t22;
+        let t24 = t5 * t22 - t18;
+        let t25 = t5 * t15 + t4 * t14;
+        let t26 = t5 * t14 - t4 * t15;
+        let t27 = t6 - t3 * t21;
+        let t28 = t7 + t3 * t19;
+        let t29 = t1 * t2;
+        let t30 = t0 * t5 + t21 * t29;
+        let t31 = t19 * t29 - t0 * t4;
         let t32 = t23 * t23;
         let t33 = t25 * t25;
         let t34 = t27 * t27;
@@ -579,22 +612,22 @@ pub mod car_2r {
         let t44 = t35 * t43 - t39 * t39;
         let t45 = t44.abs();
         let t46 = t45.sqrt();
-        let t47 = t7 * t24;
-        let t48 = t7 * t23;
+        let t47 = t3 * t24;
+        let t48 = t3 * t23;
         let t49 = c_2 * t37;
         let t50 = c_2 * t36 + t49;
         let t51 = t41 - t33;
         let t52 = t40 - t32 + t51;
         let t53 = t44 / t45;
         let t54 = c_0_5 / t46;
-        let t55 = t7 * t26;
-        let t56 = t7 * t25;
+        let t55 = t3 * t26;
+        let t56 = t3 * t25;
         let t57 = c_2 * t38;
         ::nmm_runtime::GradientTerms {
             f: ::nmm_runtime::nalgebra::SVector::from([x + t19, y + t21]),
             jm: ::nmm_runtime::matrix([[-t23, -t25], [t24, t26]]),
             jpgp: ::nmm_runtime::matrix([[t27], [t28]]),
-            gp: ::nmm_runtime::matrix([[t4], [t5], [t7]]),
+            gp: ::nmm_runtime::matrix([[t6], [t7], [t3]]),
             h: t46,
             grad_m: ::nmm_runtime::nalgebra::SVector::from([
                 (t43 * (t50 - c_2 * (t27 * t47)) - t35 * (t50 + c_2 * (t28 * t48))
@@ -641,10 +674,10 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = phi.sin_cos();
-        let t4 = T::one() / l;
-        let t5 = t2 * t4;
+        let (t0, t1) = phi.sin_cos();
+        let t2 = T::one() / l;
+        let t3 = t0 * t2;
+        let (t4, t5) = theta.sin_cos();
         let (t6, t7) = theta1.sin_cos();
         let t8 = l1 * t7;
         let t9 = theta1 + theta2;
@@ -653,42 +686,42 @@ pub mod car_2r {
         let t13 = l2 * t10;
         let t14 = d + t8 + t12;
         let t15 = l1 * t6 + t13;
-        let t16 = t0 * t15;
-        let t17 = t1 * t14 - t16;
-        let t18 = t1 * t15;
-        let t19 = t0 * t14 + t18;
+        let t16 = t4 * t15;
+        let t17 = t5 * t14 - t16;
+        let t18 = t5 * t15;
+        let t19 = t4 * t14 + t18;
         let t20 = t8 + t12;
-        let t21 = t3 * t4;
-        let t22 = v * t5;
-        let t23 = t0 * t22;
-        let t24 = t1 * t22;
+        let t21 = t1 * t2;
+        let t22 = v * t3;
+        let t23 = t4 * t22;
+        let t24 = t5 * t22;
         let t25 = theta1_dot + theta2_dot;
         let t26 = l2 * (t10 * t25);
         let t27 = l2 * (t11 * t25);
         let t28 = l1 * (theta1_dot * t6) + t26;
         let t29 = l1 * (theta1_dot * t7) + t27;
-        let t30 = t1 * t28;
-        let t31 = t15 * t24 + t0 * t29;
-        let t32 = t0 * t28;
-        let t33 = t1 * t29 - t15 * t23;
+        let t30 = t5 * t28;
+        let t31 = t15 * t24 + t4 * t29;
+        let t32 = t4 * t28;
+        let t33 = t5 * t29 - t15 * t23;
         ::nmm_runtime::AccelerationTerms {
             f: ::nmm_runtime::nalgebra::SVector::from([x + t17, y + t19]),
             jm: ::nmm_runtime::matrix([
-                [-(t18 + t0 * t20), -(t1 * t13 + t0 * t12)],
-                [t1 * t20 - t16, t1 * t12 - t0 * t13],
+                [-(t18 + t4 * t20), -(t5 * t13 + t4 * t12)],
+                [t5 * t20 - t16, t5 * t12 - t4 * t13],
             ]),
-            jpgp: ::nmm_runtime::matrix([[t1 * t3 - t5 * t19], [t0 * t3 + t5 * t17]]),
+            jpgp: ::nmm_runtime::matrix([[t1 * t5 - t3 * t19], [t1 * t4 + t3 * t17]]),
             a_phi: ::nmm_runtime::matrix([
-                [-(v * (t1 * t2 + t19 * t21))],
-                [v * (t17 * t21 - t0 * t2)],
+                [-(v * (t0 * t5 + t19 * t21))],
+                [v * (t17 * t21 - t0 * t4)],
             ]),
             b: ::nmm_runtime::nalgebra::SVector::from([
                 -(theta1_dot * (t33 + (t20 * t24 - t32))
-                    + theta2_dot * (t1 * t27 - t13 * t23 + (t12 * t24 - t0 * t26))
-                    + v * (t3 * t23 + t5 * (t14 * t24 - t32 + t33))),
-                v * (t3 * t24 - t5 * (t14 * t23 + t30 + t31))
+                    + theta2_dot * (t5 * t27 - t13 * t23 + (t12 * t24 - t4 * t26))
+                    + v * (t1 * t23 + t3 * (t14 * t24 - t32 + t33))),
+                v * (t1 * t24 - t3 * (t14 * t23 + t30 + t31))
                     - (theta1_dot * (t31 + (t30 + t20 * t23))
-                        + theta2_dot * (t13 * t24 + t0 * t27 + (t12 * t23 + t1 * t26))),
+                        + theta2_dot * (t13 * t24 + t4 * t27 + (t12 * t23 + t5 * t26))),
             ]),
         }
     }

@@ -110,6 +110,20 @@ fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
             Value::Vector(robot.sketch.flatten()),
         ),
         f(
+            "wheel_angles",
+            "Orientation of each wheel of the base w.r.t. the body axis, NWHEELS×1: the steering angles themselves, and those of the dependent wheels that keep every wheel rolling without slip (a wheel that follows the commanded motion points along its centre's velocity under u_p).".to_string(),
+            vec![q, up],
+            quote!(::nmm_runtime::nalgebra::SVector<T, NWHEELS>),
+            Value::Vector(o.wheel_angles.clone()),
+        ),
+        f(
+            "wheel_speeds",
+            "Rolling speed of each wheel's centre along its orientation under u_p, NWHEELS×1: what each drive motor must do.".to_string(),
+            vec![q, up],
+            quote!(::nmm_runtime::nalgebra::SVector<T, NWHEELS>),
+            Value::Vector(o.wheel_speeds.clone()),
+        ),
+        f(
             "velocity_terms",
             "Fused: f, J_m and J_p G_p in one pass, for law (5).".to_string(),
             vec![q],
@@ -156,6 +170,7 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
     let name_str = &robot.name;
     let [nq, nm, np, nphi, mp, nt, nbar, nu] = [d.nq, d.nm, d.np, d.nphi, d.mp, d.nt, d.nbar(), d.nu()].map(usize_lit);
     let sketch_body = robot.sketch.body.is_some();
+    let nwheels = usize_lit(robot.wheels.len());
     let [sketch_wheels, sketch_links, nsketch] =
         [robot.sketch.wheels.len(), robot.sketch.links.len(), robot.sketch.flatten().len()].map(usize_lit);
     let config = str_array(robot.configuration().map(|v| v.name.clone()));
@@ -242,6 +257,8 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
             pub const SKETCH_LINK_POINTS: usize = #sketch_links;
             /// Length of [`sketch`]'s output.
             pub const NSKETCH: usize = #nsketch;
+            /// Wheels in [`wheel_angles`] and [`wheel_speeds`] (0 for custom bases).
+            pub const NWHEELS: usize = #nwheels;
             /// Names of q in order: arm joints, pose, steering.
             pub const CONFIGURATION: [&str; NQ] = #config;
             /// Names of u in order: arm joint velocities, driving, steering velocities.

@@ -230,6 +230,8 @@ impl Parser<'_> {
                     self.call(&name, column)
                 } else if let Some(id) = (self.resolve)(&name) {
                     Ok(id)
+                } else if name == "pi" {
+                    Ok(self.g.constant(std::f64::consts::PI))
                 } else {
                     Err(ParseError { column, message: format!("unknown name `{name}`") })
                 }

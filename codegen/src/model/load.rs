@@ -7,15 +7,15 @@ use std::collections::HashMap;
 
 use serde_json::Value;
 
-use super::json::Cursor;
-use super::robot::{Output, Param, Robot, Sketch, Var};
+use super::json::{closest, Cursor};
+use super::robot::{Param, Robot, Sketch, Var, Wheel};
 use crate::error::Result;
 use crate::expr::parse::parse;
-use crate::expr::{Func, Graph, Id, SymKind};
+use crate::expr::{Graph, Id, SymKind};
 
 /// What a name stands for; expression strings may only use some roles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Role {
+pub(super) enum Role {
     Param,
     Arm,
     Pose,
@@ -23,9 +23,9 @@ enum Role {
     Input,
 }
 
-const PARAMS: &[Role] = &[Role::Param];
-const BASE_STATE: &[Role] = &[Role::Param, Role::Pose, Role::Steering];
-const CONFIGURATION: &[Role] = &[Role::Param, Role::Arm, Role::Pose, Role::Steering];
+pub(super) const PARAMS: &[Role] = &[Role::Param];
+pub(super) const BASE_STATE: &[Role] = &[Role::Param, Role::Pose, Role::Steering];
+pub(super) const CONFIGURATION: &[Role] = &[Role::Param, Role::Arm, Role::Pose, Role::Steering];
 
 /// Task dimensions beyond this are refused: H needs det J̄ J̄ᵀ, expanded over 2^σ_t minors.
 pub const MAX_TASK: usize = 12;
@@ -36,28 +36,31 @@ const RESERVED: &[&str] = &[
     "extern", "false", "fn", "for", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref",
     "return", "self", "Self", "static", "struct", "super", "trait", "true", "type", "unsafe", "use", "where", "while",
     "async", "await", "dyn", "abstract", "become", "box", "do", "final", "macro", "override", "priv", "typeof",
-    "unsized", "virtual", "yield", "try", "gen", "sin", "cos", "tan", "sqrt", "exp", "ln", "abs", "atan2",
+    "unsized", "virtual", "yield", "try", "gen", "pi", "sin", "cos", "tan", "sqrt", "exp", "ln", "abs", "atan2",
 ];
 
 /// The body frame of the base in the world plane, as expressions: position and heading.
-struct Frame {
-    x: Id,
-    y: Id,
-    heading: Id,
+pub(super) struct Frame {
+    pub x: Id,
+    pub y: Id,
+    pub heading: Id,
 }
 
-struct Loader<'a> {
-    file: &'a str,
-    graph: Graph,
+pub(super) struct Loader<'a> {
+    pub file: &'a str,
+    pub graph: Graph,
     names: HashMap<String, (Id, Role)>,
-    params: Vec<Param>,
-    arm: Vec<Var>,
-    arm_inputs: Vec<Var>,
-    pose: Vec<Var>,
-    steering: Vec<Var>,
-    drive_inputs: Vec<Var>,
-    steer_inputs: Vec<Var>,
-    sketch: Sketch,
+    pub params: Vec<Param>,
+    pub arm: Vec<Var>,
+    pub arm_inputs: Vec<Var>,
+    pub pose: Vec<Var>,
+    pub steering: Vec<Var>,
+    pub drive_inputs: Vec<Var>,
+    pub steer_inputs: Vec<Var>,
+    pub sketch: Sketch,
+    /// Body length to draw, set by built-in bases.
+    pub sketch_length: Option<Id>,
+    pub wheels: Vec<Wheel>,
 }
 
 /// Parses and validates one model file.
@@ -84,6 +87,8 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         drive_inputs: Vec::new(),
         steer_inputs: Vec::new(),
         sketch: Sketch::default(),
+        sketch_length: None,
+        wheels: Vec::new(),
     };
     root.optional("parameters", |c| l.parameters(c))?;
     let arm_kind = root.field("arm", |c| l.arm_joints(c))?;
@@ -109,6 +114,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         gp_columns,
         task,
         sketch: l.sketch,
+        wheels: l.wheels,
     })
 }
 
@@ -118,7 +124,7 @@ fn strip_position(msg: &str) -> &str {
 }
 
 /// A string that is a valid, non-reserved identifier.
-fn identifier(c: Cursor<'_>, allow_upper: bool) -> Result<String> {
+pub(super) fn identifier(c: Cursor<'_>, allow_upper: bool) -> Result<String> {
     let s = c.str()?;
     check_name(s, allow_upper).map_err(|m| c.error(m))?;
     Ok(s.to_string())
@@ -144,7 +150,7 @@ fn is_temporary(s: &str) -> bool {
     s.starts_with("c_") || (s.len() > 1 && s.starts_with('t') && s[1..].chars().all(|c| c.is_ascii_digit()))
 }
 
-fn names_list(c: Cursor<'_>, expected: Option<usize>) -> Result<Vec<String>> {
+pub(super) fn names_list(c: Cursor<'_>, expected: Option<usize>) -> Result<Vec<String>> {
     let names = c.each(|e| identifier(e, true))?;
     if let Some(n) = expected {
         if names.len() != n {
@@ -165,7 +171,7 @@ impl Loader<'_> {
     }
 
     /// A number, or an expression string over the names with the given roles.
-    fn expr(&mut self, c: Cursor<'_>, roles: &[Role]) -> Result<Id> {
+    pub(super) fn expr(&mut self, c: Cursor<'_>, roles: &[Role]) -> Result<Id> {
         if c.value.is_number() {
             let v = c.number()?;
             return Ok(self.graph.constant(v));
@@ -200,14 +206,27 @@ impl Loader<'_> {
     /// Declares the arm joints (first in q) and their velocity inputs; returns the arm kind.
     fn arm_joints(&mut self, c: Cursor<'_>) -> Result<String> {
         let kind = c.field("kind", |k| k.str().map(str::to_string))?;
-        match kind.as_str() {
-            "planar" => c.only(&["kind", "joints", "mount", "mount_angle"])?,
-            "custom" => c.only(&["kind", "joints"])?,
-            other => {
-                return Err(c.error(format!("unknown arm kind `{other}` (known: planar, custom)")));
+        let allowed: &[&str] = match kind.as_str() {
+            "planar" => {
+                c.only(&["kind", "joints", "mount", "mount_angle"])?;
+                &["name", "length", "input"]
             }
-        }
-        let allowed: &[&str] = if kind == "planar" { &["name", "length", "input"] } else { &["name", "input"] };
+            "dh" => {
+                c.only(&["kind", "joints", "convention", "mount", "mount_rpy", "tool"])?;
+                &["name", "input", "type", "a", "alpha", "d", "theta"]
+            }
+            "custom" => {
+                c.only(&["kind", "joints"])?;
+                &["name", "input"]
+            }
+            other => {
+                let hint = closest(other, &["planar", "dh", "custom"])
+                    .map_or(String::new(), |s| format!("; did you mean `{s}`?"));
+                return c.field("kind", |k| {
+                    Err(k.error(format!("unknown arm kind `{other}` (known: planar, dh, custom){hint}")))
+                });
+            }
+        };
         c.field("joints", |j| {
             j.each(|joint| {
                 joint.only(allowed)?;
@@ -228,7 +247,7 @@ impl Loader<'_> {
         Ok(kind)
     }
 
-    fn declare_base(&mut self, c: Cursor<'_>, pose: &[String], steering: &[String]) -> Result<()> {
+    pub(super) fn declare_base(&mut self, c: Cursor<'_>, pose: &[String], steering: &[String]) -> Result<()> {
         let nm = self.arm.len();
         for name in pose {
             let index = nm + self.pose.len();
@@ -243,7 +262,7 @@ impl Loader<'_> {
         Ok(())
     }
 
-    fn declare_inputs(&mut self, c: Cursor<'_>, drive: &[String], steer: &[String]) -> Result<()> {
+    pub(super) fn declare_inputs(&mut self, c: Cursor<'_>, drive: &[String], steer: &[String]) -> Result<()> {
         for name in drive {
             let v = self.declare(c, name, SymKind::DriveInput(self.drive_inputs.len()), Role::Input)?;
             self.drive_inputs.push(v);
@@ -253,205 +272,6 @@ impl Loader<'_> {
             self.steer_inputs.push(v);
         }
         Ok(())
-    }
-
-    /// Declares pose, steering and base inputs; returns the kind, the body frame if the
-    /// kind defines one, and the columns of G_p.
-    fn base(&mut self, c: Cursor<'_>) -> Result<(String, Option<Frame>, Vec<Vec<Id>>)> {
-        let kind = c.field("kind", |k| k.str().map(str::to_string))?;
-        match kind.as_str() {
-            "car_like" => self.car_like(c).map(|(f, g)| (kind, Some(f), g)),
-            "custom" => self.custom_base(c).map(|(f, g)| (kind, f, g)),
-            other => {
-                Err(c.field("kind", |k| Ok(k.error(format!("unknown base kind `{other}` (known: car_like, custom)"))))?)
-            }
-        }
-    }
-
-    /// Car-like base (paper Sect. V): reference point at the middle of the rear axle,
-    /// front steering wheel at `wheelbase` along the body axis.
-    fn car_like(&mut self, c: Cursor<'_>) -> Result<(Frame, Vec<Vec<Id>>)> {
-        c.only(&["kind", "drive", "wheelbase", "pose", "steering", "drive_input", "steering_input"])?;
-        let front = c.field("drive", |d| match d.str()? {
-            "front" => Ok(true),
-            "rear" => Ok(false),
-            other => Err(d.error(format!("unknown drive `{other}` (expected `front` or `rear`)"))),
-        })?;
-        let default = |names: &[&str]| names.iter().map(|n| n.to_string()).collect::<Vec<_>>();
-        let pose = c.optional("pose", |p| names_list(p, Some(3)))?.unwrap_or_else(|| default(&["x", "y", "theta"]));
-        let steering = c.optional("steering", |s| Ok(vec![identifier(s, true)?]))?.unwrap_or_else(|| default(&["phi"]));
-        let drive = c.optional("drive_input", |s| Ok(vec![identifier(s, true)?]))?.unwrap_or_else(|| default(&["v"]));
-        let steer =
-            c.optional("steering_input", |s| Ok(vec![identifier(s, true)?]))?.unwrap_or_else(|| default(&["omega"]));
-        self.declare_base(c, &pose, &steering)?;
-        self.declare_inputs(c, &drive, &steer)?;
-        let wheelbase = c.field("wheelbase", |w| self.expr(w, PARAMS))?;
-
-        let g = &mut self.graph;
-        let (x, y, theta, phi) = (self.pose[0].node, self.pose[1].node, self.pose[2].node, self.steering[0].node);
-        let (ct, st) = (g.call(Func::Cos, theta), g.call(Func::Sin, theta));
-        let (cp, sp) = (g.call(Func::Cos, phi), g.call(Func::Sin, phi));
-        let column = if front {
-            // The front wheel drives: the body moves with cos φ of the wheel speed.
-            vec![g.mul(ct, cp), g.mul(st, cp), g.div(sp, wheelbase)]
-        } else {
-            let tp = g.call(Func::Tan, phi);
-            vec![ct, st, g.div(tp, wheelbase)]
-        };
-        // Rear wheel at the reference point along the body; front wheel ℓ ahead, turned by φ.
-        let (dx, dy) = (g.mul(wheelbase, ct), g.mul(wheelbase, st));
-        let front = [g.add(x, dx), g.add(y, dy), g.add(theta, phi)];
-        self.sketch.body = Some(([x, y, theta], wheelbase));
-        self.sketch.wheels = vec![[x, y, theta], front];
-        Ok((Frame { x, y, heading: theta }, vec![column]))
-    }
-
-    fn custom_base(&mut self, c: Cursor<'_>) -> Result<(Option<Frame>, Vec<Vec<Id>>)> {
-        c.only(&["kind", "pose", "steering", "drive_inputs", "steering_inputs", "gp_columns", "frame"])?;
-        let pose = c.field("pose", |p| names_list(p, None))?;
-        let steering = c.field("steering", |p| names_list(p, None))?;
-        let drive = c.field("drive_inputs", |p| names_list(p, None))?;
-        let steer = c.field("steering_inputs", |p| names_list(p, Some(steering.len())))?;
-        if pose.is_empty() {
-            return c.field("pose", |p| Err(p.error("a base needs at least one pose variable")));
-        }
-        if steering.is_empty() {
-            return c.field("steering", |p| Err(p.error("this version needs at least one steering angle")));
-        }
-        if drive.is_empty() {
-            return c.field("drive_inputs", |p| Err(p.error("a base needs at least one driving input")));
-        }
-        self.declare_base(c, &pose, &steering)?;
-        self.declare_inputs(c, &drive, &steer)?;
-        let columns = c.field("gp_columns", |cols| {
-            let columns = cols.each(|col| {
-                let entries = col.each(|e| self.expr(e, BASE_STATE))?;
-                if entries.len() != pose.len() {
-                    return Err(col.error(format!(
-                        "a column of G_p has one entry per pose variable ({}), found {}",
-                        pose.len(),
-                        entries.len()
-                    )));
-                }
-                Ok(entries)
-            })?;
-            if columns.len() != drive.len() {
-                return Err(cols.error(format!(
-                    "G_p has one column per driving input ({}), found {}",
-                    drive.len(),
-                    columns.len()
-                )));
-            }
-            Ok(columns)
-        })?;
-        let frame = c.optional("frame", |f| {
-            let e = f.each(|e| self.expr(e, BASE_STATE))?;
-            match e[..] {
-                [x, y, heading] => Ok(Frame { x, y, heading }),
-                _ => Err(f.error("expected three expressions: x, y and heading of the body frame")),
-            }
-        })?;
-        Ok((frame, columns))
-    }
-
-    /// End-effector position and orientation in the world plane, for arms that define them.
-    fn arm_geometry(&mut self, c: Cursor<'_>, frame: Option<&Frame>) -> Result<Option<[Id; 3]>> {
-        if c.field("kind", |k| k.str().map(|s| s != "planar"))? {
-            return Ok(None);
-        }
-        let Some(frame) = frame else {
-            return Err(c.error("a planar arm needs a base with a body frame (custom bases: give `base.frame`)"));
-        };
-        let mount = c.optional("mount", |m| {
-            let e = m.each(|e| self.expr(e, PARAMS))?;
-            match e[..] {
-                [x, y] => Ok([x, y]),
-                _ => Err(m.error("expected the mount point [x, y] in the base frame")),
-            }
-        })?;
-        let mount = mount.unwrap_or_else(|| [self.graph.zero(), self.graph.zero()]);
-        let mount_angle = c.optional("mount_angle", |a| self.expr(a, PARAMS))?.unwrap_or_else(|| self.graph.zero());
-        let lengths = c.field("joints", |j| j.each(|joint| joint.field("length", |l| self.expr(l, PARAMS))))?;
-
-        // Point in the base frame: mount + Σ ℓ_k (cos α_k, sin α_k), α_k = mount angle + θ_1 + … + θ_k.
-        let g = &mut self.graph;
-        let (ct, st) = (g.call(Func::Cos, frame.heading), g.call(Func::Sin, frame.heading));
-        // A point of the base frame in the world plane: (x, y) + R(θ) (px, py).
-        let world = |g: &mut Graph, px: Id, py: Id| {
-            let (a, b) = (g.mul(ct, px), g.mul(st, py));
-            let rx = g.sub(a, b);
-            let (a, b) = (g.mul(st, px), g.mul(ct, py));
-            let ry = g.add(a, b);
-            [g.add(frame.x, rx), g.add(frame.y, ry)]
-        };
-        let (mut px, mut py, mut angle) = (mount[0], mount[1], mount_angle);
-        let mut links = vec![world(g, px, py)];
-        for (joint, length) in self.arm.iter().zip(lengths) {
-            angle = g.add(angle, joint.node);
-            let (ca, sa) = (g.call(Func::Cos, angle), g.call(Func::Sin, angle));
-            let dx = g.mul(length, ca);
-            let dy = g.mul(length, sa);
-            px = g.add(px, dx);
-            py = g.add(py, dy);
-            links.push(world(g, px, py));
-        }
-        let [x, y] = links[links.len() - 1];
-        let heading = g.add(frame.heading, angle);
-        self.sketch.links = links;
-        Ok(Some([x, y, heading]))
-    }
-
-    fn task(&mut self, c: Cursor<'_>, end_effector: Option<&[Id; 3]>) -> Result<(String, Vec<Output>)> {
-        let kind = c.field("kind", |k| k.str().map(str::to_string))?;
-        let outputs = match kind.as_str() {
-            "planar_position" => {
-                c.only(&["kind"])?;
-                let Some(ee) = end_effector else {
-                    return Err(c.error("task `planar_position` needs an arm of kind `planar`"));
-                };
-                vec![Output { name: "x_ee".into(), expr: ee[0] }, Output { name: "y_ee".into(), expr: ee[1] }]
-            }
-            "custom" => {
-                c.only(&["kind", "outputs"])?;
-                let outputs = c.field("outputs", |o| {
-                    o.each(|out| {
-                        out.only(&["name", "expr"])?;
-                        let name = out.field("name", |n| identifier(n, true))?;
-                        let expr = out.field("expr", |e| self.expr(e, CONFIGURATION))?;
-                        Ok((Output { name, expr }, out.path()))
-                    })
-                })?;
-                if outputs.is_empty() {
-                    return c.field("outputs", |o| Err(o.error("a task needs at least one output")));
-                }
-                for (i, (out, _)) in outputs.iter().enumerate() {
-                    if outputs[..i].iter().any(|(o, _)| o.name == out.name) {
-                        return c
-                            .field("outputs", |o| Err(o.error(format!("task output `{}` is named twice", out.name))));
-                    }
-                }
-                outputs.into_iter().map(|(o, _)| o).collect()
-            }
-            other => {
-                return c.field("kind", |k| {
-                    Err(k.error(format!("unknown task kind `{other}` (known: planar_position, custom)")))
-                });
-            }
-        };
-        if outputs.len() > MAX_TASK {
-            return Err(c.error(format!("{} task coordinates; at most {MAX_TASK} are supported", outputs.len())));
-        }
-        // Eq. (3): the task may not depend on the steering angles.
-        for out in &outputs {
-            let steering: Vec<&str> = self.steering.iter().map(|v| v.name.as_str()).collect();
-            if self.graph.depends_on(&[out.expr], |s| steering.contains(&s.name.as_str())) {
-                return Err(c.error(format!(
-                    "task output `{}` depends on a steering angle; the method needs t = f(q_m, p) (paper eq. (3))",
-                    out.name
-                )));
-            }
-        }
-        Ok((kind, outputs))
     }
 }
 

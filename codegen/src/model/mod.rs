@@ -1,8 +1,11 @@
 //! Stage 1: model files (JSON) → validated robots.
 
+mod arm;
+mod base;
 pub mod json;
 pub mod load;
 pub mod robot;
+mod task;
 
 pub use load::load;
-pub use robot::{Dims, Output, Param, Robot, Sketch, Var};
+pub use robot::{Dims, Output, Param, Robot, Sketch, Var, Wheel, WheelAngle};

@@ -50,6 +50,24 @@ impl Sketch {
     }
 }
 
+/// What a wheel's orientation command depends on.
+#[derive(Clone, Debug)]
+pub enum WheelAngle {
+    /// A function of q: the wheel's angle w.r.t. the body axis.
+    Fixed(Id),
+    /// The direction of the centre's body velocity Σ_j u_p,j (v_x, v_y)_j, one pair per
+    /// driving input: the wheel is turned to follow the commanded motion.
+    Follows(Vec<(Id, Id)>),
+}
+
+/// One wheel of a built-in base, for the wheel commands.
+#[derive(Clone, Debug)]
+pub struct Wheel {
+    pub angle: WheelAngle,
+    /// For a `Fixed` wheel, its rolling speed per unit of each driving input.
+    pub speed: Vec<Id>,
+}
+
 /// A robot as the paper models it: q = (q_m, p, φ), q̇_m = u_m, ṗ = G_p(q_b) u_p, φ̇ = u_φ,
 /// and a task t = f(q_m, p).
 #[derive(Clone, Debug)]
@@ -77,6 +95,8 @@ pub struct Robot {
     pub gp_columns: Vec<Vec<Id>>,
     pub task: Vec<Output>,
     pub sketch: Sketch,
+    /// The wheels of a built-in base (empty for custom bases).
+    pub wheels: Vec<Wheel>,
 }
 
 impl Robot {

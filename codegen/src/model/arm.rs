@@ -1,0 +1,233 @@
+//! Arms: the geometry of the end effector over q_m and the base pose.
+//!
+//! `planar` chains turn about the vertical in the plane of the base; `dh` chains are spatial
+//! serial chains of revolute and prismatic joints in Denavit–Hartenberg parameters (standard
+//! or modified), mounted at a pose on the base. The base frame sits on the ground plane at
+//! (x, y, 0), turned by the heading about the vertical.
+
+use super::json::Cursor;
+use super::load::{Frame, Loader, PARAMS};
+use crate::error::Result;
+use crate::expr::{Func, Graph, Id};
+
+/// The end effector in the world, as expressions of q.
+pub(super) struct EndEffector {
+    pub position: [Id; 3],
+    /// World rotation matrix (rows), for spatial arms.
+    pub rotation: Option<[[Id; 3]; 3]>,
+    /// Heading in the plane, for planar arms: the sum of the angles (no atan2 needed).
+    pub heading: Option<Id>,
+}
+
+/// A frame in the world: the columns of its rotation and its origin.
+#[derive(Clone, Copy)]
+struct Pose {
+    axes: [[Id; 3]; 3],
+    origin: [Id; 3],
+}
+
+/// cos and sin of an angle; at constant multiples of π/2 exactly 0 and ±1, so that a twist
+/// α = π/2 written in decimals leaves no 6e-17 terms in the generated code.
+fn cos_sin(g: &mut Graph, angle: Id) -> (Id, Id) {
+    if let Some(v) = g.as_const(angle) {
+        let quarter = v / std::f64::consts::FRAC_PI_2;
+        if (quarter - quarter.round()).abs() < 1e-12 {
+            let (c, s) = match (quarter.round() as i64).rem_euclid(4) {
+                0 => (1.0, 0.0),
+                1 => (0.0, 1.0),
+                2 => (-1.0, 0.0),
+                _ => (0.0, -1.0),
+            };
+            return (g.constant(c), g.constant(s));
+        }
+    }
+    (g.call(Func::Cos, angle), g.call(Func::Sin, angle))
+}
+
+fn combine(g: &mut Graph, a: [Id; 3], ka: Id, b: [Id; 3], kb: Id) -> [Id; 3] {
+    std::array::from_fn(|i| {
+        let (x, y) = (g.mul(a[i], ka), g.mul(b[i], kb));
+        g.add(x, y)
+    })
+}
+
+impl Pose {
+    /// Rotation about the frame's own axis `k` (0 = x, 1 = y, 2 = z).
+    fn rotate(mut self, g: &mut Graph, k: usize, angle: Id) -> Pose {
+        let (c, s) = cos_sin(g, angle);
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let ms = g.neg(s);
+        let (ai, aj) = (self.axes[i], self.axes[j]);
+        self.axes[i] = combine(g, ai, c, aj, s);
+        self.axes[j] = combine(g, ai, ms, aj, c);
+        self
+    }
+
+    /// Translation along the frame's own axis `k`.
+    fn translate(mut self, g: &mut Graph, k: usize, distance: Id) -> Pose {
+        for i in 0..3 {
+            let d = g.mul(self.axes[k][i], distance);
+            self.origin[i] = g.add(self.origin[i], d);
+        }
+        self
+    }
+}
+
+impl Loader<'_> {
+    /// The end effector of a `planar` or `dh` arm (none for `custom`).
+    pub(super) fn arm_geometry(&mut self, c: Cursor<'_>, frame: Option<&Frame>) -> Result<Option<EndEffector>> {
+        let kind = c.field("kind", |k| k.str().map(str::to_string))?;
+        if kind == "custom" {
+            return Ok(None);
+        }
+        let Some(frame) = frame else {
+            return Err(
+                c.error(format!("a {kind} arm needs a base with a body frame (custom bases: give `base.frame`)"))
+            );
+        };
+        if kind == "dh" {
+            return self.dh_arm(c, frame).map(Some);
+        }
+        self.planar_arm(c, frame).map(Some)
+    }
+
+    fn planar_arm(&mut self, c: Cursor<'_>, frame: &Frame) -> Result<EndEffector> {
+        let mount = c.optional("mount", |m| {
+            let e = m.each(|e| self.expr(e, PARAMS))?;
+            match e[..] {
+                [x, y] => Ok([x, y]),
+                _ => Err(m.error("expected the mount point [x, y] in the base frame")),
+            }
+        })?;
+        let mount = mount.unwrap_or_else(|| [self.graph.zero(), self.graph.zero()]);
+        let mount_angle = c.optional("mount_angle", |a| self.expr(a, PARAMS))?.unwrap_or_else(|| self.graph.zero());
+        let lengths = c.field("joints", |j| j.each(|joint| joint.field("length", |l| self.expr(l, PARAMS))))?;
+
+        // Point in the base frame: mount + Σ ℓ_k (cos α_k, sin α_k), α_k = mount angle + θ_1 + … + θ_k.
+        let g = &mut self.graph;
+        let (ct, st) = (g.call(Func::Cos, frame.heading), g.call(Func::Sin, frame.heading));
+        // A point of the base frame in the world plane: (x, y) + R(θ) (px, py).
+        let world = |g: &mut Graph, px: Id, py: Id| {
+            let (a, b) = (g.mul(ct, px), g.mul(st, py));
+            let rx = g.sub(a, b);
+            let (a, b) = (g.mul(st, px), g.mul(ct, py));
+            let ry = g.add(a, b);
+            [g.add(frame.x, rx), g.add(frame.y, ry)]
+        };
+        let (mut px, mut py, mut angle) = (mount[0], mount[1], mount_angle);
+        let mut links = vec![world(g, px, py)];
+        for (joint, length) in self.arm.iter().zip(lengths) {
+            angle = g.add(angle, joint.node);
+            let (ca, sa) = (g.call(Func::Cos, angle), g.call(Func::Sin, angle));
+            let dx = g.mul(length, ca);
+            let dy = g.mul(length, sa);
+            px = g.add(px, dx);
+            py = g.add(py, dy);
+            links.push(world(g, px, py));
+        }
+        let [x, y] = links[links.len() - 1];
+        let heading = g.add(frame.heading, angle);
+        self.sketch.links = links;
+        Ok(EndEffector { position: [x, y, g.zero()], rotation: None, heading: Some(heading) })
+    }
+
+    /// A Denavit–Hartenberg chain. Standard: A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i);
+    /// modified (Craig): A_i = Rx(α_i) Tx(a_i) Rz(θ_i) Tz(d_i). A revolute joint adds its
+    /// variable to θ_i, a prismatic one to d_i. The mount is `[x, y, z]` in the base frame
+    /// and `mount_rpy` = (roll, pitch, yaw): R = Rz(yaw) Ry(pitch) Rx(roll); the end effector
+    /// is at `tool` = [x, y, z] in the last frame.
+    fn dh_arm(&mut self, c: Cursor<'_>, frame: &Frame) -> Result<EndEffector> {
+        let modified = c.optional("convention", |k| match k.str()? {
+            "standard" => Ok(false),
+            "modified" => Ok(true),
+            other => Err(k.error(format!("unknown convention `{other}` (expected `standard` or `modified`)"))),
+        })?;
+        let modified = modified.unwrap_or(false);
+        let mount = c.optional("mount", |m| {
+            let e = m.each(|e| self.expr(e, PARAMS))?;
+            match e[..] {
+                [x, y, z] => Ok([x, y, z]),
+                _ => Err(m.error("expected the mount point [x, y, z] in the base frame")),
+            }
+        })?;
+        let rpy = c.optional("mount_rpy", |m| {
+            let e = m.each(|e| self.expr(e, PARAMS))?;
+            match e[..] {
+                [r, p, y] => Ok([r, p, y]),
+                _ => Err(m.error("expected [roll, pitch, yaw] of the mount")),
+            }
+        })?;
+        let tool = c.optional("tool", |m| {
+            let e = m.each(|e| self.expr(e, PARAMS))?;
+            match e[..] {
+                [x, y, z] => Ok([x, y, z]),
+                _ => Err(m.error("expected the tool point [x, y, z] in the last joint's frame")),
+            }
+        })?;
+        let tool = tool.unwrap_or_else(|| [self.graph.zero(); 3]);
+        struct Row {
+            prismatic: bool,
+            a: Id,
+            alpha: Id,
+            d: Id,
+            theta: Id,
+        }
+        let rows = c.field("joints", |j| {
+            j.each(|joint| {
+                let prismatic = joint
+                    .optional("type", |t| match t.str()? {
+                        "revolute" => Ok(false),
+                        "prismatic" => Ok(true),
+                        other => {
+                            Err(t.error(format!("unknown joint type `{other}` (expected `revolute` or `prismatic`)")))
+                        }
+                    })?
+                    .unwrap_or(false);
+                let mut value = |key: &str| -> Result<Id> {
+                    Ok(joint.optional(key, |v| self.expr(v, PARAMS))?.unwrap_or_else(|| self.graph.zero()))
+                };
+                Ok(Row { prismatic, a: value("a")?, alpha: value("alpha")?, d: value("d")?, theta: value("theta")? })
+            })
+        })?;
+
+        let g = &mut self.graph;
+        let (zero, one) = (g.zero(), g.one());
+        let world =
+            Pose { axes: [[one, zero, zero], [zero, one, zero], [zero, zero, one]], origin: [frame.x, frame.y, zero] };
+        let mut pose = world.rotate(g, 2, frame.heading);
+        if let Some(m) = mount {
+            for (k, &d) in m.iter().enumerate() {
+                pose = pose.translate(g, k, d);
+            }
+        }
+        if let Some([roll, pitch, yaw]) = rpy {
+            pose = pose.rotate(g, 2, yaw).rotate(g, 1, pitch).rotate(g, 0, roll);
+        }
+        let planar = |p: &Pose| [p.origin[0], p.origin[1]];
+        let mut links = vec![planar(&pose)];
+        for (row, joint) in rows.iter().zip(&self.arm) {
+            let (theta, d) = if row.prismatic {
+                (row.theta, g.add(row.d, joint.node))
+            } else {
+                (g.add(row.theta, joint.node), row.d)
+            };
+            pose = if modified {
+                pose.rotate(g, 0, row.alpha).translate(g, 0, row.a).rotate(g, 2, theta).translate(g, 2, d)
+            } else {
+                pose.rotate(g, 2, theta).translate(g, 2, d).translate(g, 0, row.a).rotate(g, 0, row.alpha)
+            };
+            links.push(planar(&pose));
+        }
+        // The end effector sits at `tool` in the last frame (default its origin).
+        for (k, &d) in tool.iter().enumerate() {
+            pose = pose.translate(g, k, d);
+        }
+        if tool.iter().any(|&d| g.as_const(d) != Some(0.0)) {
+            links.push(planar(&pose));
+        }
+        self.sketch.links = links;
+        // Rows of R from its columns.
+        let rotation = std::array::from_fn(|i| std::array::from_fn(|j| pose.axes[j][i]));
+        Ok(EndEffector { position: pose.origin, rotation: Some(rotation), heading: None })
+    }
+}

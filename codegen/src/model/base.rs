@@ -1,0 +1,378 @@
+//! Bases: pose p, steering angles φ, driving inputs u_p and G_p(p, φ) for each built-in kind.
+//!
+//! Every built-in kind is written in the body frame: a list of wheels (centre and orientation
+//! relative to the body axis) and, per driving input, the body twist (forward, lateral, yaw
+//! rate) it produces. The world columns of G_p, the drawn wheels and the wheel commands all
+//! follow from that one description (docs/bases.md derives each kind).
+
+use super::json::Cursor;
+use super::load::{names_list, Frame, Loader, BASE_STATE, PARAMS};
+use super::robot::{Wheel, WheelAngle};
+use crate::error::Result;
+use crate::expr::{Func, Graph, Id};
+
+/// A wheel in the body frame: centre (x, y) and orientation w.r.t. the body axis.
+struct BodyWheel {
+    x: Id,
+    y: Id,
+    /// Orientation as a function of the configuration, or, for a wheel whose orientation
+    /// follows the commanded motion, per driving input the twist it must roll along.
+    angle: Angle,
+}
+
+enum Angle {
+    /// Orientation over q (fixed, a steering angle, or a function of the steering angles).
+    Of(Id),
+    /// Orientation of the velocity of the wheel centre under the commanded u_p.
+    FollowsMotion,
+}
+
+/// Body velocity (forward, lateral, yaw rate) of one unit of a driving input, body frame.
+type Twist = [Id; 3];
+
+/// A base in body terms.
+struct BodyModel {
+    twists: Vec<Twist>,
+    wheels: Vec<BodyWheel>,
+}
+
+/// The known base kinds, for messages.
+const KINDS: &str = "car_like, cycab_like, justin_like, differential_drive, custom";
+
+fn default_names(names: &[&str]) -> Vec<String> {
+    names.iter().map(|n| n.to_string()).collect()
+}
+
+impl Loader<'_> {
+    /// Declares pose, steering and base inputs; returns the kind, the body frame if the
+    /// kind defines one, and the columns of G_p.
+    pub(super) fn base(&mut self, c: Cursor<'_>) -> Result<(String, Option<Frame>, Vec<Vec<Id>>)> {
+        let kind = c.field("kind", |k| k.str().map(str::to_string))?;
+        let body = match kind.as_str() {
+            "car_like" => self.car_like(c)?,
+            "cycab_like" => self.cycab_like(c)?,
+            "justin_like" => self.justin_like(c)?,
+            "differential_drive" => self.differential_drive(c)?,
+            "custom" => return self.custom_base(c).map(|(f, g)| (kind, f, g)),
+            other => {
+                let hint = super::json::closest(other, &KINDS.split(", ").collect::<Vec<_>>())
+                    .map_or(String::new(), |s| format!("; did you mean `{s}`?"));
+                return c
+                    .field("kind", |k| Err(k.error(format!("unknown base kind `{other}` (known: {KINDS}){hint}"))));
+            }
+        };
+        let (frame, columns) = self.place(body);
+        Ok((kind, Some(frame), columns))
+    }
+
+    /// Names of pose, steering and inputs, with defaults, declared in that order.
+    fn base_names(&mut self, c: Cursor<'_>, steering: &[&str], drive: &[&str], steer_inputs: &[&str]) -> Result<()> {
+        let pose =
+            c.optional("pose", |p| names_list(p, Some(3)))?.unwrap_or_else(|| default_names(&["x", "y", "theta"]));
+        let one_or_list = |c: Cursor<'_>, n: usize| {
+            if n == 1 && c.value.is_string() {
+                Ok(vec![super::load::identifier(c, true)?])
+            } else {
+                names_list(c, Some(n))
+            }
+        };
+        let key = |single: &'static str, many: &'static str, n: usize| if n == 1 { single } else { many };
+        let steering_names = c
+            .optional(key("steering", "steering", steering.len()), |s| one_or_list(s, steering.len()))?
+            .unwrap_or_else(|| default_names(steering));
+        let drive_names = c
+            .optional(key("drive_input", "drive_inputs", drive.len()), |s| one_or_list(s, drive.len()))?
+            .unwrap_or_else(|| default_names(drive));
+        let steer_names = c
+            .optional(key("steering_input", "steering_inputs", steer_inputs.len()), |s| {
+                one_or_list(s, steer_inputs.len())
+            })?
+            .unwrap_or_else(|| default_names(steer_inputs));
+        self.declare_base(c, &pose, &steering_names)?;
+        self.declare_inputs(c, &drive_names, &steer_names)
+    }
+
+    /// `drive: "front" | "rear"`: true for front.
+    fn front_drive(c: Cursor<'_>) -> Result<bool> {
+        c.field("drive", |d| match d.str()? {
+            "front" => Ok(true),
+            "rear" => Ok(false),
+            other => Err(d.error(format!("unknown drive `{other}` (expected `front` or `rear`)"))),
+        })
+    }
+
+    /// Car-like base (paper Sect. II type 1, Sect. V): reference point at the middle of the
+    /// rear axle, front steering wheel at `wheelbase` ℓ along the body axis.
+    fn car_like(&mut self, c: Cursor<'_>) -> Result<BodyModel> {
+        c.only(&["kind", "drive", "wheelbase", "pose", "steering", "drive_input", "steering_input"])?;
+        let front = Self::front_drive(c)?;
+        self.base_names(c, &["phi"], &["v"], &["omega"])?;
+        let l = c.field("wheelbase", |w| self.expr(w, PARAMS))?;
+        let g = &mut self.graph;
+        let phi = self.steering[0].node;
+        let (cp, sp) = (g.call(Func::Cos, phi), g.call(Func::Sin, phi));
+        let zero = g.zero();
+        let twist = if front {
+            // The front wheel drives: the body moves with cos φ of the wheel speed.
+            [cp, zero, g.div(sp, l)]
+        } else {
+            let one = g.one();
+            let tp = g.call(Func::Tan, phi);
+            [one, zero, g.div(tp, l)]
+        };
+        let wheels = vec![
+            BodyWheel { x: zero, y: zero, angle: Angle::Of(zero) },
+            BodyWheel { x: l, y: zero, angle: Angle::Of(phi) },
+        ];
+        self.sketch_length = Some(l);
+        Ok(BodyModel { twists: vec![twist], wheels })
+    }
+
+    /// Cycab-like base (type 2): steering wheels at `front_axle` ahead of and `rear_axle`
+    /// behind the reference point, one of them driven.
+    fn cycab_like(&mut self, c: Cursor<'_>) -> Result<BodyModel> {
+        c.only(&["kind", "drive", "front_axle", "rear_axle", "pose", "steering", "drive_input", "steering_inputs"])?;
+        let front = Self::front_drive(c)?;
+        self.base_names(c, &["phi_f", "phi_r"], &["v"], &["omega_f", "omega_r"])?;
+        let a = c.field("front_axle", |w| self.expr(w, PARAMS))?;
+        let b = c.field("rear_axle", |w| self.expr(w, PARAMS))?;
+        let g = &mut self.graph;
+        let zero = g.zero();
+        let minus_b = g.neg(b);
+        let (phi_f, phi_r) = (self.steering[0].node, self.steering[1].node);
+        let wheels = vec![
+            BodyWheel { x: a, y: zero, angle: Angle::Of(phi_f) },
+            BodyWheel { x: minus_b, y: zero, angle: Angle::Of(phi_r) },
+        ];
+        let (driven, other) = if front { (0, 1) } else { (1, 0) };
+        let twist = two_wheel_twist(g, &wheels, driven, other);
+        self.sketch_length = Some(g.add(a, b));
+        Ok(BodyModel { twists: vec![twist], wheels })
+    }
+
+    /// Justin-like base (type 3): three or more steering wheels anywhere on the body. With
+    /// `steered: 2`, wheels 1 and 2 are steered independently and wheel 1 drives (μ_φ = 2,
+    /// μ_p = 1); every other wheel is turned towards the instantaneous centre of rotation.
+    /// With `steered: 1`, wheel 1 is steered and driven and the body also turns about it
+    /// (μ_φ = 1, μ_p = 2: forward speed v of wheel 1 and yaw rate ω); the other wheels follow
+    /// the commanded motion.
+    fn justin_like(&mut self, c: Cursor<'_>) -> Result<BodyModel> {
+        c.only(&[
+            "kind",
+            "steered",
+            "wheels",
+            "pose",
+            "steering",
+            "drive_input",
+            "drive_inputs",
+            "steering_input",
+            "steering_inputs",
+        ])?;
+        let steered = c.field("steered", |s| match s.number()? {
+            1.0 => Ok(1),
+            2.0 => Ok(2),
+            _ => Err(s.error("expected 1 or 2 independently steered wheels")),
+        })?;
+        let positions = c.field("wheels", |w| {
+            let list = w.each(|e| {
+                e.only(&["x", "y"])?;
+                Ok((e.field("x", |x| self.expr(x, PARAMS))?, e.field("y", |y| self.expr(y, PARAMS))?))
+            })?;
+            if list.len() < 3 {
+                return Err(w.error(format!("a Justin-like base has at least 3 wheels, found {}", list.len())));
+            }
+            Ok(list)
+        })?;
+        if steered == 2 {
+            self.base_names(c, &["phi_1", "phi_2"], &["v"], &["omega_1", "omega_2"])?;
+        } else {
+            self.base_names(c, &["phi"], &["v", "omega"], &["omega_phi"])?;
+        }
+        let g = &mut self.graph;
+        let mut wheels: Vec<BodyWheel> = positions
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y))| {
+                let angle = if i < steered { Angle::Of(self.steering[i].node) } else { Angle::FollowsMotion };
+                BodyWheel { x, y, angle }
+            })
+            .collect();
+        let twists = if steered == 2 {
+            let twist = two_wheel_twist(g, &wheels, 0, 1);
+            // Per unit drive the motion depends on φ only: so do the dependent orientations.
+            for wheel in &mut wheels[2..] {
+                let (vx, vy) = wheel_velocity(g, &twist, wheel.x, wheel.y);
+                wheel.angle = Angle::Of(g.atan2(vy, vx));
+            }
+            vec![twist]
+        } else {
+            // Forward speed of wheel 1 along its heading, and yaw rate about its centre.
+            let phi = self.steering[0].node;
+            let (cp, sp) = (g.call(Func::Cos, phi), g.call(Func::Sin, phi));
+            let (x1, y1) = (wheels[0].x, wheels[0].y);
+            let zero = g.zero();
+            let one = g.one();
+            let minus_x1 = g.neg(x1);
+            vec![[cp, sp, zero], [y1, minus_x1, one]]
+        };
+        Ok(BodyModel { twists, wheels })
+    }
+
+    /// Differential drive: two fixed wheels on one axle, `track` apart, centred on the
+    /// reference point (μ_φ = 0); inputs forward speed v and yaw rate ω.
+    fn differential_drive(&mut self, c: Cursor<'_>) -> Result<BodyModel> {
+        c.only(&["kind", "track", "pose", "drive_inputs"])?;
+        self.base_names(c, &[], &["v", "omega"], &[])?;
+        let track = c.field("track", |w| self.expr(w, PARAMS))?;
+        let g = &mut self.graph;
+        let (zero, one) = (g.zero(), g.one());
+        let half = g.constant(0.5);
+        let y = g.mul(half, track);
+        let minus_y = g.neg(y);
+        let wheels = vec![
+            BodyWheel { x: zero, y, angle: Angle::Of(zero) },
+            BodyWheel { x: zero, y: minus_y, angle: Angle::Of(zero) },
+        ];
+        self.sketch_length = Some(track);
+        Ok(BodyModel { twists: vec![[one, zero, zero], [zero, zero, one]], wheels })
+    }
+
+    /// The body model in the world plane: G_p's columns R(θ) (v_x, v_y) and ω, the drawn
+    /// wheels, and each wheel's commands (orientation and rolling speed).
+    fn place(&mut self, body: BodyModel) -> (Frame, Vec<Vec<Id>>) {
+        let g = &mut self.graph;
+        let (x, y, theta) = (self.pose[0].node, self.pose[1].node, self.pose[2].node);
+        let (ct, st) = (g.call(Func::Cos, theta), g.call(Func::Sin, theta));
+        let rotate = |g: &mut Graph, px: Id, py: Id| {
+            let (a, b) = (g.mul(ct, px), g.mul(st, py));
+            let (c, d) = (g.mul(st, px), g.mul(ct, py));
+            (g.sub(a, b), g.add(c, d))
+        };
+        let columns: Vec<Vec<Id>> = body
+            .twists
+            .iter()
+            .map(|&[vx, vy, w]| {
+                let (wx, wy) = rotate(g, vx, vy);
+                vec![wx, wy, w]
+            })
+            .collect();
+        for wheel in &body.wheels {
+            let (dx, dy) = rotate(g, wheel.x, wheel.y);
+            let centre = [g.add(x, dx), g.add(y, dy)];
+            // A wheel whose orientation follows the motion is drawn straight: its
+            // orientation needs u_p (see `wheel_angles`).
+            let angle = match wheel.angle {
+                Angle::Of(a) => a,
+                Angle::FollowsMotion => g.zero(),
+            };
+            self.sketch.wheels.push([centre[0], centre[1], g.add(theta, angle)]);
+            // Rolling speed along the wheel: its heading times the centre's body velocity.
+            let velocities: Vec<(Id, Id)> =
+                body.twists.iter().map(|t| wheel_velocity(g, t, wheel.x, wheel.y)).collect();
+            let (angle, speed) = match wheel.angle {
+                Angle::Of(a) => {
+                    let (ca, sa) = (g.call(Func::Cos, a), g.call(Func::Sin, a));
+                    let speed = velocities
+                        .iter()
+                        .map(|&(vx, vy)| {
+                            let (p, q) = (g.mul(ca, vx), g.mul(sa, vy));
+                            g.add(p, q)
+                        })
+                        .collect();
+                    (WheelAngle::Fixed(a), speed)
+                }
+                Angle::FollowsMotion => (WheelAngle::Follows(velocities.clone()), Vec::new()),
+            };
+            self.wheels.push(Wheel { angle, speed });
+        }
+        self.sketch.body = Some(([x, y, theta], self.sketch_length.unwrap_or_else(|| g.zero())));
+        (Frame { x, y, heading: theta }, columns)
+    }
+
+    pub(super) fn custom_base(&mut self, c: Cursor<'_>) -> Result<(Option<Frame>, Vec<Vec<Id>>)> {
+        c.only(&["kind", "pose", "steering", "drive_inputs", "steering_inputs", "gp_columns", "frame", "wheels"])?;
+        let pose = c.field("pose", |p| names_list(p, None))?;
+        let steering = c.field("steering", |p| names_list(p, None))?;
+        let drive = c.field("drive_inputs", |p| names_list(p, None))?;
+        let steer = c.field("steering_inputs", |p| names_list(p, Some(steering.len())))?;
+        if pose.is_empty() {
+            return c.field("pose", |p| Err(p.error("a base needs at least one pose variable")));
+        }
+        if drive.is_empty() {
+            return c.field("drive_inputs", |p| Err(p.error("a base needs at least one driving input")));
+        }
+        self.declare_base(c, &pose, &steering)?;
+        self.declare_inputs(c, &drive, &steer)?;
+        let columns = c.field("gp_columns", |cols| {
+            let columns = cols.each(|col| {
+                let entries = col.each(|e| self.expr(e, BASE_STATE))?;
+                if entries.len() != pose.len() {
+                    return Err(col.error(format!(
+                        "a column of G_p has one entry per pose variable ({}), found {}",
+                        pose.len(),
+                        entries.len()
+                    )));
+                }
+                Ok(entries)
+            })?;
+            if columns.len() != drive.len() {
+                return Err(cols.error(format!(
+                    "G_p has one column per driving input ({}), found {}",
+                    drive.len(),
+                    columns.len()
+                )));
+            }
+            Ok(columns)
+        })?;
+        let frame = c.optional("frame", |f| {
+            let e = f.each(|e| self.expr(e, BASE_STATE))?;
+            match e[..] {
+                [x, y, heading] => Ok(Frame { x, y, heading }),
+                _ => Err(f.error("expected three expressions: x, y and heading of the body frame")),
+            }
+        })?;
+        // Wheels in the world plane, [x, y, heading] over the base state: drawn, and their
+        // rolling constraints checked by the test suite like those of the built-in kinds.
+        c.optional("wheels", |w| {
+            w.each(|wheel| {
+                let e = wheel.each(|e| self.expr(e, BASE_STATE))?;
+                match e[..] {
+                    [x, y, heading] => {
+                        self.sketch.wheels.push([x, y, heading]);
+                        Ok(())
+                    }
+                    _ => Err(wheel.error("expected three expressions: x, y and heading of the wheel")),
+                }
+            })
+        })?;
+        Ok((frame, columns))
+    }
+}
+
+/// Body-frame velocity of the point (px, py) under a unit twist.
+fn wheel_velocity(g: &mut Graph, twist: &Twist, px: Id, py: Id) -> (Id, Id) {
+    let [vx, vy, w] = *twist;
+    let (a, b) = (g.mul(w, py), g.mul(w, px));
+    (g.sub(vx, a), g.add(vy, b))
+}
+
+/// The twist of a unit speed of wheel `driven` along its heading, with wheel `other` rolling
+/// without slip: ω = sin(β_d − β_o) / (d_o · (p_d − p_o)), v_origin = d_d − ω J p_d.
+fn two_wheel_twist(g: &mut Graph, wheels: &[BodyWheel], driven: usize, other: usize) -> Twist {
+    let angle = |w: &BodyWheel| match w.angle {
+        Angle::Of(a) => a,
+        Angle::FollowsMotion => unreachable!("both wheels of the twist are steered"),
+    };
+    let (bd, bo) = (angle(&wheels[driven]), angle(&wheels[other]));
+    let (pd, po) = (&wheels[driven], &wheels[other]);
+    let (cd, sd) = (g.call(Func::Cos, bd), g.call(Func::Sin, bd));
+    let (co, so) = (g.call(Func::Cos, bo), g.call(Func::Sin, bo));
+    let diff = g.sub(bd, bo);
+    let num = g.call(Func::Sin, diff);
+    let (dx, dy) = (g.sub(pd.x, po.x), g.sub(pd.y, po.y));
+    let (a, b) = (g.mul(co, dx), g.mul(so, dy));
+    let den = g.add(a, b);
+    let w = g.div(num, den);
+    let (wy, wx) = (g.mul(w, pd.y), g.mul(w, pd.x));
+    [g.add(cd, wy), g.sub(sd, wx), w]
+}

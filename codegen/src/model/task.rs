@@ -1,0 +1,110 @@
+//! Tasks t = f(q_m, p): the built-in geometric kinds over the end effector, and `custom`.
+//!
+//! Orientation in `spatial_pose` is yaw, pitch, roll (Z-Y-X Euler angles of the end-effector
+//! frame in the world): R = Rz(yaw) Ry(pitch) Rx(roll). The representation is singular at
+//! pitch = ±π/2, where yaw and roll are not defined; there `spatial_pose` is not smooth and
+//! a controller must not be asked to go through it.
+
+use super::arm::EndEffector;
+use super::json::{closest, Cursor};
+use super::load::{identifier, Loader, CONFIGURATION, MAX_TASK};
+use super::robot::Output;
+use crate::error::Result;
+use crate::expr::Func;
+
+/// The known task kinds, for messages.
+const TASKS: &str = "planar_position, planar_pose, spatial_position, spatial_pose, custom";
+
+impl Loader<'_> {
+    pub(super) fn task(&mut self, c: Cursor<'_>, end_effector: Option<&EndEffector>) -> Result<(String, Vec<Output>)> {
+        let kind = c.field("kind", |k| k.str().map(str::to_string))?;
+        let outputs = match kind.as_str() {
+            "planar_position" | "planar_pose" | "spatial_position" | "spatial_pose" => {
+                c.only(&["kind"])?;
+                let Some(ee) = end_effector else {
+                    return Err(c.error(format!("task `{kind}` needs an arm of kind `planar` or `dh`")));
+                };
+                self.geometric_task(c, &kind, ee)?
+            }
+            "custom" => {
+                c.only(&["kind", "outputs"])?;
+                let outputs = c.field("outputs", |o| {
+                    o.each(|out| {
+                        out.only(&["name", "expr"])?;
+                        let name = out.field("name", |n| identifier(n, true))?;
+                        let expr = out.field("expr", |e| self.expr(e, CONFIGURATION))?;
+                        Ok((Output { name, expr }, out.path()))
+                    })
+                })?;
+                if outputs.is_empty() {
+                    return c.field("outputs", |o| Err(o.error("a task needs at least one output")));
+                }
+                for (i, (out, _)) in outputs.iter().enumerate() {
+                    if outputs[..i].iter().any(|(o, _)| o.name == out.name) {
+                        return c
+                            .field("outputs", |o| Err(o.error(format!("task output `{}` is named twice", out.name))));
+                    }
+                }
+                outputs.into_iter().map(|(o, _)| o).collect()
+            }
+            other => {
+                return c.field("kind", |k| {
+                    let hint = closest(other, &TASKS.split(", ").collect::<Vec<_>>())
+                        .map_or(String::new(), |s| format!("; did you mean `{s}`?"));
+                    Err(k.error(format!("unknown task kind `{other}` (known: {TASKS}){hint}")))
+                });
+            }
+        };
+        if outputs.len() > MAX_TASK {
+            return Err(c.error(format!("{} task coordinates; at most {MAX_TASK} are supported", outputs.len())));
+        }
+        // Eq. (3): the task may not depend on the steering angles.
+        for out in &outputs {
+            let steering: Vec<&str> = self.steering.iter().map(|v| v.name.as_str()).collect();
+            if self.graph.depends_on(&[out.expr], |s| steering.contains(&s.name.as_str())) {
+                return Err(c.error(format!(
+                    "task output `{}` depends on a steering angle; the method needs t = f(q_m, p) (paper eq. (3))",
+                    out.name
+                )));
+            }
+        }
+        Ok((kind, outputs))
+    }
+
+    fn geometric_task(&mut self, c: Cursor<'_>, kind: &str, ee: &EndEffector) -> Result<Vec<Output>> {
+        let g = &mut self.graph;
+        let [x, y, z] = ee.position;
+        let out = |name: &str, expr| Output { name: name.to_string(), expr };
+        let mut outputs = vec![out("x_ee", x), out("y_ee", y)];
+        match (kind, ee.rotation) {
+            ("planar_position", _) => {}
+            ("planar_pose", _) => {
+                let heading = match (ee.heading, ee.rotation) {
+                    (Some(h), _) => h,
+                    // The heading of the end effector's x axis in the plane.
+                    (None, Some(r)) => g.atan2(r[1][0], r[0][0]),
+                    (None, None) => unreachable!("an end effector has a heading or a rotation"),
+                };
+                outputs.push(out("heading_ee", heading));
+            }
+            (_, None) => {
+                return Err(
+                    c.error(format!("task `{kind}` needs a spatial arm (kind `dh`); a planar arm stays in the plane"))
+                );
+            }
+            ("spatial_position", Some(_)) => outputs.push(out("z_ee", z)),
+            (_, Some(r)) => {
+                outputs.push(out("z_ee", z));
+                let yaw = g.atan2(r[1][0], r[0][0]);
+                let (a, b) = (g.powi(r[0][0], 2), g.powi(r[1][0], 2));
+                let s = g.add(a, b);
+                let cos_pitch = g.call(Func::Sqrt, s);
+                let minus = g.neg(r[2][0]);
+                let pitch = g.atan2(minus, cos_pitch);
+                let roll = g.atan2(r[2][1], r[2][2]);
+                outputs.extend([out("yaw_ee", yaw), out("pitch_ee", pitch), out("roll_ee", roll)]);
+            }
+        }
+        Ok(outputs)
+    }
+}
