@@ -23,6 +23,13 @@ pub struct Dims {
     pub nt: usize,
 }
 
+impl Dims {
+    /// μ_u = μ_m + μ_p + μ_φ.
+    pub fn nu(&self) -> usize {
+        self.nm + self.mp + self.nphi
+    }
+}
+
 /// A point at which to evaluate a model: configuration and the inputs A and b depend on.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Point {

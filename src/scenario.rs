@@ -92,8 +92,22 @@ fn gain(c: Cursor<'_>, n: usize) -> Result<Vec<f64>> {
     }
 }
 
+/// Laws (5) and (8) invert J̄ (μ_m + μ_p columns), law (10) inverts A (μ_u columns): a task
+/// with more coordinates cannot be tracked, only approximated in least squares.
+fn task_fits(kind: &str, d: Dims) -> std::result::Result<(), String> {
+    let (columns, what) = if kind == "dynamic" { (d.nu(), "μ_u") } else { (d.nm + d.mp, "μ_m + μ_p") };
+    if d.nt > columns {
+        return Err(format!(
+            "law `{kind}` needs σ_t ≤ {what}, but the model has σ_t = {} task coordinates and {what} = {columns}",
+            d.nt
+        ));
+    }
+    Ok(())
+}
+
 fn law(c: Cursor<'_>, d: Dims) -> Result<LawSpec> {
     let kind = c.field("kind", |k| k.str().map(str::to_string))?;
+    task_fits(&kind, d).map_err(|m| c.error(m))?;
     match kind.as_str() {
         "pseudoinverse" => {
             c.only(&["kind", "gain"])?;
@@ -223,4 +237,24 @@ pub fn parse(file: &str, text: &str) -> Result<Scenario> {
     }
     let description = c.optional("description", |d| d.str().map(str::to_string))?.unwrap_or_default();
     Ok(Scenario { name, model, description, law, filter, trajectory, initial, duration, step })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_task_larger_than_the_inputs_is_refused_per_law() {
+        // A 3R arm on a car with the spatial pose task: σ_t = 6, μ_m + μ_p = 4, μ_u = 5.
+        let d = Dims { nq: 7, nm: 3, np: 3, nphi: 1, mp: 1, nt: 6 };
+        let e = task_fits("gradient", d).unwrap_err();
+        assert_eq!(
+            e,
+            "law `gradient` needs σ_t ≤ μ_m + μ_p, but the model has σ_t = 6 task coordinates and μ_m + μ_p = 4"
+        );
+        assert!(task_fits("dynamic", d).unwrap_err().contains("μ_u = 5"));
+        // σ_t = 5 fits law (10) only.
+        let d = Dims { nt: 5, ..d };
+        assert!(task_fits("pseudoinverse", d).is_err() && task_fits("dynamic", d).is_ok());
+    }
 }

@@ -22,7 +22,8 @@ pub struct Summary {
     pub max_input: Vec<(String, f64)>,
 }
 
-pub fn summarize(log: &Log, inputs: &[&str]) -> Summary {
+/// `inputs` are the model's inputs in order, `drive` the names of the driving inputs u_p.
+pub fn summarize(log: &Log, inputs: &[&str], drive: &[&str]) -> Summary {
     let col = |n: &str| log.column(n).unwrap_or_default();
     let (t, e, h) = (col("t"), col("e_norm"), col("H"));
     let rms_error = (e.iter().map(|x| x * x).sum::<f64>() / e.len().max(1) as f64).sqrt();
@@ -45,10 +46,12 @@ pub fn summarize(log: &Log, inputs: &[&str]) -> Summary {
     let filtered = col("filtered");
     let first_filtered = t.iter().zip(&filtered).find(|(_, f)| **f > 0.5).map(|(t, _)| *t);
     let failed_steps = col("failed").iter().filter(|f| **f > 0.5).count();
-    let min_sqrt_det_aat = log.column("sqrt_det_aat").map(|d| {
-        let v = log.column(inputs.get(inputs.len().saturating_sub(2)).copied().unwrap_or("v")).unwrap_or_default();
-        d.iter().zip(&v).filter(|(_, v)| v.abs() > 0.05).map(|(d, _)| *d).fold(f64::INFINITY, f64::min)
-    });
+    // While the base moves: some driving input above 0.05 (m/s or rad/s). None if it never does.
+    let drives: Vec<Vec<f64>> = drive.iter().map(|n| col(n)).collect();
+    let moving = |k: usize| drives.iter().any(|v| v.get(k).is_some_and(|x| x.abs() > 0.05));
+    let min_sqrt_det_aat = log
+        .column("sqrt_det_aat")
+        .and_then(|d| d.iter().enumerate().filter(|(k, _)| moving(*k)).map(|(_, d)| *d).min_by(f64::total_cmp));
     let max_input = inputs.iter().map(|n| (n.to_string(), col(n).iter().fold(0.0f64, |m, x| m.max(x.abs())))).collect();
     Summary {
         rms_error,

@@ -11,7 +11,7 @@ fn run(file: &str, f32: bool) -> (Log, Summary) {
     let s = parse(file, &text).unwrap();
     let e = find(&s.model).unwrap();
     let log = if f32 { (e.simulate_f32)(&s) } else { (e.simulate_f64)(&s) }.unwrap();
-    let summary = summarize(&log, e.inputs);
+    let summary = summarize(&log, e.inputs, &e.inputs[e.dims.nm..e.dims.nm + e.dims.mp]);
     assert_eq!(summary.failed_steps, 0, "{file}: failed steps");
     (log, summary)
 }

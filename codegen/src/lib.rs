@@ -27,6 +27,29 @@ pub struct Generated {
     pub code: String,
     /// Operation count of each generated function, in module order.
     pub ops: Vec<(&'static str, emit::OpCount)>,
+    /// Warnings for the build: the model generates, but some laws cannot serve its task.
+    pub warnings: Vec<String>,
+}
+
+/// Laws that cannot track a task of this size: (5) and (8) invert J̄ with μ_m + μ_p columns,
+/// (10) inverts A with μ_u columns.
+pub fn task_size_warnings(file: &str, d: model::Dims) -> Vec<String> {
+    let mut out = Vec::new();
+    if d.nt > d.nbar() {
+        out.push(format!(
+            "{file}: σ_t = {} > μ_m + μ_p = {}: laws (5) and (8) cannot track this task (running them is an error)",
+            d.nt,
+            d.nbar()
+        ));
+    }
+    if d.nt > d.nu() {
+        out.push(format!(
+            "{file}: σ_t = {} > μ_u = {}: law (10) cannot track this task either (running it is an error)",
+            d.nt,
+            d.nu()
+        ));
+    }
+    out
 }
 
 /// Generates the module of the model in `text`, read from `file` (used in messages).
@@ -45,5 +68,6 @@ pub fn generate(file: &str, text: &str) -> Result<Generated> {
     );
     let ops = module.functions.into_iter().map(|f| (f.name, f.ops)).collect();
     let dims = robot.dims();
-    Ok(Generated { name: robot.name, dims, code, ops })
+    let warnings = task_size_warnings(file, dims);
+    Ok(Generated { name: robot.name, dims, code, ops, warnings })
 }

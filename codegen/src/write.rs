@@ -17,8 +17,8 @@ pub fn model_files(dir: &Path) -> Result<Vec<PathBuf>> {
 
 /// Generates every model of `models` into `out`: one `<name>.rs` per model and `models.rs`,
 /// which includes them all and lists them in a registry. Files are rewritten only when
-/// their bytes change. Returns the model files read.
-pub fn generate_dir(models: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+/// their bytes change. Returns the model files read and the warnings to show.
+pub fn generate_dir(models: &Path, out: &Path) -> Result<(Vec<PathBuf>, Vec<String>)> {
     let files = model_files(models)?;
     let mut generated: Vec<(Generated, String)> = Vec::new();
     for path in &files {
@@ -51,7 +51,8 @@ pub fn generate_dir(models: &Path, out: &Path) -> Result<Vec<PathBuf>> {
         write_if_changed(&out.join(format!("{}.rs", g.name)), &g.code)?;
     }
     write_if_changed(&out.join("models.rs"), &registry)?;
-    Ok(files)
+    let warnings = generated.iter().flat_map(|(g, _)| g.warnings.clone()).collect();
+    Ok((files, warnings))
 }
 
 fn write_if_changed(path: &Path, text: &str) -> Result<()> {

@@ -57,3 +57,19 @@ fn a_parameter_divided_by_twice_is_inverted_once() {
     let f = function(&g.code, "f");
     assert!(f.contains("x / k") && !f.contains("T::one()"), "{f}");
 }
+
+#[test]
+fn a_task_larger_than_the_inputs_warns_in_the_build() {
+    // One joint, one drive, one steering rate: μ_m + μ_p = 2 and μ_u = 3.
+    let g = nmm_codegen::generate("models/sharing.json", MODEL).unwrap();
+    assert!(g.warnings.is_empty(), "{:?}", g.warnings);
+    let three = MODEL.replace(
+        r#"{ "name": "out2", "expr": "y * sin(a + y) + cos(a + y)" } ]"#,
+        r#"{ "name": "out2", "expr": "y * sin(a + y) + cos(a + y)" }, { "name": "out3", "expr": "a" } ]"#,
+    );
+    let g = nmm_codegen::generate("models/sharing.json", &three).unwrap();
+    assert_eq!(
+        g.warnings,
+        ["models/sharing.json: σ_t = 3 > μ_m + μ_p = 2: laws (5) and (8) cannot track this task (running them is an error)"]
+    );
+}

@@ -58,3 +58,28 @@ fn too_many_task_coordinates_are_refused() {
     let err = nmm_codegen::generate("models/big.json", &doc).unwrap_err();
     assert_eq!(err.to_string(), "models/big.json: at `task`: 13 task coordinates; at most 12 are supported");
 }
+
+/// A car-like base with an n-link planar arm (as `nmm scaling` builds it).
+fn car_with_arm(n: usize) -> String {
+    let joints: Vec<String> = (1..=n).map(|k| format!(r#"{{ "name": "theta{k}", "length": "l_link" }}"#)).collect();
+    format!(
+        r#"{{ "name": "car_{n}r", "parameters": {{ "l": 0.7, "d": 0.4, "l_link": 0.15 }},
+  "arm": {{ "kind": "planar", "mount": ["d", 0], "joints": [{}] }},
+  "base": {{ "kind": "car_like", "drive": "front", "wheelbase": "l" }},
+  "task": {{ "kind": "planar_position" }} }}"#,
+        joints.join(", ")
+    )
+}
+
+#[test]
+fn jbar_a_and_b_grow_linearly_with_the_arm() {
+    let ops = |n: usize, f: &str| {
+        let g = nmm_codegen::generate("models/scaling.json", &car_with_arm(n)).unwrap();
+        g.ops.iter().find(|(name, _)| *name == f).unwrap().1.total()
+    };
+    for f in ["jbar", "a", "b", "acceleration_terms"] {
+        let (n4, n8, n16) = (ops(4, f), ops(8, f), ops(16, f));
+        // Linear: the same cost per link from 4 to 8 links as from 8 to 16.
+        assert_eq!(n16 - n8, 2 * (n8 - n4), "{f}: {n4}, {n8}, {n16} ops for 4, 8, 16 links");
+    }
+}

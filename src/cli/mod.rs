@@ -3,11 +3,12 @@
 mod eval;
 mod info;
 mod run;
+mod scaling;
 
 use std::io::Write;
 
 const USAGE: &str =
-    "usage: nmm [run SCENARIO... [--out DIR] | figures [SCENARIO...] [--out DIR] | models | eval MODEL | codegen MODEL|FILE.json | ops MODEL|FILE.json | help]";
+    "usage: nmm [run SCENARIO... [--out DIR] | figures [SCENARIO...] [--out DIR] | models | eval MODEL | codegen MODEL|FILE.json | ops MODEL|FILE.json | scaling | help]";
 
 /// Runs the subcommand in `args`; errors are one-line messages.
 pub fn run(args: &[String]) -> Result<(), String> {
@@ -39,6 +40,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         Some("eval") => eval::eval(&one(&rest(), "eval MODEL")?),
         Some("codegen") => info::codegen(&one(&rest(), "codegen MODEL|FILE.json")?),
         Some("ops") => info::ops(&one(&rest(), "ops MODEL|FILE.json")?),
+        Some("scaling") => no_more(&rest()).and_then(|()| scaling::scaling()),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             Ok(())

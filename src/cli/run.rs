@@ -57,7 +57,8 @@ pub fn run(files: &[&str], out: &Path, output: Output) -> Result<(), String> {
     for s in &scenarios {
         let e = model(&s.model)?;
         let log = (e.simulate_f64)(s)?;
-        let summary: Summary = summarize(&log, e.inputs);
+        let drive = &e.inputs[e.dims.nm..e.dims.nm + e.dims.mp];
+        let summary: Summary = summarize(&log, e.inputs, drive);
         let dir: PathBuf = out.join(&s.name);
         std::fs::create_dir_all(&dir).map_err(|err| format!("cannot create {}: {err}", dir.display()))?;
         if output == Output::Everything {

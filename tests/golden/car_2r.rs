@@ -101,11 +101,11 @@ pub mod car_2r {
         let (t2, t3) = theta1.sin_cos();
         let t4 = theta1 + theta2;
         let (t5, t6) = t4.sin_cos();
-        let t7 = d + l1 * t3 + l2 * t6;
-        let t8 = l1 * t2 + l2 * t5;
+        let t7 = l1 * t2 + l2 * t5;
+        let t8 = d + (l1 * t3 + l2 * t6);
         ::nmm_runtime::nalgebra::SVector::from([
-            x + (t1 * t7 - t0 * t8),
-            y + (t0 * t7 + t1 * t8),
+            x + (t1 * t8 - t0 * t7),
+            y + (t1 * t7 + t0 * t8),
         ])
     }
     /// Arm Jacobian J_m = ∂f/∂q_m, 2×2.
@@ -128,7 +128,7 @@ pub mod car_2r {
         let t9 = l1 * t2 + t8;
         let t10 = l1 * t3 + t7;
         ::nmm_runtime::matrix([
-            [-(t1 * t9 + t0 * t10), -(t1 * t8 + t0 * t7)],
+            [-(t1 * t9 + t0 * t10), -(t0 * t7 + t1 * t8)],
             [t1 * t10 - t0 * t9, t1 * t7 - t0 * t8],
         ])
     }
@@ -150,11 +150,11 @@ pub mod car_2r {
         let (t2, t3) = theta1.sin_cos();
         let t4 = theta1 + theta2;
         let (t5, t6) = t4.sin_cos();
-        let t7 = d + l1 * t3 + l2 * t6;
-        let t8 = l1 * t2 + l2 * t5;
+        let t7 = l1 * t2 + l2 * t5;
+        let t8 = d + (l1 * t3 + l2 * t6);
         ::nmm_runtime::matrix([
-            [c_1, zero, -(t0 * t7 + t1 * t8)],
-            [zero, c_1, t1 * t7 - t0 * t8],
+            [c_1, zero, -(t1 * t7 + t0 * t8)],
+            [zero, c_1, t1 * t8 - t0 * t7],
         ])
     }
     /// G_p(q_b) of eq. (2), 3×1: ṗ = G_p u_p; column i is g_(p,i).
@@ -173,7 +173,7 @@ pub mod car_2r {
     }
     /// J̄ = (J_m  J_p G_p) of eq. (4), 2×3: ṫ = J̄ (u_m, u_p).
     ///
-    /// Operation count after CSE: 38 ops: 13 add, 18 mul, 1 div, 2 neg, 4 sin_cos.
+    /// Operation count after CSE: 37 ops: 12 add, 18 mul, 1 div, 2 neg, 4 sin_cos.
     #[inline]
     pub fn jbar<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
@@ -188,19 +188,18 @@ pub mod car_2r {
         let t2 = t0 / l;
         let (t3, t4) = theta.sin_cos();
         let (t5, t6) = theta1.sin_cos();
-        let t7 = l1 * t6;
-        let t8 = theta1 + theta2;
-        let (t9, t10) = t8.sin_cos();
-        let t11 = l2 * t10;
-        let t12 = l2 * t9;
-        let t13 = d + t7 + t11;
-        let t14 = l1 * t5 + t12;
-        let t15 = t3 * t14;
-        let t16 = t4 * t14;
-        let t17 = t7 + t11;
+        let t7 = theta1 + theta2;
+        let (t8, t9) = t7.sin_cos();
+        let t10 = l2 * t9;
+        let t11 = l2 * t8;
+        let t12 = l1 * t5 + t11;
+        let t13 = t3 * t12;
+        let t14 = t4 * t12;
+        let t15 = l1 * t6 + t10;
+        let t16 = d + t15;
         ::nmm_runtime::matrix([
-            [-(t16 + t3 * t17), -(t4 * t12 + t3 * t11), t1 * t4 - t2 * (t3 * t13 + t16)],
-            [t4 * t17 - t15, t4 * t11 - t3 * t12, t1 * t3 + t2 * (t4 * t13 - t15)],
+            [-(t14 + t3 * t15), -(t3 * t10 + t4 * t11), t1 * t4 - t2 * (t14 + t3 * t16)],
+            [t4 * t15 - t13, t4 * t10 - t3 * t11, t1 * t3 + t2 * (t4 * t16 - t13)],
         ])
     }
     /// ∂G_p/∂φ_j for each steering angle φ_j (phi), 1 matrices of 3×1.
@@ -219,7 +218,7 @@ pub mod car_2r {
     }
     /// Decoupling matrix A(q, u_p) of eq. (9), 2×4: ẗ = A (u̇_m, u̇_p, u_φ) + b.
     ///
-    /// Operation count after CSE: 49 ops: 15 add, 26 mul, 1 div, 3 neg, 4 sin_cos.
+    /// Operation count after CSE: 48 ops: 14 add, 26 mul, 1 div, 3 neg, 4 sin_cos.
     #[inline]
     pub fn a<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
@@ -237,37 +236,36 @@ pub mod car_2r {
         let t3 = t0 * t2;
         let (t4, t5) = theta.sin_cos();
         let (t6, t7) = theta1.sin_cos();
-        let t8 = l1 * t7;
-        let t9 = theta1 + theta2;
-        let (t10, t11) = t9.sin_cos();
-        let t12 = l2 * t11;
-        let t13 = l2 * t10;
-        let t14 = d + t8 + t12;
-        let t15 = l1 * t6 + t13;
-        let t16 = t4 * t15;
-        let t17 = t5 * t14 - t16;
-        let t18 = t5 * t15;
-        let t19 = t4 * t14 + t18;
-        let t20 = t8 + t12;
-        let t21 = t1 * t2;
+        let t8 = theta1 + theta2;
+        let (t9, t10) = t8.sin_cos();
+        let t11 = l2 * t10;
+        let t12 = l2 * t9;
+        let t13 = l1 * t6 + t12;
+        let t14 = t4 * t13;
+        let t15 = t5 * t13;
+        let t16 = l1 * t7 + t11;
+        let t17 = d + t16;
+        let t18 = t5 * t17 - t14;
+        let t19 = t15 + t4 * t17;
+        let t20 = t1 * t2;
         ::nmm_runtime::matrix([
             [
-                -(t18 + t4 * t20),
-                -(t5 * t13 + t4 * t12),
+                -(t15 + t4 * t16),
+                -(t4 * t11 + t5 * t12),
                 t1 * t5 - t3 * t19,
-                -(v * (t0 * t5 + t19 * t21)),
+                -(v * (t0 * t5 + t19 * t20)),
             ],
             [
-                t5 * t20 - t16,
-                t5 * t12 - t4 * t13,
-                t1 * t4 + t3 * t17,
-                v * (t17 * t21 - t0 * t4),
+                t5 * t16 - t14,
+                t5 * t11 - t4 * t12,
+                t1 * t4 + t3 * t18,
+                v * (t18 * t20 - t0 * t4),
             ],
         ])
     }
     /// Drift b(q, u_m, u_p) of eq. (9), 2×1.
     ///
-    /// Operation count after CSE: 79 ops: 30 add, 43 mul, 1 div, 1 neg, 4 sin_cos.
+    /// Operation count after CSE: 78 ops: 29 add, 43 mul, 1 div, 1 neg, 4 sin_cos.
     #[inline]
     pub fn b<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
@@ -286,38 +284,37 @@ pub mod car_2r {
         let t2 = t0 / l;
         let (t3, t4) = theta.sin_cos();
         let (t5, t6) = theta1.sin_cos();
-        let t7 = l1 * t6;
-        let t8 = theta1 + theta2;
-        let (t9, t10) = t8.sin_cos();
-        let t11 = l2 * t10;
-        let t12 = l2 * t9;
-        let t13 = d + t7 + t11;
-        let t14 = l1 * t5 + t12;
-        let t15 = t7 + t11;
-        let t16 = v * t2;
-        let t17 = t3 * t16;
-        let t18 = t4 * t16;
-        let t19 = theta1_dot + theta2_dot;
-        let t20 = l2 * (t9 * t19);
-        let t21 = l2 * (t10 * t19);
-        let t22 = l1 * (theta1_dot * t5) + t20;
-        let t23 = l1 * (theta1_dot * t6) + t21;
-        let t24 = t4 * t22;
-        let t25 = t14 * t18 + t3 * t23;
-        let t26 = t3 * t22;
-        let t27 = t4 * t23 - t14 * t17;
+        let t7 = theta1 + theta2;
+        let (t8, t9) = t7.sin_cos();
+        let t10 = l2 * t9;
+        let t11 = l2 * t8;
+        let t12 = l1 * t5 + t11;
+        let t13 = l1 * t6 + t10;
+        let t14 = d + t13;
+        let t15 = v * t2;
+        let t16 = t3 * t15;
+        let t17 = t4 * t15;
+        let t18 = theta1_dot + theta2_dot;
+        let t19 = l2 * (t8 * t18);
+        let t20 = l2 * (t9 * t18);
+        let t21 = l1 * (theta1_dot * t6) + t20;
+        let t22 = t12 * t17 + t3 * t21;
+        let t23 = t4 * t21 - t12 * t16;
+        let t24 = l1 * (theta1_dot * t5) + t19;
+        let t25 = t4 * t24;
+        let t26 = t3 * t24;
         ::nmm_runtime::nalgebra::SVector::from([
-            -(theta1_dot * (t27 + (t15 * t18 - t26))
-                + theta2_dot * (t4 * t21 - t12 * t17 + (t11 * t18 - t3 * t20))
-                + v * (t1 * t17 + t2 * (t13 * t18 - t26 + t27))),
-            v * (t1 * t18 - t2 * (t13 * t17 + t24 + t25))
-                - (theta1_dot * (t25 + (t24 + t15 * t17))
-                    + theta2_dot * (t12 * t18 + t3 * t21 + (t11 * t17 + t4 * t20))),
+            -(theta1_dot * (t23 + (t13 * t17 - t26))
+                + theta2_dot * (t10 * t17 - t3 * t19 + (t4 * t20 - t11 * t16))
+                + v * (t1 * t16 + t2 * (t23 + (t14 * t17 - t26)))),
+            v * (t1 * t17 - t2 * (t22 + (t14 * t16 + t25)))
+                - (theta1_dot * (t22 + (t25 + t13 * t16))
+                    + theta2_dot * (t10 * t16 + t4 * t19 + (t11 * t17 + t3 * t20))),
         ])
     }
     /// Manipulability H = sqrt(det J̄ J̄ᵀ), a scalar.
     ///
-    /// Operation count after CSE: 56 ops: 20 add, 29 mul, 1 div, 0 neg, 1 abs, 4 sin_cos, 1 sqrt.
+    /// Operation count after CSE: 55 ops: 19 add, 29 mul, 1 div, 0 neg, 1 abs, 4 sin_cos, 1 sqrt.
     #[inline]
     pub fn h<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
@@ -332,31 +329,30 @@ pub mod car_2r {
         let t2 = t0 / l;
         let (t3, t4) = theta.sin_cos();
         let (t5, t6) = theta1.sin_cos();
-        let t7 = l1 * t6;
-        let t8 = theta1 + theta2;
-        let (t9, t10) = t8.sin_cos();
-        let t11 = l2 * t10;
-        let t12 = l2 * t9;
-        let t13 = d + t7 + t11;
-        let t14 = l1 * t5 + t12;
-        let t15 = t3 * t14;
-        let t16 = t4 * t14;
-        let t17 = t7 + t11;
-        let t18 = t16 + t3 * t17;
-        let t19 = t4 * t17 - t15;
-        let t20 = t4 * t12 + t3 * t11;
-        let t21 = t4 * t11 - t3 * t12;
-        let t22 = t1 * t4 - t2 * (t3 * t13 + t16);
-        let t23 = t1 * t3 + t2 * (t4 * t13 - t15);
-        let t24 = t22 * t23 - (t18 * t19 + t20 * t21);
-        ((t18 * t18 + t20 * t20 + t22 * t22) * (t19 * t19 + t21 * t21 + t23 * t23)
-            - t24 * t24)
+        let t7 = theta1 + theta2;
+        let (t8, t9) = t7.sin_cos();
+        let t10 = l2 * t9;
+        let t11 = l2 * t8;
+        let t12 = l1 * t5 + t11;
+        let t13 = t3 * t12;
+        let t14 = t4 * t12;
+        let t15 = l1 * t6 + t10;
+        let t16 = d + t15;
+        let t17 = t14 + t3 * t15;
+        let t18 = t4 * t15 - t13;
+        let t19 = t3 * t10 + t4 * t11;
+        let t20 = t4 * t10 - t3 * t11;
+        let t21 = t1 * t4 - t2 * (t14 + t3 * t16);
+        let t22 = t1 * t3 + t2 * (t4 * t16 - t13);
+        let t23 = t21 * t22 - (t17 * t18 + t19 * t20);
+        ((t17 * t17 + t19 * t19 + t21 * t21) * (t18 * t18 + t20 * t20 + t22 * t22)
+            - t23 * t23)
             .abs()
             .sqrt()
     }
     /// Gradient ∇_q H over (theta1, theta2, x, y, theta, phi), 6×1.
     ///
-    /// Operation count after CSE: 150 ops: 51 add, 90 mul, 3 div, 0 neg, 1 abs, 4 sin_cos, 1 sqrt.
+    /// Operation count after CSE: 149 ops: 50 add, 90 mul, 3 div, 0 neg, 1 abs, 4 sin_cos, 1 sqrt.
     #[inline]
     pub fn grad_h<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
@@ -375,73 +371,72 @@ pub mod car_2r {
         let t3 = t0 * t2;
         let (t4, t5) = theta.sin_cos();
         let (t6, t7) = theta1.sin_cos();
-        let t8 = l1 * t7;
-        let t9 = theta1 + theta2;
-        let (t10, t11) = t9.sin_cos();
-        let t12 = l2 * t11;
-        let t13 = l2 * t10;
-        let t14 = d + t8 + t12;
-        let t15 = l1 * t6 + t13;
-        let t16 = t4 * t15;
-        let t17 = t5 * t14 - t16;
-        let t18 = t5 * t15;
-        let t19 = t4 * t14 + t18;
-        let t20 = t8 + t12;
-        let t21 = t18 + t4 * t20;
-        let t22 = t5 * t20 - t16;
-        let t23 = t5 * t13 + t4 * t12;
-        let t24 = t5 * t12 - t4 * t13;
-        let t25 = t1 * t5 - t3 * t19;
-        let t26 = t1 * t4 + t3 * t17;
-        let t27 = t1 * t2;
-        let t28 = t0 * t5 + t19 * t27;
-        let t29 = t17 * t27 - t0 * t4;
-        let t30 = t21 * t21;
-        let t31 = t23 * t23;
-        let t32 = t25 * t25;
-        let t33 = t30 + t31 + t32;
-        let t34 = t21 * t22;
-        let t35 = t23 * t24;
-        let t36 = t25 * t26;
-        let t37 = t36 - (t34 + t35);
-        let t38 = t22 * t22;
-        let t39 = t24 * t24;
-        let t40 = t26 * t26;
-        let t41 = t38 + t39 + t40;
-        let t42 = t33 * t41 - t37 * t37;
-        let t43 = t42.abs();
-        let t44 = t3 * t22;
-        let t45 = t3 * t21;
-        let t46 = c_2 * t35;
-        let t47 = c_2 * t34 + t46;
-        let t48 = t39 - t31;
-        let t49 = t38 - t30 + t48;
-        let t50 = t42 / t43;
-        let t51 = c_0_5 / t43.sqrt();
-        let t52 = t3 * t24;
-        let t53 = t3 * t23;
-        let t54 = c_2 * t36;
+        let t8 = theta1 + theta2;
+        let (t9, t10) = t8.sin_cos();
+        let t11 = l2 * t10;
+        let t12 = l2 * t9;
+        let t13 = l1 * t6 + t12;
+        let t14 = t4 * t13;
+        let t15 = t5 * t13;
+        let t16 = l1 * t7 + t11;
+        let t17 = d + t16;
+        let t18 = t5 * t17 - t14;
+        let t19 = t15 + t4 * t17;
+        let t20 = t15 + t4 * t16;
+        let t21 = t5 * t16 - t14;
+        let t22 = t4 * t11 + t5 * t12;
+        let t23 = t5 * t11 - t4 * t12;
+        let t24 = t1 * t5 - t3 * t19;
+        let t25 = t1 * t4 + t3 * t18;
+        let t26 = t1 * t2;
+        let t27 = t0 * t5 + t19 * t26;
+        let t28 = t18 * t26 - t0 * t4;
+        let t29 = t20 * t20;
+        let t30 = t22 * t22;
+        let t31 = t24 * t24;
+        let t32 = t29 + t30 + t31;
+        let t33 = t20 * t21;
+        let t34 = t22 * t23;
+        let t35 = t24 * t25;
+        let t36 = t35 - (t33 + t34);
+        let t37 = t21 * t21;
+        let t38 = t23 * t23;
+        let t39 = t25 * t25;
+        let t40 = t37 + t38 + t39;
+        let t41 = t32 * t40 - t36 * t36;
+        let t42 = t41.abs();
+        let t43 = t3 * t21;
+        let t44 = t3 * t20;
+        let t45 = c_2 * t34;
+        let t46 = c_2 * t33 + t45;
+        let t47 = t38 - t30;
+        let t48 = t37 - t29 + t47;
+        let t49 = t41 / t42;
+        let t50 = c_0_5 / t42.sqrt();
+        let t51 = t3 * t23;
+        let t52 = t3 * t22;
+        let t53 = c_2 * t35;
         ::nmm_runtime::nalgebra::SVector::from([
-            (t41 * (t47 - c_2 * (t25 * t44)) - t33 * (t47 + c_2 * (t26 * t45))
-                + c_2 * (t37 * (t49 + (t26 * t44 + t25 * t45)))) * t50 * t51,
-            t51
-                * (t50
-                    * (t41 * (t46 + c_2 * (t21 * t24) - c_2 * (t25 * t52))
-                        - t33 * (t46 + c_2 * (t22 * t23) + c_2 * (t26 * t53))
+            (t40 * (t46 - c_2 * (t24 * t43)) - t32 * (t46 + c_2 * (t25 * t44))
+                + c_2 * (t36 * (t48 + (t25 * t43 + t24 * t44)))) * t49 * t50,
+            t50
+                * (t49
+                    * (t40 * (t45 + c_2 * (t20 * t23) - c_2 * (t24 * t51))
+                        - t32 * (t45 + c_2 * (t21 * t22) + c_2 * (t25 * t52))
                         + c_2
-                            * (t37
-                                * (t48 + (t22 * t24 - t21 * t23)
-                                    + (t26 * t52 + t25 * t53))))),
+                            * (t36
+                                * (t47 + (t21 * t23 - t20 * t22)
+                                    + (t25 * t51 + t24 * t52))))),
             zero,
             zero,
-            t51
-                * (t50
-                    * (t41 * (t47 - t54) + t33 * (t54 - t47)
-                        - c_2 * (t37 * (t32 - t40 - t49)))),
-            t51
-                * (t50
-                    * (c_2 * (t33 * (t26 * t29)) - c_2 * (t41 * (t25 * t28))
-                        - c_2 * (t37 * (t25 * t29 - t26 * t28)))),
+            t50
+                * (t49
+                    * (t40 * (t46 - t53) + t32 * (t53 - t46)
+                        - c_2 * (t36 * (t31 - t39 - t48)))),
+            t50
+                * (t49
+                    * (c_2 * (t32 * (t25 * t28)) - c_2 * (t40 * (t24 * t27))
+                        - c_2 * (t36 * (t24 * t28 - t25 * t27)))),
         ])
     }
     /// Drawing geometry in the world plane: body (x, y, heading, length) if the base has one, each wheel's centre and heading (x, y, ψ), then the arm's joints and end effector (x, y).
@@ -460,11 +455,11 @@ pub mod car_2r {
         let (t0, t1) = theta.sin_cos();
         let (t2, t3) = theta1.sin_cos();
         let t4 = l1 * t2;
-        let t5 = d + l1 * t3;
-        let t6 = theta1 + theta2;
-        let (t7, t8) = t6.sin_cos();
-        let t9 = t5 + l2 * t8;
-        let t10 = t4 + l2 * t7;
+        let t5 = theta1 + theta2;
+        let (t6, t7) = t5.sin_cos();
+        let t8 = d + l1 * t3;
+        let t9 = l2 * t7 + t8;
+        let t10 = t4 + l2 * t6;
         ::nmm_runtime::nalgebra::SVector::from([
             x,
             y,
@@ -478,8 +473,8 @@ pub mod car_2r {
             theta + phi,
             x + d * t1,
             y + d * t0,
-            x + (t1 * t5 - t0 * t4),
-            y + (t0 * t5 + t1 * t4),
+            x + (t1 * t8 - t0 * t4),
+            y + (t0 * t8 + t1 * t4),
             x + (t1 * t9 - t0 * t10),
             y + (t0 * t9 + t1 * t10),
         ])
@@ -517,7 +512,7 @@ pub mod car_2r {
     }
     /// Fused: f, J_m and J_p G_p in one pass, for law (5).
     ///
-    /// Operation count after CSE: 40 ops: 15 add, 18 mul, 1 div, 2 neg, 4 sin_cos.
+    /// Operation count after CSE: 39 ops: 14 add, 18 mul, 1 div, 2 neg, 4 sin_cos.
     #[inline]
     pub fn velocity_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
@@ -532,30 +527,29 @@ pub mod car_2r {
         let t2 = t0 / l;
         let (t3, t4) = theta.sin_cos();
         let (t5, t6) = theta1.sin_cos();
-        let t7 = l1 * t6;
-        let t8 = theta1 + theta2;
-        let (t9, t10) = t8.sin_cos();
-        let t11 = l2 * t10;
-        let t12 = l2 * t9;
-        let t13 = d + t7 + t11;
-        let t14 = l1 * t5 + t12;
-        let t15 = t3 * t14;
-        let t16 = t4 * t13 - t15;
-        let t17 = t4 * t14;
-        let t18 = t3 * t13 + t17;
-        let t19 = t7 + t11;
+        let t7 = theta1 + theta2;
+        let (t8, t9) = t7.sin_cos();
+        let t10 = l2 * t9;
+        let t11 = l2 * t8;
+        let t12 = l1 * t5 + t11;
+        let t13 = t3 * t12;
+        let t14 = t4 * t12;
+        let t15 = l1 * t6 + t10;
+        let t16 = d + t15;
+        let t17 = t4 * t16 - t13;
+        let t18 = t14 + t3 * t16;
         ::nmm_runtime::VelocityTerms {
-            f: ::nmm_runtime::nalgebra::SVector::from([x + t16, y + t18]),
+            f: ::nmm_runtime::nalgebra::SVector::from([x + t17, y + t18]),
             jm: ::nmm_runtime::matrix([
-                [-(t17 + t3 * t19), -(t4 * t12 + t3 * t11)],
-                [t4 * t19 - t15, t4 * t11 - t3 * t12],
+                [-(t14 + t3 * t15), -(t3 * t10 + t4 * t11)],
+                [t4 * t15 - t13, t4 * t10 - t3 * t11],
             ]),
-            jpgp: ::nmm_runtime::matrix([[t1 * t4 - t2 * t18], [t1 * t3 + t2 * t16]]),
+            jpgp: ::nmm_runtime::matrix([[t1 * t4 - t2 * t18], [t1 * t3 + t2 * t17]]),
         }
     }
     /// Fused: f, J_m, J_p G_p, G_p, H and ∇_q H (split as q_m, p, φ) in one pass, for law (8).
     ///
-    /// Operation count after CSE: 154 ops: 53 add, 90 mul, 3 div, 2 neg, 1 abs, 4 sin_cos, 1 sqrt.
+    /// Operation count after CSE: 153 ops: 52 add, 90 mul, 3 div, 2 neg, 1 abs, 4 sin_cos, 1 sqrt.
     #[inline]
     pub fn gradient_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
@@ -576,90 +570,89 @@ pub mod car_2r {
         let t6 = t1 * t5;
         let t7 = t1 * t4;
         let (t8, t9) = theta1.sin_cos();
-        let t10 = l1 * t9;
-        let t11 = theta1 + theta2;
-        let (t12, t13) = t11.sin_cos();
-        let t14 = l2 * t13;
-        let t15 = l2 * t12;
-        let t16 = d + t10 + t14;
-        let t17 = l1 * t8 + t15;
-        let t18 = t4 * t17;
-        let t19 = t5 * t16 - t18;
-        let t20 = t5 * t17;
-        let t21 = t4 * t16 + t20;
-        let t22 = t10 + t14;
-        let t23 = t20 + t4 * t22;
-        let t24 = t5 * t22 - t18;
-        let t25 = t5 * t15 + t4 * t14;
-        let t26 = t5 * t14 - t4 * t15;
-        let t27 = t6 - t3 * t21;
-        let t28 = t7 + t3 * t19;
-        let t29 = t1 * t2;
-        let t30 = t0 * t5 + t21 * t29;
-        let t31 = t19 * t29 - t0 * t4;
-        let t32 = t23 * t23;
-        let t33 = t25 * t25;
-        let t34 = t27 * t27;
-        let t35 = t32 + t33 + t34;
-        let t36 = t23 * t24;
-        let t37 = t25 * t26;
-        let t38 = t27 * t28;
-        let t39 = t38 - (t36 + t37);
-        let t40 = t24 * t24;
-        let t41 = t26 * t26;
-        let t42 = t28 * t28;
-        let t43 = t40 + t41 + t42;
-        let t44 = t35 * t43 - t39 * t39;
-        let t45 = t44.abs();
-        let t46 = t45.sqrt();
-        let t47 = t3 * t24;
-        let t48 = t3 * t23;
-        let t49 = c_2 * t37;
-        let t50 = c_2 * t36 + t49;
-        let t51 = t41 - t33;
-        let t52 = t40 - t32 + t51;
-        let t53 = t44 / t45;
-        let t54 = c_0_5 / t46;
-        let t55 = t3 * t26;
-        let t56 = t3 * t25;
-        let t57 = c_2 * t38;
+        let t10 = theta1 + theta2;
+        let (t11, t12) = t10.sin_cos();
+        let t13 = l2 * t12;
+        let t14 = l2 * t11;
+        let t15 = l1 * t8 + t14;
+        let t16 = t4 * t15;
+        let t17 = t5 * t15;
+        let t18 = l1 * t9 + t13;
+        let t19 = d + t18;
+        let t20 = t5 * t19 - t16;
+        let t21 = t17 + t4 * t19;
+        let t22 = t17 + t4 * t18;
+        let t23 = t5 * t18 - t16;
+        let t24 = t4 * t13 + t5 * t14;
+        let t25 = t5 * t13 - t4 * t14;
+        let t26 = t6 - t3 * t21;
+        let t27 = t7 + t3 * t20;
+        let t28 = t1 * t2;
+        let t29 = t0 * t5 + t21 * t28;
+        let t30 = t20 * t28 - t0 * t4;
+        let t31 = t22 * t22;
+        let t32 = t24 * t24;
+        let t33 = t26 * t26;
+        let t34 = t31 + t32 + t33;
+        let t35 = t22 * t23;
+        let t36 = t24 * t25;
+        let t37 = t26 * t27;
+        let t38 = t37 - (t35 + t36);
+        let t39 = t23 * t23;
+        let t40 = t25 * t25;
+        let t41 = t27 * t27;
+        let t42 = t39 + t40 + t41;
+        let t43 = t34 * t42 - t38 * t38;
+        let t44 = t43.abs();
+        let t45 = t44.sqrt();
+        let t46 = t3 * t23;
+        let t47 = t3 * t22;
+        let t48 = c_2 * t36;
+        let t49 = c_2 * t35 + t48;
+        let t50 = t40 - t32;
+        let t51 = t39 - t31 + t50;
+        let t52 = t43 / t44;
+        let t53 = c_0_5 / t45;
+        let t54 = t3 * t25;
+        let t55 = t3 * t24;
+        let t56 = c_2 * t37;
         ::nmm_runtime::GradientTerms {
-            f: ::nmm_runtime::nalgebra::SVector::from([x + t19, y + t21]),
-            jm: ::nmm_runtime::matrix([[-t23, -t25], [t24, t26]]),
-            jpgp: ::nmm_runtime::matrix([[t27], [t28]]),
+            f: ::nmm_runtime::nalgebra::SVector::from([x + t20, y + t21]),
+            jm: ::nmm_runtime::matrix([[-t22, -t24], [t23, t25]]),
+            jpgp: ::nmm_runtime::matrix([[t26], [t27]]),
             gp: ::nmm_runtime::matrix([[t6], [t7], [t3]]),
-            h: t46,
+            h: t45,
             grad_m: ::nmm_runtime::nalgebra::SVector::from([
-                (t43 * (t50 - c_2 * (t27 * t47)) - t35 * (t50 + c_2 * (t28 * t48))
-                    + c_2 * (t39 * (t52 + (t28 * t47 + t27 * t48)))) * t53 * t54,
-                t54
-                    * (t53
-                        * (t43 * (t49 + c_2 * (t23 * t26) - c_2 * (t27 * t55))
-                            - t35 * (t49 + c_2 * (t24 * t25) + c_2 * (t28 * t56))
+                (t42 * (t49 - c_2 * (t26 * t46)) - t34 * (t49 + c_2 * (t27 * t47))
+                    + c_2 * (t38 * (t51 + (t27 * t46 + t26 * t47)))) * t52 * t53,
+                t53
+                    * (t52
+                        * (t42 * (t48 + c_2 * (t22 * t25) - c_2 * (t26 * t54))
+                            - t34 * (t48 + c_2 * (t23 * t24) + c_2 * (t27 * t55))
                             + c_2
-                                * (t39
-                                    * (t51 + (t24 * t26 - t23 * t25)
-                                        + (t28 * t55 + t27 * t56))))),
+                                * (t38
+                                    * (t50 + (t23 * t25 - t22 * t24)
+                                        + (t27 * t54 + t26 * t55))))),
             ]),
             grad_p: ::nmm_runtime::nalgebra::SVector::from([
                 zero,
                 zero,
-                t54
-                    * (t53
-                        * (t43 * (t50 - t57) + t35 * (t57 - t50)
-                            - c_2 * (t39 * (t34 - t42 - t52)))),
+                t53
+                    * (t52
+                        * (t42 * (t49 - t56) + t34 * (t56 - t49)
+                            - c_2 * (t38 * (t33 - t41 - t51)))),
             ]),
             grad_phi: ::nmm_runtime::nalgebra::SVector::from([
-                t54
-                    * (t53
-                        * (c_2 * (t35 * (t28 * t31)) - c_2 * (t43 * (t27 * t30))
-                            - c_2 * (t39 * (t27 * t31 - t28 * t30)))),
+                t53
+                    * (t52
+                        * (c_2 * (t34 * (t27 * t30)) - c_2 * (t42 * (t26 * t29))
+                            - c_2 * (t38 * (t26 * t30 - t27 * t29)))),
             ]),
         }
     }
     /// Fused: f, J_m, J_p G_p, the steering block of A and b in one pass, for law (10).
     ///
-    /// Operation count after CSE: 116 ops: 42 add, 65 mul, 1 div, 4 neg, 4 sin_cos.
+    /// Operation count after CSE: 115 ops: 41 add, 65 mul, 1 div, 4 neg, 4 sin_cos.
     #[inline]
     pub fn acceleration_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
@@ -679,49 +672,48 @@ pub mod car_2r {
         let t3 = t0 * t2;
         let (t4, t5) = theta.sin_cos();
         let (t6, t7) = theta1.sin_cos();
-        let t8 = l1 * t7;
-        let t9 = theta1 + theta2;
-        let (t10, t11) = t9.sin_cos();
-        let t12 = l2 * t11;
-        let t13 = l2 * t10;
-        let t14 = d + t8 + t12;
-        let t15 = l1 * t6 + t13;
-        let t16 = t4 * t15;
-        let t17 = t5 * t14 - t16;
-        let t18 = t5 * t15;
-        let t19 = t4 * t14 + t18;
-        let t20 = t8 + t12;
-        let t21 = t1 * t2;
-        let t22 = v * t3;
-        let t23 = t4 * t22;
-        let t24 = t5 * t22;
-        let t25 = theta1_dot + theta2_dot;
-        let t26 = l2 * (t10 * t25);
-        let t27 = l2 * (t11 * t25);
-        let t28 = l1 * (theta1_dot * t6) + t26;
-        let t29 = l1 * (theta1_dot * t7) + t27;
-        let t30 = t5 * t28;
-        let t31 = t15 * t24 + t4 * t29;
-        let t32 = t4 * t28;
-        let t33 = t5 * t29 - t15 * t23;
+        let t8 = theta1 + theta2;
+        let (t9, t10) = t8.sin_cos();
+        let t11 = l2 * t10;
+        let t12 = l2 * t9;
+        let t13 = l1 * t6 + t12;
+        let t14 = t4 * t13;
+        let t15 = t5 * t13;
+        let t16 = l1 * t7 + t11;
+        let t17 = d + t16;
+        let t18 = t5 * t17 - t14;
+        let t19 = t15 + t4 * t17;
+        let t20 = t1 * t2;
+        let t21 = v * t3;
+        let t22 = t4 * t21;
+        let t23 = t5 * t21;
+        let t24 = theta1_dot + theta2_dot;
+        let t25 = l2 * (t9 * t24);
+        let t26 = l2 * (t10 * t24);
+        let t27 = l1 * (theta1_dot * t7) + t26;
+        let t28 = t13 * t23 + t4 * t27;
+        let t29 = t5 * t27 - t13 * t22;
+        let t30 = l1 * (theta1_dot * t6) + t25;
+        let t31 = t5 * t30;
+        let t32 = t4 * t30;
         ::nmm_runtime::AccelerationTerms {
-            f: ::nmm_runtime::nalgebra::SVector::from([x + t17, y + t19]),
+            f: ::nmm_runtime::nalgebra::SVector::from([x + t18, y + t19]),
             jm: ::nmm_runtime::matrix([
-                [-(t18 + t4 * t20), -(t5 * t13 + t4 * t12)],
-                [t5 * t20 - t16, t5 * t12 - t4 * t13],
+                [-(t15 + t4 * t16), -(t4 * t11 + t5 * t12)],
+                [t5 * t16 - t14, t5 * t11 - t4 * t12],
             ]),
-            jpgp: ::nmm_runtime::matrix([[t1 * t5 - t3 * t19], [t1 * t4 + t3 * t17]]),
+            jpgp: ::nmm_runtime::matrix([[t1 * t5 - t3 * t19], [t1 * t4 + t3 * t18]]),
             a_phi: ::nmm_runtime::matrix([
-                [-(v * (t0 * t5 + t19 * t21))],
-                [v * (t17 * t21 - t0 * t4)],
+                [-(v * (t0 * t5 + t19 * t20))],
+                [v * (t18 * t20 - t0 * t4)],
             ]),
             b: ::nmm_runtime::nalgebra::SVector::from([
-                -(theta1_dot * (t33 + (t20 * t24 - t32))
-                    + theta2_dot * (t5 * t27 - t13 * t23 + (t12 * t24 - t4 * t26))
-                    + v * (t1 * t23 + t3 * (t14 * t24 - t32 + t33))),
-                v * (t1 * t24 - t3 * (t14 * t23 + t30 + t31))
-                    - (theta1_dot * (t31 + (t30 + t20 * t23))
-                        + theta2_dot * (t13 * t24 + t4 * t27 + (t12 * t23 + t5 * t26))),
+                -(theta1_dot * (t29 + (t16 * t23 - t32))
+                    + theta2_dot * (t11 * t23 - t4 * t25 + (t5 * t26 - t12 * t22))
+                    + v * (t1 * t22 + t3 * (t29 + (t17 * t23 - t32)))),
+                v * (t1 * t23 - t3 * (t28 + (t17 * t22 + t31)))
+                    - (theta1_dot * (t28 + (t31 + t16 * t22))
+                        + theta2_dot * (t11 * t22 + t5 * t25 + (t12 * t23 + t4 * t26))),
             ]),
         }
     }

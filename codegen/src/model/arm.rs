@@ -114,18 +114,32 @@ impl Loader<'_> {
             let ry = g.add(a, b);
             [g.add(frame.x, rx), g.add(frame.y, ry)]
         };
-        let (mut px, mut py, mut angle) = (mount[0], mount[1], mount_angle);
-        let mut links = vec![world(g, px, py)];
-        for (joint, length) in self.arm.iter().zip(lengths) {
+        let mut angle = mount_angle;
+        let mut links_xy = Vec::with_capacity(lengths.len());
+        for (joint, &length) in self.arm.iter().zip(&lengths) {
             angle = g.add(angle, joint.node);
             let (ca, sa) = (g.call(Func::Cos, angle), g.call(Func::Sin, angle));
-            let dx = g.mul(length, ca);
-            let dy = g.mul(length, sa);
+            links_xy.push((g.mul(length, ca), g.mul(length, sa)));
+        }
+        // The joints, for drawing: prefix sums from the mount.
+        let (mut px, mut py) = (mount[0], mount[1]);
+        let mut links = vec![world(g, px, py)];
+        for &(dx, dy) in &links_xy {
             px = g.add(px, dx);
             py = g.add(py, dy);
             links.push(world(g, px, py));
         }
-        let [x, y] = links[links.len() - 1];
+        // The end effector as suffix sums from the tip, ℓ_k (cos α_k, sin α_k) + S_(k+1): every
+        // α_k depends on θ_1 … θ_k, so ∂/∂θ_k keeps exactly the suffix S_k, and the suffixes of
+        // all k are shared. Summed from the mount instead, each ∂/∂θ_k rebuilds its own
+        // partial sum and J_m grows as n².
+        let (mut sx, mut sy) = (g.zero(), g.zero());
+        for &(dx, dy) in links_xy.iter().rev() {
+            sx = g.add(dx, sx);
+            sy = g.add(dy, sy);
+        }
+        let (ex, ey) = (g.add(mount[0], sx), g.add(mount[1], sy));
+        let [x, y] = world(g, ex, ey);
         let heading = g.add(frame.heading, angle);
         self.sketch.links = links;
         Ok(EndEffector { position: [x, y, g.zero()], rotation: None, heading: Some(heading) })
