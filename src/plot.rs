@@ -130,25 +130,39 @@ fn robot_outline(s: &Sketch) -> (Vec<Polyline>, Vec<Polyline>) {
     let at = |x: f64, y: f64, psi: f64, dx: f64, dy: f64| {
         (x + dx * psi.cos() - dy * psi.sin(), y + dx * psi.sin() + dy * psi.cos())
     };
-    if let Some([x, y, th, l]) = s.body {
-        let corners = [
-            (-0.25 * l, -half_width),
-            (1.25 * l, -half_width),
-            (1.25 * l, half_width),
-            (-0.25 * l, half_width),
-            (-0.25 * l, -half_width),
-        ];
-        body.push(corners.iter().map(|&(dx, dy)| at(x, y, th, dx, dy)).collect());
+    // Wheel centres in the body frame: on the centre line they stand for an axle (car and
+    // Cycab bicycle models), elsewhere for themselves (Justin-like, differential drive).
+    let (bx, by, th) = s.body.map_or((0.0, 0.0, 0.0), |b| (b[0], b[1], b[2]));
+    let local: Vec<(f64, f64)> = s
+        .wheels
+        .iter()
+        .map(|&[wx, wy, _]| {
+            let (dx, dy) = (wx - bx, wy - by);
+            (dx * th.cos() + dy * th.sin(), -dx * th.sin() + dy * th.cos())
+        })
+        .collect();
+    let on_axis = |(_, ly): (f64, f64)| ly.abs() < 1e-9;
+    if s.body.is_some() {
+        let (mut x0, mut x1) = (0.0f64, length);
+        let (mut y0, mut y1) = (-half_width, half_width);
+        for &(lx, ly) in &local {
+            (x0, x1, y0, y1) = (x0.min(lx), x1.max(lx), y0.min(ly), y1.max(ly));
+        }
+        let m = 0.25 * length;
+        let corners = [(x0 - m, y0), (x1 + m, y0), (x1 + m, y1), (x0 - m, y1), (x0 - m, y0)];
+        body.push(corners.iter().map(|&(dx, dy)| at(bx, by, th, dx, dy)).collect());
         // The axles, from the body's centre line to both sides.
-        for &[wx, wy, _] in &s.wheels {
-            body.push(vec![at(wx, wy, th, 0.0, -half_width), at(wx, wy, th, 0.0, half_width)]);
+        for (&[wx, wy, _], &l) in s.wheels.iter().zip(&local) {
+            if on_axis(l) {
+                body.push(vec![at(wx, wy, th, 0.0, -half_width), at(wx, wy, th, 0.0, half_width)]);
+            }
         }
     }
-    let heading = s.body.map_or(0.0, |b| b[2]);
-    for &[wx, wy, psi] in &s.wheels {
-        // A wheel on each side of the axle, turned by its own heading ψ.
-        for side in [-half_width, half_width] {
-            let (cx, cy) = at(wx, wy, heading, 0.0, side);
+    for (&[wx, wy, psi], &l) in s.wheels.iter().zip(&local) {
+        // Turned by its own heading ψ; an axle has a wheel on each side.
+        let sides: &[f64] = if on_axis(l) { &[-half_width, half_width] } else { &[0.0] };
+        for &side in sides {
+            let (cx, cy) = at(wx, wy, th, 0.0, side);
             wheels.push(vec![at(cx, cy, psi, -wheel, 0.0), at(cx, cy, psi, wheel, 0.0)]);
         }
     }

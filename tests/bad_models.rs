@@ -13,5 +13,5 @@ fn every_bad_model_gives_its_expected_message() {
         assert_eq!(err.to_string(), expected.trim_end(), "{}", path.display());
         checked += 1;
     }
-    assert!(checked >= 8, "only {checked} bad models found");
+    assert!(checked >= 16, "only {checked} bad models found");
 }
