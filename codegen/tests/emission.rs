@@ -73,3 +73,45 @@ fn a_task_larger_than_the_inputs_warns_in_the_build() {
         ["models/sharing.json: σ_t = 3 > μ_m + μ_p = 2: laws (5) and (8) cannot track this task (running them is an error)"]
     );
 }
+
+#[test]
+fn the_spatial_pose_task_gives_zyx_euler_angles_of_the_end_effector() {
+    // A car with a 3R anthropomorphic arm (standard DH): the end effector's frame is
+    // Rz(θ) Rz(q1) Rx(π/2) Rz(q2 + q3).
+    let model = r#"{ "name": "pose6", "parameters": { "l": 0.7 },
+      "arm": { "kind": "dh", "mount": [0.3, 0, 0.2], "joints": [
+        { "name": "q1", "d": 0.25, "alpha": "pi / 2" }, { "name": "q2", "a": 0.5 }, { "name": "q3", "a": 0.4 } ] },
+      "base": { "kind": "car_like", "drive": "front", "wheelbase": "l" },
+      "task": { "kind": "spatial_pose" } }"#;
+    let robot = nmm_codegen::model::load("models/pose6.json", model).unwrap();
+    let names: Vec<&str> = robot.task.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, ["x_ee", "y_ee", "z_ee", "yaw_ee", "pitch_ee", "roll_ee"]);
+    // q = (q1, q2, q3, x, y, θ, φ); parameters by index after the configuration symbols.
+    let q = [0.3, 0.2, 0.1, 1.0, 2.0, 0.4, 0.0];
+    let env = |s: nmm_codegen::expr::Sym| {
+        let sym = robot.graph.symbol(s);
+        match sym.kind {
+            nmm_codegen::expr::SymKind::Config(i) => q[i],
+            nmm_codegen::expr::SymKind::Param(_) => 0.7,
+            _ => 0.0,
+        }
+    };
+    let roots: Vec<_> = robot.task.iter().map(|o| o.expr).collect();
+    let t = nmm_codegen::expr::eval::eval(&robot.graph, &roots, &env);
+    // R = Rz(a) Rx(π/2) Rz(b) with a = θ + q1, b = q2 + q3, written out; its Z-Y-X angles are
+    // yaw a, pitch −b and roll π/2 (for |b| < π/2), computed here from R's entries.
+    let (a, b) = (0.4 + 0.3, 0.2 + 0.1);
+    let r = |i: usize, j: usize| {
+        let (ca, sa, cb, sb) = (f64::cos(a), f64::sin(a), f64::cos(b), f64::sin(b));
+        // Rz(a) Rx(π/2) Rz(b), rows.
+        let m = [[ca * cb, -ca * sb, sa], [sa * cb, -sa * sb, -ca], [sb, cb, 0.0]];
+        m[i][j]
+    };
+    let yaw = r(1, 0).atan2(r(0, 0));
+    let pitch = (-r(2, 0)).atan2((r(0, 0).powi(2) + r(1, 0).powi(2)).sqrt());
+    let roll = r(2, 1).atan2(r(2, 2));
+    for (got, want) in t[3..].iter().zip([yaw, pitch, roll]) {
+        assert!((got - want).abs() < 1e-12, "{:?} vs {:?}", &t[3..], [yaw, pitch, roll]);
+    }
+    assert!((yaw - a).abs() < 1e-12 && (pitch + b).abs() < 1e-12 && (roll - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+}
