@@ -49,16 +49,18 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, con
     }
 
     fn finite(&self) -> bool {
-        all_finite(&self.u_m) && all_finite(&self.u_p) && all_finite(&self.u_phi)
+        all_finite(&self.u_m) & all_finite(&self.u_p) & all_finite(&self.u_phi)
     }
 }
 
+/// Whether every entry is finite. Checks every entry without an early exit, so that the
+/// check is a few branch-free vector operations (it runs on every input of every step).
 fn all_finite<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
-    m.iter().all(|x| x.is_finite())
+    m.iter().fold(true, |ok, x| ok & x.is_finite())
 }
 
 fn desired_finite<T: RealField + Copy, const NT: usize>(d: &Desired<T, NT>) -> bool {
-    all_finite(&d.t) && all_finite(&d.t_dot) && all_finite(&d.t_ddot)
+    all_finite(&d.t) & all_finite(&d.t_dot) & all_finite(&d.t_ddot)
 }
 
 /// J̄ J̄ᵀ from its blocks.
@@ -261,8 +263,8 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
     {
-        let gains_ok = all_finite(&self.kp) && all_finite(&self.kd) && all_finite(&self.dm) && all_finite(&self.dp);
-        if !all_finite(q) || !desired_finite(desired) || !gains_ok || !dt.is_finite() {
+        let gains_ok = all_finite(&self.kp) & all_finite(&self.kd) & all_finite(&self.dm) & all_finite(&self.dp);
+        if !(all_finite(q) & desired_finite(desired) & gains_ok & dt.is_finite()) {
             return Err(ControlError::NonFiniteInput);
         }
         let k = model.acceleration_terms(q, &self.u_m, &self.u_p);
@@ -278,7 +280,7 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
         let u_phi = k.a_phi.transpose() * s;
         let cmd = Command { u_m: self.u_m, u_p: self.u_p, u_phi, task: k.f, error, inversion: inv.report };
         let (next_m, next_p) = (self.u_m + du_m * dt, self.u_p + du_p * dt);
-        if !cmd.finite() || !all_finite(&next_m) || !all_finite(&next_p) {
+        if !(cmd.finite() & all_finite(&next_m) & all_finite(&next_p)) {
             return Err(ControlError::NonFiniteCommand);
         }
         (self.u_m, self.u_p) = (next_m, next_p);

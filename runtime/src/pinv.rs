@@ -45,14 +45,16 @@ impl<T: RealField + Copy> Regularization<T> {
     }
 }
 
-/// Facts about one inversion, reported with every control step. The squares are stored and
-/// the square roots taken on demand, so a control step that does not look pays nothing.
+/// Facts about one inversion, reported with every control step. Only what the inversion
+/// computed anyway is stored; σ_min and sqrt(det) are derived on demand, so a control step
+/// that does not look at them pays nothing for them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InversionReport<T> {
-    /// σ_min², the smallest eigenvalue of M Mᵀ.
-    pub sigma_min_squared: T,
+    /// σ_min², or for a 2×2 Gram matrix its half trace, from which σ_min² follows.
+    smallest: T,
+    half_trace: bool,
     /// det M Mᵀ, the product of the squared singular values.
-    pub gram_det: T,
+    gram_det: T,
     /// Whether damping changed the inverse.
     pub filtered: bool,
 }
@@ -60,17 +62,37 @@ pub struct InversionReport<T> {
 impl<T: RealField + Copy> InversionReport<T> {
     /// The report of a step that did not invert anything.
     pub fn none() -> Self {
-        InversionReport { sigma_min_squared: T::zero(), gram_det: T::zero(), filtered: false }
+        InversionReport { smallest: T::zero(), half_trace: false, gram_det: T::zero(), filtered: false }
+    }
+
+    /// σ_min², the smallest eigenvalue of M Mᵀ.
+    pub fn sigma_min_squared(&self) -> T {
+        if !self.half_trace {
+            return self.smallest.max(T::zero());
+        }
+        // λ_min = det / λ_max, λ_max = m + sqrt(m² − det): no cancellation when λ_min is small.
+        let m = self.smallest;
+        let large = m + (m * m - self.gram_det).max(T::zero()).sqrt();
+        if large > T::zero() {
+            (self.gram_det / large).max(T::zero())
+        } else {
+            T::zero()
+        }
     }
 
     /// Smallest singular value of M.
     pub fn sigma_min(&self) -> T {
-        self.sigma_min_squared.max(T::zero()).sqrt()
+        self.sigma_min_squared().sqrt()
+    }
+
+    /// det M Mᵀ.
+    pub fn gram_det(&self) -> T {
+        self.gram_det.max(T::zero())
     }
 
     /// sqrt(det M Mᵀ), the product of the singular values.
     pub fn sqrt_det(&self) -> T {
-        self.gram_det.max(T::zero()).sqrt()
+        self.gram_det().sqrt()
     }
 }
 
@@ -147,6 +169,7 @@ fn damping_squared<T: RealField + Copy>(reg: Regularization<T>, sigma2: T) -> T 
 
 impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
     /// Regularised inverse of the Gram matrix `gram` = M Mᵀ.
+    #[inline]
     pub fn new(gram: &SMatrix<T, N, N>, reg: Regularization<T>) -> Self {
         if N == 2 {
             return Self::closed_form_2(gram, reg);
@@ -168,16 +191,45 @@ impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
             inverse_values[i] = if d > T::zero() { T::one() / d } else { T::zero() };
         }
         let inverse = vectors * SMatrix::from_diagonal(&inverse_values) * vectors.transpose();
-        GramInverse { inverse, report: InversionReport { sigma_min_squared: smallest, gram_det: det, filtered } }
+        GramInverse { inverse, report: InversionReport { smallest, half_trace: false, gram_det: det, filtered } }
     }
 
     /// The 2×2 case (planar tasks) in closed form, without iterations or trigonometry:
     /// eigenvalues (a+c)/2 ± sqrt(((a−c)/2)² + b²), the eigenvector of the smaller one from a
     /// row of G − λI, and the inverse of G + Δ by the 2×2 formula.
+    #[inline]
     fn closed_form_2(gram: &SMatrix<T, N, N>, reg: Regularization<T>) -> Self {
         let half: T = nalgebra::convert(0.5);
         let (a, b, c) = (gram[(0, 0)], gram[(0, 1)], gram[(1, 1)]);
         let mean = (a + c) * half;
+        let gram_det = a * c - b * b;
+        // Both eigenvalues are at least ε² iff G − ε² I has a non-negative trace and
+        // determinant: then filtering cannot engage, and no square root is needed.
+        let clear = match reg {
+            Regularization::Filtering { epsilon, .. } => {
+                let e2 = epsilon * epsilon;
+                let (p, r) = (a - e2, c - e2);
+                p + r >= T::zero() && p * r - b * b >= T::zero()
+            }
+            Regularization::Damped { .. } => false,
+        };
+        let (g00, g01, g11, filtered) = if clear { (a, b, c, false) } else { Self::damped_2(a, b, c, mean, reg) };
+        let det = g00 * g11 - g01 * g01;
+        let mut inverse = SMatrix::<T, N, N>::zeros();
+        if det > T::zero() {
+            let r = T::one() / det;
+            inverse[(0, 0)] = g11 * r;
+            inverse[(0, 1)] = -g01 * r;
+            inverse[(1, 0)] = -g01 * r;
+            inverse[(1, 1)] = g00 * r;
+        }
+        let report = InversionReport { smallest: mean, half_trace: true, gram_det, filtered };
+        GramInverse { inverse, report }
+    }
+
+    /// G + Δ for a 2×2 Gram matrix (a, b; b, c), and whether Δ ≠ 0.
+    fn damped_2(a: T, b: T, c: T, mean: T, reg: Regularization<T>) -> (T, T, T, bool) {
+        let half: T = nalgebra::convert(0.5);
         let radius = ((a - c) * half * ((a - c) * half) + b * b).sqrt();
         let (small, large) = ((mean - radius).max(T::zero()), (mean + radius).max(T::zero()));
         let (d_small, d_large) = (damping_squared(reg, small), damping_squared(reg, large));
@@ -202,17 +254,7 @@ impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
             g01 += k * vx * vy;
             g11 += k * vy * vy;
         }
-        let det = g00 * g11 - g01 * g01;
-        let mut inverse = SMatrix::<T, N, N>::zeros();
-        if det > T::zero() {
-            let r = T::one() / det;
-            inverse[(0, 0)] = g11 * r;
-            inverse[(0, 1)] = -g01 * r;
-            inverse[(1, 0)] = -g01 * r;
-            inverse[(1, 1)] = g00 * r;
-        }
-        let report = InversionReport { sigma_min_squared: small, gram_det: (a * c - b * b).max(T::zero()), filtered };
-        GramInverse { inverse, report }
+        (g00, g01, g11, filtered)
     }
 
     /// (G + Δ)⁻¹ y.

@@ -513,7 +513,7 @@ pub mod car_2r {
     /// Fused: f, J_m and J_p G_p in one pass, for law (5).
     ///
     /// Operation count after CSE: 39 ops: 14 add, 18 mul, 1 div, 2 neg, 4 sin_cos.
-    #[inline]
+    #[inline(always)]
     pub fn velocity_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
@@ -550,7 +550,7 @@ pub mod car_2r {
     /// Fused: f, J_m, J_p G_p, G_p, H and ∇_q H (split as q_m, p, φ) in one pass, for law (8).
     ///
     /// Operation count after CSE: 153 ops: 52 add, 90 mul, 3 div, 2 neg, 1 abs, 4 sin_cos, 1 sqrt.
-    #[inline]
+    #[inline(always)]
     pub fn gradient_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
@@ -653,7 +653,7 @@ pub mod car_2r {
     /// Fused: f, J_m, J_p G_p, the steering block of A and b in one pass, for law (10).
     ///
     /// Operation count after CSE: 115 ops: 41 add, 65 mul, 1 div, 4 neg, 4 sin_cos.
-    #[inline]
+    #[inline(always)]
     pub fn acceleration_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         u_m: &::nmm_runtime::nalgebra::SVector<T, NM>,
@@ -738,18 +738,21 @@ pub mod car_2r {
         fn h(&self, q: &::nmm_runtime::nalgebra::SVector<T, NQ>) -> T {
             h(q, &self.params)
         }
+        #[inline(always)]
         fn velocity_terms(
             &self,
             q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         ) -> ::nmm_runtime::VelocityTerms<T, NT, NM, MP> {
             velocity_terms(q, &self.params)
         }
+        #[inline(always)]
         fn gradient_terms(
             &self,
             q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         ) -> ::nmm_runtime::GradientTerms<T, NT, NM, NP, NPHI, MP> {
             gradient_terms(q, &self.params)
         }
+        #[inline(always)]
         fn acceleration_terms(
             &self,
             q: &::nmm_runtime::nalgebra::SVector<T, NQ>,

@@ -161,9 +161,12 @@ pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String]) -> Emi
     let doc = [format!(" {}", f.doc), String::new(), format!(" Operation count after CSE: {}.", p.ops)];
     let name = ident(f.name);
     let ret = &f.ret;
+    // The fused functions are called once per control step, from one place in each law:
+    // inlining them there keeps their outputs in registers instead of a returned struct.
+    let inline = if f.name.ends_with("_terms") { quote!(#[inline(always)]) } else { quote!(#[inline]) };
     let tokens = quote! {
         #(#[doc = #doc])*
-        #[inline]
+        #inline
         pub fn #name<T: ::nmm_runtime::nalgebra::RealField + Copy>(#(#inputs,)* #params_arg: &Params<T>) -> #ret {
             #(#unpack)*
             #(#preamble)*

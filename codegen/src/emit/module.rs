@@ -309,12 +309,15 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
                 fn h(&self, q: &#na::SVector<T, NQ>) -> T {
                     h(q, &self.params)
                 }
+                #[inline(always)]
                 fn velocity_terms(&self, q: &#na::SVector<T, NQ>) -> #rt::VelocityTerms<T, NT, NM, MP> {
                     velocity_terms(q, &self.params)
                 }
+                #[inline(always)]
                 fn gradient_terms(&self, q: &#na::SVector<T, NQ>) -> #rt::GradientTerms<T, NT, NM, NP, NPHI, MP> {
                     gradient_terms(q, &self.params)
                 }
+                #[inline(always)]
                 fn acceleration_terms(
                     &self,
                     q: &#na::SVector<T, NQ>,
