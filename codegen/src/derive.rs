@@ -8,7 +8,7 @@
 
 use std::collections::HashMap;
 
-use crate::expr::diff::{directional, partial};
+use crate::expr::diff::{directional, gradient, partial};
 use crate::expr::{Func, Graph, Id, Node, Sym};
 use crate::model::{Robot, WheelAngle};
 
@@ -184,7 +184,17 @@ pub fn derive(robot: &mut Robot) -> Objects {
     // negative, and |det| keeps H finite (≈ sqrt of the rounding error) instead of NaN.
     let det = g.call(Func::Abs, det);
     let h = g.call(Func::Sqrt, det);
-    let grad_h = config.iter().map(|&q| partial(g, &[h], sym_of(g, q))[0]).collect();
+    // ∇H both ways: forward mode (one pass per variable) shares most with J̄ for small arms,
+    // reverse mode (one pass) is linear in the arm's length. Keep the smaller.
+    let syms: Vec<Sym> = config.iter().map(|&q| sym_of(g, q)).collect();
+    let forward: Vec<Id> = syms.iter().map(|&s| partial(g, &[h], s)[0]).collect();
+    let reverse = gradient(g, h, &syms);
+    let size = |g: &Graph, roots: &[Id]| {
+        let mut all = roots.to_vec();
+        all.extend(&jbar.data);
+        g.cone(&all).len()
+    };
+    let grad_h = if size(g, &reverse) < size(g, &forward) { reverse } else { forward };
 
     let (wheel_angles, wheel_speeds) = robot.wheels.iter().map(|w| wheel_commands(g, w, &u_p)).unzip();
 

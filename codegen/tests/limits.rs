@@ -72,12 +72,12 @@ fn car_with_arm(n: usize) -> String {
 }
 
 #[test]
-fn jbar_a_and_b_grow_linearly_with_the_arm() {
+fn jbar_a_b_and_the_fused_steps_grow_linearly_with_the_arm() {
     let ops = |n: usize, f: &str| {
         let g = nmm_codegen::generate("models/scaling.json", &car_with_arm(n)).unwrap();
         g.ops.iter().find(|(name, _)| *name == f).unwrap().1.total()
     };
-    for f in ["jbar", "a", "b", "acceleration_terms"] {
+    for f in ["jbar", "a", "b", "acceleration_terms", "gradient_terms"] {
         let (n4, n8, n16) = (ops(4, f), ops(8, f), ops(16, f));
         // Linear: the same cost per link from 4 to 8 links as from 8 to 16.
         assert_eq!(n16 - n8, 2 * (n8 - n4), "{f}: {n4}, {n8}, {n16} ops for 4, 8, 16 links");

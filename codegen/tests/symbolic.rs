@@ -1,6 +1,6 @@
 //! One-line cases for the symbolic core: parser, simplifier, derivative rules, sharing.
 
-use nmm_codegen::expr::diff::partial;
+use nmm_codegen::expr::diff::{gradient, partial};
 use nmm_codegen::expr::eval::eval;
 use nmm_codegen::expr::parse::parse;
 use nmm_codegen::expr::{Graph, Id, Sym, SymKind};
@@ -128,6 +128,7 @@ fn derivative_rules_against_differences() {
         "z^0.3",
         "(x + y)^-2",
         "-(x * sin(y * z))",
+        "sqrt(x^2 + y^2) * atan2(z, x / y) - exp(y * z) / (1 + x^2)",
     ];
     for src in cases {
         let (mut g, ids) = graph();
@@ -142,6 +143,28 @@ fn derivative_rules_against_differences() {
             assert!((got - fd).abs() <= 1e-8 * fd.abs().max(1.0), "d({src})/d{k}: {got} vs {fd}");
         }
     }
+}
+
+#[test]
+fn reverse_mode_gradients_equal_forward_mode_partials() {
+    let cases =
+        ["x * y + z", "x / y - sin(x * z)", "sqrt(z) * x^3 + atan2(y, x)", "(x + y)^-2 * exp(z) + abs(y) * x^y"];
+    for src in cases {
+        let (mut g, ids) = graph();
+        let e = parse_in(&mut g, ids, src);
+        let syms = [Sym(0), Sym(1), Sym(2)];
+        let reverse = gradient(&mut g, e, &syms);
+        let forward: Vec<Id> = syms.iter().map(|&s| partial(&mut g, &[e], s)[0]).collect();
+        let at = |roots: &[Id]| eval(&g, roots, &|s: Sym| VALUES[s.0 as usize]);
+        for (r, f) in at(&reverse).iter().zip(at(&forward)) {
+            assert!((r - f).abs() <= 1e-14 * f.abs().max(1.0), "∇({src}): {r} vs {f}");
+        }
+    }
+    // A symbol the expression does not use has gradient 0.
+    let (mut g, ids) = graph();
+    let e = parse_in(&mut g, ids, "x * y");
+    let z = gradient(&mut g, e, &[Sym(2)])[0];
+    assert_eq!(g.as_const(z), Some(0.0));
 }
 
 #[test]
