@@ -197,6 +197,18 @@ impl Loader<'_> {
                 BodyWheel { x, y, angle }
             })
             .collect();
+        // Drawn as long as twice the distance of the farthest wheel along the body axis:
+        // max(m, |x|) = (m + |x| + |m − |x||) / 2.
+        let half = g.constant(0.5);
+        let farthest = positions.iter().fold(g.zero(), |m, &(x, _)| {
+            let a = g.call(Func::Abs, x);
+            let (sum, diff) = (g.add(m, a), g.sub(m, a));
+            let spread = g.call(Func::Abs, diff);
+            let twice = g.add(sum, spread);
+            g.mul(half, twice)
+        });
+        let reach = g.add(farthest, farthest);
+        self.sketch_length = Some(reach);
         let twists = if steered == 2 {
             let twist = two_wheel_twist(g, &wheels, 0, 1);
             // Per unit drive the motion depends on φ only: so do the dependent orientations.
