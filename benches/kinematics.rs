@@ -10,6 +10,12 @@ fn main() {
 
 /// 64 configurations, cycled, so the branch predictor and caches see varied inputs.
 fn inputs<T: RealField + Copy>() -> Vec<(SVector<T, 6>, SVector<T, 2>, SVector<T, 1>)> {
+    inputs_of::<T, 6, 2, 1>()
+}
+
+/// 64 random (q, u_m, u_p) of any model's sizes, in [−1, 1].
+fn inputs_of<T: RealField + Copy, const NQ: usize, const NM: usize, const MP: usize>(
+) -> Vec<(SVector<T, NQ>, SVector<T, NM>, SVector<T, MP>)> {
     let mut state = 0x2545_f491_4f6c_dd1du64;
     let mut next = move || {
         state ^= state << 13;
@@ -112,3 +118,51 @@ macro_rules! bench_functions {
 
 bench_functions!(f64, car_2r_f64);
 bench_functions!(f32, car_2r_f32);
+
+/// The fused steps and the largest maps of the largest models, in f64.
+macro_rules! bench_large {
+    ($model:ident) => {
+        #[divan::bench_group]
+        mod $model {
+            use super::*;
+            use nmm::models::$model as m;
+
+            fn run<R>(
+                bencher: Bencher,
+                f: impl Fn(&SVector<f64, { m::NQ }>, &SVector<f64, { m::NM }>, &SVector<f64, { m::MP }>) -> R,
+            ) {
+                let xs = inputs_of::<f64, { m::NQ }, { m::NM }, { m::MP }>();
+                let mut i = 0;
+                bencher.bench_local(|| {
+                    i = (i + 1) & 63;
+                    let (q, u_m, u_p) = &xs[i];
+                    black_box(f(black_box(q), black_box(u_m), black_box(u_p)))
+                });
+            }
+
+            #[divan::bench]
+            fn jbar(b: Bencher) {
+                let p = m::Params::default();
+                run(b, |q, _, _| m::jbar(q, &p))
+            }
+            #[divan::bench]
+            fn b(b: Bencher) {
+                let p = m::Params::default();
+                run(b, |q, u_m, u_p| m::b(q, u_m, u_p, &p))
+            }
+            #[divan::bench]
+            fn gradient_terms(b: Bencher) {
+                let p = m::Params::default();
+                run(b, |q, _, _| m::gradient_terms(q, &p))
+            }
+            #[divan::bench]
+            fn acceleration_terms(b: Bencher) {
+                let p = m::Params::default();
+                run(b, |q, u_m, u_p| m::acceleration_terms(q, u_m, u_p, &p))
+            }
+        }
+    };
+}
+
+bench_large!(car_12r);
+bench_large!(justin_7dof);
