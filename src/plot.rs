@@ -143,10 +143,16 @@ fn robot_outline(s: &Sketch) -> (Vec<Polyline>, Vec<Polyline>) {
         .collect();
     let on_axis = |(_, ly): (f64, f64)| ly.abs() < 1e-9;
     if s.body.is_some() {
-        let (mut x0, mut x1) = (0.0f64, length);
+        // The wheels' extent along the body, at least `length` long (a differential drive's
+        // wheels share one axle), and at least the axles' width across.
+        let (mut x0, mut x1) = local.first().map_or((0.0, length), |&(lx, _)| (lx, lx));
         let (mut y0, mut y1) = (-half_width, half_width);
         for &(lx, ly) in &local {
             (x0, x1, y0, y1) = (x0.min(lx), x1.max(lx), y0.min(ly), y1.max(ly));
+        }
+        if x1 - x0 < length {
+            let mid = 0.5 * (x0 + x1);
+            (x0, x1) = (mid - 0.5 * length, mid + 0.5 * length);
         }
         let m = 0.25 * length;
         let corners = [(x0 - m, y0), (x1 + m, y0), (x1 + m, y1), (x0 - m, y1), (x0 - m, y0)];
