@@ -20,7 +20,7 @@ fn desired() -> Desired<f64, 2> {
     Desired { t: Vector2::new(1.0, -1.0), t_dot: Vector2::new(0.1, 0.2), t_ddot: Vector2::new(0.0, 0.01) }
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = 3200)]
 fn law5_step(b: Bencher) {
     let (model, qs, d) = (Model::<f64>::default(), configurations(), desired());
     let law = Pseudoinverse { gain: Vector2::repeat(0.5), regularization: REG };
@@ -31,7 +31,7 @@ fn law5_step(b: Bencher) {
     });
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = 3200)]
 fn law8_step(b: Bencher) {
     let (model, qs, d) = (Model::<f64>::default(), configurations(), desired());
     let law = Gradient { gain: Vector2::repeat(0.5), step: StepSize::Constant(1.0), regularization: REG };
@@ -42,7 +42,7 @@ fn law8_step(b: Bencher) {
     });
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = 3200)]
 fn law8_line_search_step(b: Bencher) {
     let (model, qs, d) = (Model::<f64>::default(), configurations(), desired());
     let step = StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 4, dt: 1e-3 };
@@ -83,12 +83,12 @@ fn bench_law10<T: RealField + Copy>(b: Bencher) {
     });
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = 3200)]
 fn law10_step(b: Bencher) {
     bench_law10::<f64>(b);
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = 3200)]
 fn law10_step_f32(b: Bencher) {
     bench_law10::<f32>(b);
 }

@@ -1,4 +1,7 @@
-//! Every generated function of car_2r at 64 cycled random configurations, in f64 and f32. `cargo bench --bench kinematics`.
+//! Every generated function of car_2r at 64 cycled random configurations, in f64 and f32, and the
+//! fused steps of the largest models. `cargo bench --bench kinematics`. Each sample is 3,200 calls:
+//! with divan's adaptive sizing, one slow outlier could shrink samples to 100 calls, where the
+//! timer's resolution (~20 ns) distorts the result.
 
 use divan::{black_box, Bencher};
 use nmm::models::car_2r;
@@ -47,67 +50,67 @@ macro_rules! bench_functions {
 
             const P: fn() -> car_2r::Params<T> = car_2r::Params::default;
 
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn f(b: Bencher) {
                 let p = P();
                 run(b, |q, _, _| car_2r::f(q, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn jm(b: Bencher) {
                 let p = P();
                 run(b, |q, _, _| car_2r::jm(q, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn jp(b: Bencher) {
                 let p = P();
                 run(b, |q, _, _| car_2r::jp(q, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn gp(b: Bencher) {
                 let p = P();
                 run(b, |q, _, _| car_2r::gp(q, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn jbar(b: Bencher) {
                 let p = P();
                 run(b, |q, _, _| car_2r::jbar(q, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn dgp_dphi(b: Bencher) {
                 let p = P();
                 run(b, |q, _, _| car_2r::dgp_dphi(q, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn a(b: Bencher) {
                 let p = P();
                 run(b, |q, _, u_p| car_2r::a(q, u_p, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn b(b: Bencher) {
                 let p = P();
                 run(b, |q, u_m, u_p| car_2r::b(q, u_m, u_p, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn h(b: Bencher) {
                 let p = P();
                 run(b, |q, _, _| car_2r::h(q, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn grad_h(b: Bencher) {
                 let p = P();
                 run(b, |q, _, _| car_2r::grad_h(q, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn velocity_terms(b: Bencher) {
                 let p = P();
                 run(b, |q, _, _| car_2r::velocity_terms(q, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn gradient_terms(b: Bencher) {
                 let p = P();
                 run(b, |q, _, _| car_2r::gradient_terms(q, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn acceleration_terms(b: Bencher) {
                 let p = P();
                 run(b, |q, u_m, u_p| car_2r::acceleration_terms(q, u_m, u_p, &p))
@@ -140,22 +143,22 @@ macro_rules! bench_large {
                 });
             }
 
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn jbar(b: Bencher) {
                 let p = m::Params::default();
                 run(b, |q, _, _| m::jbar(q, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn b(b: Bencher) {
                 let p = m::Params::default();
                 run(b, |q, u_m, u_p| m::b(q, u_m, u_p, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn gradient_terms(b: Bencher) {
                 let p = m::Params::default();
                 run(b, |q, _, _| m::gradient_terms(q, &p))
             }
-            #[divan::bench]
+            #[divan::bench(sample_size = 3200)]
             fn acceleration_terms(b: Bencher) {
                 let p = m::Params::default();
                 run(b, |q, u_m, u_p| m::acceleration_terms(q, u_m, u_p, &p))

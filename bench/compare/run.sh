@@ -2,8 +2,28 @@
 # nmm against CasADi for car_2r: generate CasADi's C from the same model file, compile it
 # with gcc -O3, link it into one Rust benchmark next to nmm's generated code, and time both
 # on identical inputs. Needs python3 with casadi (installed here if missing) and a C compiler.
+#
+#   ./run.sh              the timing table
+#   ./run.sh --callgrind  also instructions per call of each side, from two callgrind runs
+#                         (1,000 and 3,000 calls; the difference cancels the set-up). Needs valgrind.
 set -euo pipefail
 cd "$(dirname "$0")"
 python3 -c "import casadi" 2>/dev/null || python3 -m pip install --quiet "casadi==3.8.2"
 python3 casadi_model.py ../../models/car_2r.json out >/dev/null
 CASADI_OUT=out cargo run --release --quiet
+if [[ "${1:-}" == "--callgrind" ]]; then
+    bin=target/release/nmm-compare
+    instructions() { # side name calls
+        CASADI_OUT=out valgrind --tool=callgrind --callgrind-out-file=/dev/null "$bin" --count "$1" "$2" "$3" 2>&1 \
+            | sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
+    }
+    echo
+    echo "| function | nmm instructions/call | CasADi instructions/call | ratio |"
+    echo "|---|---|---|---|"
+    for f in f jbar gp dgp_dphi a b h grad_h acceleration_terms law10_step; do
+        per_call() { echo $(( ($(instructions "$1" "$f" 3000) - $(instructions "$1" "$f" 1000)) / 2000 )); }
+        ours=$(per_call nmm)
+        theirs=$(per_call casadi)
+        echo "| $f | $ours | $theirs | $(python3 -c "print(f'{$ours / $theirs:.2f}')") |"
+    done
+fi

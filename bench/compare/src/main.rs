@@ -153,14 +153,37 @@ fn main() {
     let k = params();
     let ops: serde_like::Ops = serde_like::read(&std::env::var("CASADI_OUT").unwrap_or_else(|_| "out".into()));
     let reg = Regularization::Filtering { epsilon: 1e-9, lambda_max: 1e-9 };
+    // `--count nmm|casadi NAME N`: only N calls of one side of one pair, for callgrind
+    // (run.sh --callgrind takes the difference of two such runs, so set-up cancels).
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let count: Option<(String, String, usize)> = match &args[..] {
+        [flag, side, name, n] if flag == "--count" => Some((side.clone(), name.clone(), n.parse().expect("N calls"))),
+        [] => None,
+        _ => panic!("usage: nmm-compare [--count nmm|casadi NAME N]"),
+    };
 
-    println!("| function | nmm ops | CasADi ops | nmm ns | CasADi ns | time ratio | max rel. difference |");
-    println!("|---|---|---|---|---|---|---|");
+    if count.is_none() {
+        println!("| function | nmm ops | CasADi ops | nmm ns | CasADi ns | time ratio | max rel. difference |");
+        println!("|---|---|---|---|---|---|---|");
+    }
     let ours_ops = |name: &str| NMM_OPS.iter().find(|(n, _)| *n == name).map_or("-".to_string(), |(_, c)| c.to_string());
 
     macro_rules! pair {
         ($name:literal, $eval:ident, $work:ident, $outs:expr, |$x:ident| $ours:expr, |$o:ident| $flat:expr) => {{
             let mut c = Casadi::new($eval, $work, &$outs);
+            if let Some((side, name, n)) = &count {
+                if name == $name {
+                    for k in 0..*n {
+                        let $x = black_box(&xs[k % xs.len()]);
+                        if side == "nmm" {
+                            black_box(&$ours);
+                        } else {
+                            black_box(c.call($x));
+                        }
+                    }
+                    return;
+                }
+            } else {
             let mut diff: f64 = 0.0;
             for $x in &xs {
                 let $o = $ours;
@@ -174,6 +197,7 @@ fn main() {
                 "| {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.1e} |",
                 $name, ours_ops($name), ops.get(concat!("casadi_", $name)), a, b, r, diff
             );
+            }
         }};
     }
 
