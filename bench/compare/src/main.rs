@@ -65,8 +65,17 @@ impl Casadi {
     fn call(&mut self, x: &Input) -> f64 {
         let law = &x.law;
         let args: [*const f64; 11] = [
-            x.q.as_ptr(), x.u_m.as_ptr(), x.u_p.as_ptr(), P.as_ptr(),
-            law[0..].as_ptr(), law[2..].as_ptr(), law[4..].as_ptr(), law[6..].as_ptr(), law[8..].as_ptr(), law[10..].as_ptr(), law[12..].as_ptr(),
+            x.q.as_ptr(),
+            x.u_m.as_ptr(),
+            x.u_p.as_ptr(),
+            P.as_ptr(),
+            law[0..].as_ptr(),
+            law[2..].as_ptr(),
+            law[4..].as_ptr(),
+            law[6..].as_ptr(),
+            law[8..].as_ptr(),
+            law[10..].as_ptr(),
+            law[12..].as_ptr(),
         ];
         // SAFETY: the argument and result pointers cover the sizes CasADi generated the
         // function for, and the work buffers have the sizes it asked for.
@@ -89,8 +98,19 @@ fn inputs(n: usize) -> Vec<Input> {
             u_m: SVector::from_fn(|_, _| next(-1.0, 1.0)),
             u_p: SVector::from_fn(|_, _| next(0.1, 1.0)),
             law: [
-                next(-2.0, 2.0), next(-2.0, 2.0), next(-0.5, 0.5), next(-0.5, 0.5), next(-0.1, 0.1), next(-0.1, 0.1),
-                1.0, 1.0, 2.0, 2.0, 1.0, 1.0, 1.0,
+                next(-2.0, 2.0),
+                next(-2.0, 2.0),
+                next(-0.5, 0.5),
+                next(-0.5, 0.5),
+                next(-0.1, 0.1),
+                next(-0.1, 0.1),
+                1.0,
+                1.0,
+                2.0,
+                2.0,
+                1.0,
+                1.0,
+                1.0,
             ],
         })
         .collect()
@@ -166,7 +186,8 @@ fn main() {
         println!("| function | nmm ops | CasADi ops | nmm ns | CasADi ns | time ratio | max rel. difference |");
         println!("|---|---|---|---|---|---|---|");
     }
-    let ours_ops = |name: &str| NMM_OPS.iter().find(|(n, _)| *n == name).map_or("-".to_string(), |(_, c)| c.to_string());
+    let ours_ops =
+        |name: &str| NMM_OPS.iter().find(|(n, _)| *n == name).map_or("-".to_string(), |(_, c)| c.to_string());
 
     macro_rules! pair {
         ($name:literal, $eval:ident, $work:ident, $outs:expr, |$x:ident| $ours:expr, |$o:ident| $flat:expr) => {{
@@ -184,19 +205,32 @@ fn main() {
                     return;
                 }
             } else {
-            let mut diff: f64 = 0.0;
-            for $x in &xs {
-                let $o = $ours;
-                c.call($x);
-                diff = diff.max(max_rel(&$flat, &c.out.concat()));
-            }
-            // Time ours without the flattening (a heap copy): black_box(&o) makes the result
-            // reach memory, as CasADi's writes into its output buffers do.
-            let (a, b, r) = time(&xs, |$x| { black_box(&$ours); 0.0 }, |x| c.call(x));
-            println!(
-                "| {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.1e} |",
-                $name, ours_ops($name), ops.get(concat!("casadi_", $name)), a, b, r, diff
-            );
+                let mut diff: f64 = 0.0;
+                for $x in &xs {
+                    let $o = $ours;
+                    c.call($x);
+                    diff = diff.max(max_rel(&$flat, &c.out.concat()));
+                }
+                // Time ours without the flattening (a heap copy): black_box(&o) makes the result
+                // reach memory, as CasADi's writes into its output buffers do.
+                let (a, b, r) = time(
+                    &xs,
+                    |$x| {
+                        black_box(&$ours);
+                        0.0
+                    },
+                    |x| c.call(x),
+                );
+                println!(
+                    "| {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.1e} |",
+                    $name,
+                    ours_ops($name),
+                    ops.get(concat!("casadi_", $name)),
+                    a,
+                    b,
+                    r,
+                    diff
+                );
             }
         }};
     }
@@ -210,7 +244,10 @@ fn main() {
     pair!("h", casadi_h, casadi_h_work, [1], |x| car_2r::h(&x.q, &k), |o| vec![o]);
     pair!("grad_h", casadi_grad_h, casadi_grad_h_work, [6], |x| car_2r::grad_h(&x.q, &k), |o| o.as_slice().to_vec());
     pair!(
-        "acceleration_terms", casadi_acceleration_terms, casadi_acceleration_terms_work, [2, 4, 2, 2, 2],
+        "acceleration_terms",
+        casadi_acceleration_terms,
+        casadi_acceleration_terms_work,
+        [2, 4, 2, 2, 2],
         |x| car_2r::acceleration_terms(&x.q, &x.u_m, &x.u_p, &k),
         |o| [o.f.as_slice(), o.jm.as_slice(), o.jpgp.as_slice(), o.a_phi.as_slice(), o.b.as_slice()].concat()
     );
@@ -219,7 +256,10 @@ fn main() {
     // engages, and the state update); CasADi's is the plain inverse A ᵀ(A Aᵀ)⁻¹.
     let model = car_2r::Model { params: k };
     pair!(
-        "law10_step", casadi_law10_step, casadi_law10_step_work, [4],
+        "law10_step",
+        casadi_law10_step,
+        casadi_law10_step_work,
+        [4],
         |x| {
             let mut law = Dynamic {
                 kp: Vector2::new(x.law[6], x.law[7]),
