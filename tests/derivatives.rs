@@ -159,9 +159,9 @@ fn grad_h_matches_differences_of_h() {
                 )[0]
             })
             .collect();
-        // Near H = 0 the gradient is unbounded and differences are meaningless; random
-        // configurations land there with probability zero, but keep the test honest.
-        if o.h > 1e-3 {
+        // Near H = 0 the gradient is unbounded and differences are meaningless; `random_point`
+        // avoids it unless H vanishes everywhere (σ_t > μ_m + μ_p), where ∇H is not defined.
+        if o.h >= H_MIN {
             check(e, "∇H", &o.grad_h, &fd, p, worst);
         }
         let jjt_det: f64 = {

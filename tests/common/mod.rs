@@ -38,40 +38,70 @@ pub const STEER: f64 = 1.2;
 /// [-STEER, STEER], inputs in [-1, 1].
 pub fn random_point(e: &Entry, rng: &mut Rng) -> Point {
     let pi = std::f64::consts::PI;
-    loop {
+    // A model whose H vanishes identically (σ_t > μ_m + μ_p) never passes the H test below:
+    // after TRIES draws, the first draw that passed the other tests is taken.
+    let mut without_h = None;
+    for _ in 0..TRIES {
         let mut q = rng.vec(e.dims.nq, -pi, pi);
         for phi in &mut q[e.dims.nm + e.dims.np..] {
             *phi = rng.uniform(-STEER, STEER);
         }
         let p = Point { q, u_m: rng.vec(e.dims.nm, -1.0, 1.0), u_p: rng.vec(e.dims.mp, -1.0, 1.0) };
         // Stay away from the poles of G_p (a steered wheel whose axle is parallel to the
-        // other's, the ICR at infinity off the axle) and from H = 0, where ∇H = ∇det / 2H:
-        // there every derivative is unbounded and finite differences lose their accuracy.
+        // other's, the ICR at infinity off the axle), from singularities of an orientation
+        // representation (a spatial pose's pitch at ±π/2), where J̄ is unbounded, and from
+        // H = 0, where ∇H = ∇det / 2H: there every derivative is unbounded and finite
+        // differences lose their accuracy.
         let o = eval(e, &p);
-        let bounded = |m: &[Vec<f64>]| m.iter().flatten().all(|g| g.abs() <= GP_BOUND);
-        if bounded(&o.gp) && o.dgp_dphi.iter().all(|d| bounded(d)) && o.h >= H_MIN {
+        let bounded = |m: &[Vec<f64>], bound: f64| m.iter().flatten().all(|g| g.abs() <= bound);
+        let regular =
+            bounded(&o.gp, GP_BOUND) && o.dgp_dphi.iter().all(|d| bounded(d, GP_BOUND)) && bounded(&o.jbar, JBAR_BOUND);
+        if regular && o.h >= H_MIN {
             return p;
         }
+        if regular && without_h.is_none() {
+            without_h = Some(p);
+        }
     }
+    without_h.unwrap_or_else(|| panic!("{}: no configuration with bounded G_p and J̄ in {TRIES} draws", e.name))
 }
+
+/// Draws per configuration before the filter of `random_point` gives up.
+const TRIES: usize = 1000;
 
 /// Largest entry of G_p and ∂G_p/∂φ, and smallest H, of a test configuration.
 pub const GP_BOUND: f64 = 5.0;
 pub const H_MIN: f64 = 0.02;
+/// Largest entry of J̄ of a test configuration.
+pub const JBAR_BOUND: f64 = 50.0;
 
 pub fn eval(e: &Entry, p: &Point) -> Objects {
     (e.eval_f64)(p).unwrap_or_else(|err| panic!("{}: {err}", e.name))
 }
 
+/// Angle outputs (atan2) jump by 2π across their branch cut; a jump larger than π between
+/// stencil points a few h apart can only be that, so it is undone relative to `reference`.
+fn unwrap(mut v: Vec<f64>, reference: &[f64]) -> Vec<f64> {
+    let tau = std::f64::consts::TAU;
+    for (x, r) in v.iter_mut().zip(reference) {
+        if (*x - r).abs() > std::f64::consts::PI {
+            *x -= tau * ((*x - r) / tau).round();
+        }
+    }
+    v
+}
+
 /// Fourth-order central difference of `f` at 0: error O(h⁴).
 pub fn d1(f: impl Fn(f64) -> Vec<f64>, h: f64) -> Vec<f64> {
-    let (m2, m1, p1, p2) = (f(-2.0 * h), f(-h), f(h), f(2.0 * h));
+    let p1 = f(h);
+    let (m2, m1, p2) = (unwrap(f(-2.0 * h), &p1), unwrap(f(-h), &p1), unwrap(f(2.0 * h), &p1));
     (0..p1.len()).map(|i| (m2[i] - 8.0 * m1[i] + 8.0 * p1[i] - p2[i]) / (12.0 * h)).collect()
 }
 
 /// Fourth-order central second difference of `f` at 0: error O(h⁴).
 pub fn d2(f: impl Fn(f64) -> Vec<f64>, h: f64) -> Vec<f64> {
-    let (m2, m1, z, p1, p2) = (f(-2.0 * h), f(-h), f(0.0), f(h), f(2.0 * h));
+    let z = f(0.0);
+    let (m2, m1, p1, p2) = (unwrap(f(-2.0 * h), &z), unwrap(f(-h), &z), unwrap(f(h), &z), unwrap(f(2.0 * h), &z));
     (0..z.len()).map(|i| (-m2[i] + 16.0 * m1[i] - 30.0 * z[i] + 16.0 * p1[i] - p2[i]) / (12.0 * h * h)).collect()
 }
 
