@@ -38,6 +38,7 @@ pub fn to_json(o: &Objects) -> Value {
     json!({
         "f": o.f, "jbar": o.jbar, "jm": o.jm, "jp": o.jp, "gp": o.gp, "dgp_dphi": o.dgp_dphi,
         "a": o.a, "b": o.b, "h": o.h, "grad_h": o.grad_h,
+        "wheel_angles": o.wheel_angles, "wheel_speeds": o.wheel_speeds,
     })
 }
 
