@@ -1,7 +1,7 @@
 //! `nmm scaling`: how the generator grows with the arm. Planar n-link arms (n = 2…16, links
 //! 0.15 m) on the car-like base of car_2r are generated in memory; for each, the codegen
 //! time, the generated lines and the operation counts of J̄, A, b and the fused steps. Then
-//! every model of `models/` together.
+//! the same for every model of `models/`, and their codegen time together.
 
 use std::time::Instant;
 
@@ -57,9 +57,24 @@ pub fn scaling() -> Result<(), String> {
         .map(|p| std::fs::read_to_string(p).map(|t| (p.display().to_string(), t)))
         .collect::<Result<_, _>>()
         .map_err(|e| format!("cannot read models/: {e}"))?;
+    out.push_str(&format!("\n{:<18} {:>11} {:>7}", "model", "codegen ms", "lines"));
+    for f in FUNCTIONS {
+        out.push_str(&format!(" {f:>18}"));
+    }
+    out.push('\n');
+    for (file, text) in &texts {
+        let (ms, g) = time_ms(5, || nmm_codegen::generate(file, text));
+        let g = g.map_err(|e| e.to_string())?;
+        out.push_str(&format!("{:<18} {ms:>11.1} {:>7}", g.name, g.code.lines().count()));
+        for f in FUNCTIONS {
+            let ops = g.ops.iter().find(|(name, _)| *name == f).map_or(0, |(_, o)| o.total());
+            out.push_str(&format!(" {ops:>18}"));
+        }
+        out.push('\n');
+    }
     let (ms, lines) = time_ms(5, || {
         texts.iter().map(|(f, t)| nmm_codegen::generate(f, t).map_or(0, |g| g.code.lines().count())).sum::<usize>()
     });
-    out.push_str(&format!("every model of models/ ({} files, {lines} lines): {ms:.1} ms\n", texts.len()));
+    out.push_str(&format!("every model of models/ together ({} files, {lines} lines): {ms:.1} ms\n", texts.len()));
     print(&out)
 }
