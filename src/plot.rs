@@ -97,7 +97,10 @@ fn errors(path: &Path, log: &Log, entry: &Entry, title: &str) -> Result<(), Stri
     let (left, right) = root.split_horizontally(600);
     let t = log.column("t").unwrap_or_default();
     let names: Vec<String> = entry.task.iter().map(|n| format!("e_{n}")).collect();
-    time_panel(&left, &format!("{title}: task errors"), "[m]", &t, &columns(log, &names))?;
+    // Built-in orientation coordinates are angles; custom tasks are labelled by the user.
+    let angles = entry.task.iter().any(|n| ["heading_ee", "yaw_ee", "pitch_ee", "roll_ee"].contains(n));
+    let unit = if angles { "[m], [rad]" } else { "[m]" };
+    time_panel(&left, &format!("{title}: task errors"), unit, &t, &columns(log, &names))?;
     let measure = if log.column("sqrt_det_aat").is_some() { "sqrt_det_aat" } else { "H" };
     let label = if measure == "H" { "manipulability H" } else { "sqrt(det A Aᵀ)" };
     time_panel(&right, &format!("{title}: {label}"), "", &t, &columns(log, &[measure.to_string()]))?;
