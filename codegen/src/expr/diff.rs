@@ -60,28 +60,7 @@ pub fn directional(g: &mut Graph, roots: &[Id], seeds: &[(Sym, Id)]) -> Vec<Id> 
             }
             Node::Call(f, a) => {
                 let da = dn(&d, a);
-                let factor = match f {
-                    Func::Sin => g.call(Func::Cos, a),
-                    Func::Cos => {
-                        let s = g.call(Func::Sin, a);
-                        g.neg(s)
-                    }
-                    Func::Tan => {
-                        let t2 = g.powi(id, 2);
-                        let one = g.one();
-                        g.add(one, t2)
-                    }
-                    Func::Sqrt => {
-                        let half = g.constant(0.5);
-                        g.div(half, id)
-                    }
-                    Func::Exp => id,
-                    Func::Ln => {
-                        let one = g.one();
-                        g.div(one, a)
-                    }
-                    Func::Abs => g.div(a, id),
-                };
+                let factor = call_factor(g, f, a, id);
                 g.mul(factor, da)
             }
             Node::Atan2(y, x) => {
@@ -105,6 +84,32 @@ pub fn directional(g: &mut Graph, roots: &[Id], seeds: &[(Sym, Id)]) -> Vec<Id> 
 pub fn partial(g: &mut Graph, roots: &[Id], sym: Sym) -> Vec<Id> {
     let one = g.one();
     directional(g, roots, &[(sym, one)])
+}
+
+/// f'(a) for the call `id` = f(a), written with `id` where that is shorter (tan, sqrt, exp).
+fn call_factor(g: &mut Graph, f: Func, a: Id, id: Id) -> Id {
+    match f {
+        Func::Sin => g.call(Func::Cos, a),
+        Func::Cos => {
+            let s = g.call(Func::Sin, a);
+            g.neg(s)
+        }
+        Func::Tan => {
+            let t2 = g.powi(id, 2);
+            let one = g.one();
+            g.add(one, t2)
+        }
+        Func::Sqrt => {
+            let half = g.constant(0.5);
+            g.div(half, id)
+        }
+        Func::Exp => id,
+        Func::Ln => {
+            let one = g.one();
+            g.div(one, a)
+        }
+        Func::Abs => g.div(a, id),
+    }
 }
 
 /// ∂node/∂child for each child of `id` (one entry per occurrence).
@@ -140,28 +145,7 @@ fn local_partials(g: &mut Graph, id: Id) -> Vec<(Id, Id)> {
             vec![(a, g.div(ba, a)), (b, g.mul(id, ln_a))]
         }
         Node::Call(f, a) => {
-            let factor = match f {
-                Func::Sin => g.call(Func::Cos, a),
-                Func::Cos => {
-                    let s = g.call(Func::Sin, a);
-                    g.neg(s)
-                }
-                Func::Tan => {
-                    let t2 = g.powi(id, 2);
-                    let one = g.one();
-                    g.add(one, t2)
-                }
-                Func::Sqrt => {
-                    let half = g.constant(0.5);
-                    g.div(half, id)
-                }
-                Func::Exp => id,
-                Func::Ln => {
-                    let one = g.one();
-                    g.div(one, a)
-                }
-                Func::Abs => g.div(a, id),
-            };
+            let factor = call_factor(g, f, a, id);
             vec![(a, factor)]
         }
         Node::Atan2(y, x) => {

@@ -92,13 +92,7 @@ impl Loader<'_> {
     }
 
     fn planar_arm(&mut self, c: Cursor<'_>, frame: &Frame) -> Result<EndEffector> {
-        let mount = c.optional("mount", |m| {
-            let e = m.each(|e| self.expr(e, PARAMS))?;
-            match e[..] {
-                [x, y] => Ok([x, y]),
-                _ => Err(m.error("expected the mount point [x, y] in the base frame")),
-            }
-        })?;
+        let mount = c.optional("mount", |m| self.exprs(m, PARAMS, "the mount point [x, y] in the base frame"))?;
         let mount = mount.unwrap_or_else(|| [self.graph.zero(), self.graph.zero()]);
         let mount_angle = c.optional("mount_angle", |a| self.expr(a, PARAMS))?.unwrap_or_else(|| self.graph.zero());
         let lengths = c.field("joints", |j| j.each(|joint| joint.field("length", |l| self.expr(l, PARAMS))))?;
@@ -157,27 +151,11 @@ impl Loader<'_> {
             other => Err(k.error(format!("unknown convention `{other}` (expected `standard` or `modified`)"))),
         })?;
         let modified = modified.unwrap_or(false);
-        let mount = c.optional("mount", |m| {
-            let e = m.each(|e| self.expr(e, PARAMS))?;
-            match e[..] {
-                [x, y, z] => Ok([x, y, z]),
-                _ => Err(m.error("expected the mount point [x, y, z] in the base frame")),
-            }
-        })?;
-        let rpy = c.optional("mount_rpy", |m| {
-            let e = m.each(|e| self.expr(e, PARAMS))?;
-            match e[..] {
-                [r, p, y] => Ok([r, p, y]),
-                _ => Err(m.error("expected [roll, pitch, yaw] of the mount")),
-            }
-        })?;
-        let tool = c.optional("tool", |m| {
-            let e = m.each(|e| self.expr(e, PARAMS))?;
-            match e[..] {
-                [x, y, z] => Ok([x, y, z]),
-                _ => Err(m.error("expected the tool point [x, y, z] in the last joint's frame")),
-            }
-        })?;
+        let mount: Option<[Id; 3]> =
+            c.optional("mount", |m| self.exprs(m, PARAMS, "the mount point [x, y, z] in the base frame"))?;
+        let rpy = c.optional("mount_rpy", |m| self.exprs(m, PARAMS, "[roll, pitch, yaw] of the mount"))?;
+        let tool =
+            c.optional("tool", |m| self.exprs(m, PARAMS, "the tool point [x, y, z] in the last joint's frame"))?;
         let tool = tool.unwrap_or_else(|| [self.graph.zero(); 3]);
         struct Row {
             prismatic: bool,

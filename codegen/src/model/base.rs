@@ -337,24 +337,16 @@ impl Loader<'_> {
             Ok(columns)
         })?;
         let frame = c.optional("frame", |f| {
-            let e = f.each(|e| self.expr(e, BASE_STATE))?;
-            match e[..] {
-                [x, y, heading] => Ok(Frame { x, y, heading }),
-                _ => Err(f.error("expected three expressions: x, y and heading of the body frame")),
-            }
+            let [x, y, heading] = self.exprs(f, BASE_STATE, "three expressions: x, y and heading of the body frame")?;
+            Ok(Frame { x, y, heading })
         })?;
         // Wheels in the world plane, [x, y, heading] over the base state: drawn, and their
         // rolling constraints checked by the test suite like those of the built-in kinds.
         c.optional("wheels", |w| {
             w.each(|wheel| {
-                let e = wheel.each(|e| self.expr(e, BASE_STATE))?;
-                match e[..] {
-                    [x, y, heading] => {
-                        self.sketch.wheels.push([x, y, heading]);
-                        Ok(())
-                    }
-                    _ => Err(wheel.error("expected three expressions: x, y and heading of the wheel")),
-                }
+                let w = self.exprs(wheel, BASE_STATE, "three expressions: x, y and heading of the wheel")?;
+                self.sketch.wheels.push(w);
+                Ok(())
             })
         })?;
         Ok((frame, columns))

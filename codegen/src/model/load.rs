@@ -170,6 +170,12 @@ impl Loader<'_> {
         Ok(Var { name: name.to_string(), node })
     }
 
+    /// A list of exactly N numbers or expressions; `expected` says what the list is.
+    pub(super) fn exprs<const N: usize>(&mut self, c: Cursor<'_>, roles: &[Role], expected: &str) -> Result<[Id; N]> {
+        let e = c.each(|e| self.expr(e, roles))?;
+        e.try_into().map_err(|_| c.error(format!("expected {expected}")))
+    }
+
     /// A number, or an expression string over the names with the given roles.
     pub(super) fn expr(&mut self, c: Cursor<'_>, roles: &[Role]) -> Result<Id> {
         if c.value.is_number() {
