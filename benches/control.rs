@@ -99,7 +99,7 @@ fn paper_law10_scenario_30s_at_1khz(b: Bencher) {
     let file = "scenarios/paper_law10.json";
     let s = nmm::scenario::parse(file, &std::fs::read_to_string(file).unwrap()).unwrap();
     let e = nmm::registry::find(&s.model).unwrap();
-    b.bench_local(|| black_box((e.simulate_f64)(&s).unwrap()));
+    b.bench_local(|| black_box(nmm::sim::run(e, &s, nmm::registry::Scalar::F64).unwrap()));
 }
 
 /// The same 30 s run without the log: law (10) and RK4 only.

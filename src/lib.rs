@@ -5,8 +5,15 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 
+// Generated registry and test files name this crate `::nmm`, as in a user's crate.
+extern crate self as nmm;
+
 pub use nmm_runtime as runtime;
 
+#[cfg(feature = "std")]
+pub mod check;
+#[cfg(feature = "std")]
+pub mod interpret;
 pub mod models;
 #[cfg(feature = "std")]
 pub mod plot;

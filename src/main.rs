@@ -1,13 +1,10 @@
-//! The `nmm` command line. Every failure is one line on stderr and exit code 2.
+//! The `nmm` command line. A usage or input error is one line on stderr and exit code 2; a
+//! run with failed steps, or a model that fails its checks, exits with 1.
 
 #![forbid(unsafe_code)]
 
 mod cli;
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    if let Err(e) = cli::run(&args) {
-        eprintln!("nmm: error: {e}");
-        std::process::exit(2);
-    }
+    std::process::exit(cli::main());
 }

@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::registry::{Entry, Sketch};
+use crate::registry::{Model, Sketch};
 use crate::sim::Log;
 
 /// The plotting font is compiled in (DejaVu Sans, see assets/), so figures look the same on
@@ -91,14 +91,14 @@ fn columns(log: &Log, names: &[String]) -> Vec<(String, Vec<f64>)> {
 }
 
 /// `errors.png`: task errors (left) and H, or sqrt(det A Aᵀ) for law (10) (right).
-fn errors(path: &Path, log: &Log, entry: &Entry, title: &str) -> Result<(), String> {
+fn errors(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
     let root = BitMapBackend::new(path, (1200, 450)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (left, right) = root.split_horizontally(600);
     let t = log.column("t").unwrap_or_default();
-    let names: Vec<String> = entry.task.iter().map(|n| format!("e_{n}")).collect();
+    let names: Vec<String> = entry.task().iter().map(|n| format!("e_{n}")).collect();
     // Built-in orientation coordinates are angles; custom tasks are labelled by the user.
-    let angles = entry.task.iter().any(|n| ["heading_ee", "yaw_ee", "pitch_ee", "roll_ee"].contains(n));
+    let angles = entry.task().iter().any(|n| ["heading_ee", "yaw_ee", "pitch_ee", "roll_ee"].contains(n));
     let unit = if angles { "[m], [rad]" } else { "[m]" };
     time_panel(&left, &format!("{title}: task errors"), unit, &t, &columns(log, &names))?;
     let measure = if log.column("sqrt_det_aat").is_some() { "sqrt_det_aat" } else { "H" };
@@ -108,12 +108,13 @@ fn errors(path: &Path, log: &Log, entry: &Entry, title: &str) -> Result<(), Stri
 }
 
 /// `inputs.png`: arm joint velocities (top) and base inputs (bottom).
-fn inputs(path: &Path, log: &Log, entry: &Entry, title: &str) -> Result<(), String> {
+fn inputs(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
     let root = BitMapBackend::new(path, (900, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (top, bottom) = root.split_vertically(350);
     let t = log.column("t").unwrap_or_default();
-    let (arm, base) = entry.inputs.split_at(entry.dims.nm);
+    let inputs = entry.inputs();
+    let (arm, base) = inputs.split_at(entry.dims().nm);
     let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     time_panel(&top, &format!("{title}: arm inputs"), "[rad/s]", &t, &columns(log, &names(arm)))?;
     time_panel(&bottom, &format!("{title}: base inputs"), "[m/s], [rad/s]", &t, &columns(log, &names(base)))?;
@@ -179,15 +180,16 @@ fn robot_outline(s: &Sketch) -> (Vec<Polyline>, Vec<Polyline>) {
 }
 
 /// `motion.png`: four snapshots at 0, T/3, 2T/3 and T.
-fn motion(path: &Path, log: &Log, entry: &Entry, title: &str) -> Result<(), String> {
-    let d = entry.dims;
+fn motion(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
+    let d = entry.dims();
+    let task = entry.task();
+    let configuration = entry.configuration();
     let t = log.column("t").unwrap_or_default();
-    let q_of =
-        |k: usize| -> Vec<f64> { entry.configuration.iter().map(|n| log.column(n).map_or(0.0, |c| c[k])).collect() };
+    let q_of = |k: usize| -> Vec<f64> { configuration.iter().map(|n| log.column(n).map_or(0.0, |c| c[k])).collect() };
     let sketches: Vec<Sketch> =
-        (0..t.len()).step_by((t.len() / 600).max(1)).map(|k| (entry.sketch)(&q_of(k))).collect::<Result<_, _>>()?;
+        (0..t.len()).step_by((t.len() / 600).max(1)).map(|k| entry.sketch(&q_of(k))).collect::<Result<_, _>>()?;
     let desired: Vec<(f64, f64)> = if d.nt >= 2 {
-        let (xd, yd) = (log.column(&format!("{}_d", entry.task[0])), log.column(&format!("{}_d", entry.task[1])));
+        let (xd, yd) = (log.column(&format!("{}_d", task[0])), log.column(&format!("{}_d", task[1])));
         xd.zip(yd).map(|(x, y)| x.into_iter().zip(y).step_by(20).collect()).unwrap_or_default()
     } else {
         Vec::new()
@@ -247,7 +249,7 @@ fn motion(path: &Path, log: &Log, entry: &Entry, title: &str) -> Result<(), Stri
 }
 
 /// Writes `errors.png`, `inputs.png` and `motion.png` of a run into `dir`.
-pub fn figures(dir: &Path, log: &Log, entry: &Entry, title: &str) -> Result<(), String> {
+pub fn figures(dir: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
     register_font()?;
     errors(&dir.join("errors.png"), log, entry, title)?;
     inputs(&dir.join("inputs.png"), log, entry, title)?;

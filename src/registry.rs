@@ -1,8 +1,9 @@
-//! Every generated model behind one dynamic interface, for the command line and the tests.
+//! Every model behind one dynamic interface, [`Model`], for the command line and the checks.
 //!
-//! The generated `models.rs` lists one [`Entry`] per model file with [`registry_entry!`], so a
-//! new file in `models/` appears here, in `nmm models` and in the derivative tests with no
-//! other change.
+//! A generated module becomes an [`Entry`] through [`registry_entry!`]; the builder's registry
+//! file lists one per model file, so a new file in `models/` appears in `nmm models` and in the
+//! derivative tests with no other change. A model file loaded at run time becomes a
+//! [`crate::interpret::Interpreted`] model, which implements [`Model`] too.
 
 use nmm_runtime::nalgebra::{RealField, SMatrix, SVector};
 
@@ -30,31 +31,84 @@ impl Dims {
     }
 }
 
+/// The scalar type a model is evaluated or simulated in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scalar {
+    /// Double precision.
+    F64,
+    /// Single precision, as on a microcontroller's FPU.
+    F32,
+}
+
+/// A model behind a dynamic interface: generated code ([`Entry`]) or the interpreter.
+pub trait Model {
+    /// Model name.
+    fn name(&self) -> &str;
+    /// The model file it was generated from.
+    fn file(&self) -> &str;
+    /// Dimensions in the paper's notation.
+    fn dims(&self) -> Dims;
+    /// Names of q in order.
+    fn configuration(&self) -> Vec<&str>;
+    /// Names of u in order.
+    fn inputs(&self) -> Vec<&str>;
+    /// Names of the task coordinates.
+    fn task(&self) -> Vec<&str>;
+    /// Default parameter values, by name.
+    fn params(&self) -> Vec<(&str, f64)>;
+    /// The generated source of the module, if this is generated code.
+    fn generated(&self) -> Option<&str>;
+    /// Every object of the model at a point.
+    fn eval(&self, p: &Point, scalar: Scalar) -> Result<Objects, String>;
+    /// Drawing geometry at q, in f64.
+    fn sketch(&self, q: &[f64]) -> Result<Sketch, String>;
+    /// Runs a scenario (validated for this model), every logged row to `sink`.
+    fn simulate(
+        &self,
+        s: &crate::scenario::Scenario,
+        scalar: Scalar,
+        sink: &mut dyn crate::sim::Sink,
+    ) -> Result<(), String>;
+}
+
 /// A point at which to evaluate a model: configuration and the inputs A and b depend on.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Point {
+    /// Configuration q = (q_m, p, φ).
     pub q: Vec<f64>,
+    /// Arm joint velocities u_m.
     pub u_m: Vec<f64>,
+    /// Driving velocities u_p.
     pub u_p: Vec<f64>,
 }
 
 /// Every object of a model at a point, matrices as rows, converted to f64.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Objects {
+    /// t = f(q_m, p).
     pub f: Vec<f64>,
+    /// J_m = ∂f/∂q_m.
     pub jm: Vec<Vec<f64>>,
+    /// J_p = ∂f/∂p.
     pub jp: Vec<Vec<f64>>,
+    /// G_p(q_b).
     pub gp: Vec<Vec<f64>>,
+    /// J̄ = (J_m  J_p G_p).
     pub jbar: Vec<Vec<f64>>,
     /// One ν_p × μ_p matrix per steering angle.
     pub dgp_dphi: Vec<Vec<Vec<f64>>>,
+    /// A(q, u_p) of eq. (9).
     pub a: Vec<Vec<f64>>,
+    /// b(q, u_m, u_p) of eq. (9).
     pub b: Vec<f64>,
+    /// H = sqrt(det J̄ J̄ᵀ).
     pub h: f64,
+    /// ∇_q H.
     pub grad_h: Vec<f64>,
     /// Orientation of each wheel w.r.t. the body, and its rolling speed, under u_p
     /// (built-in bases; empty for custom ones).
     pub wheel_angles: Vec<f64>,
+    /// Rolling speed of each wheel under u_p.
     pub wheel_speeds: Vec<f64>,
     /// The fused functions' outputs, by function and field, to check them against the above.
     pub fused: Vec<(&'static str, &'static str, Vec<f64>)>,
@@ -89,18 +143,25 @@ pub type Evaluator = fn(&Point) -> Result<Objects, String>;
 
 /// One generated model.
 pub struct Entry {
+    /// Model name.
     pub name: &'static str,
-    /// The model file, relative to the crate root.
+    /// The model file, as the builder was given it.
     pub file: &'static str,
-    /// The generated source of the module.
-    pub generated: &'static str,
+    /// The generated source of the module, where the registry includes it.
+    pub generated: Option<&'static str>,
+    /// Dimensions in the paper's notation.
     pub dims: Dims,
+    /// Names of q in order.
     pub configuration: &'static [&'static str],
+    /// Names of u in order.
     pub inputs: &'static [&'static str],
+    /// Names of the task coordinates.
     pub task: &'static [&'static str],
     /// Default parameter values, by name.
     pub params: fn() -> Vec<(&'static str, f64)>,
+    /// Every generated function at a point, in f64.
     pub eval_f64: Evaluator,
+    /// Every generated function at a point, in f32 (inputs rounded, outputs widened).
     pub eval_f32: Evaluator,
     /// Drawing geometry at q, in f64.
     pub sketch: fn(&[f64]) -> Result<Sketch, String>,
@@ -109,10 +170,57 @@ pub struct Entry {
     pub simulate_f32: Simulator,
 }
 
-/// Simulates a scenario (already validated for this model).
-pub type Simulator = fn(&crate::scenario::Scenario) -> Result<crate::sim::Log, String>;
+/// Simulates a scenario (already validated for this model), every row to the sink.
+pub type Simulator = fn(&crate::scenario::Scenario, &mut dyn crate::sim::Sink) -> Result<(), String>;
 
-/// The model called `name`.
+impl Model for Entry {
+    fn name(&self) -> &str {
+        self.name
+    }
+    fn file(&self) -> &str {
+        self.file
+    }
+    fn dims(&self) -> Dims {
+        self.dims
+    }
+    fn configuration(&self) -> Vec<&str> {
+        self.configuration.to_vec()
+    }
+    fn inputs(&self) -> Vec<&str> {
+        self.inputs.to_vec()
+    }
+    fn task(&self) -> Vec<&str> {
+        self.task.to_vec()
+    }
+    fn params(&self) -> Vec<(&str, f64)> {
+        (self.params)()
+    }
+    fn generated(&self) -> Option<&str> {
+        self.generated
+    }
+    fn eval(&self, p: &Point, scalar: Scalar) -> Result<Objects, String> {
+        match scalar {
+            Scalar::F64 => (self.eval_f64)(p),
+            Scalar::F32 => (self.eval_f32)(p),
+        }
+    }
+    fn sketch(&self, q: &[f64]) -> Result<Sketch, String> {
+        (self.sketch)(q)
+    }
+    fn simulate(
+        &self,
+        s: &crate::scenario::Scenario,
+        scalar: Scalar,
+        sink: &mut dyn crate::sim::Sink,
+    ) -> Result<(), String> {
+        match scalar {
+            Scalar::F64 => (self.simulate_f64)(s, sink),
+            Scalar::F32 => (self.simulate_f32)(s, sink),
+        }
+    }
+}
+
+/// The built-in model called `name`.
 pub fn find(name: &str) -> Option<&'static Entry> {
     crate::models::REGISTRY.iter().find(|e| e.name == name)
 }
@@ -145,10 +253,12 @@ pub fn flat<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, 
     rows(m).concat()
 }
 
-/// The [`Entry`] of the generated module `$m`; used by the generated `models.rs`.
+/// The [`Entry`] of the generated module `$m` (a module name in scope), read from `$file`,
+/// with its source `$generated` (`Option<&'static str>`). The builder's registry file calls
+/// it once per model; it can be used in a `static`.
 #[macro_export]
 macro_rules! registry_entry {
-    ($m:ident, $file:expr) => {{
+    ($m:ident, $file:expr, $generated:expr) => {{
         fn eval<T: $crate::runtime::nalgebra::RealField + Copy>(
             p: &$crate::registry::Point,
         ) -> Result<$crate::registry::Objects, String> {
@@ -206,7 +316,7 @@ macro_rules! registry_entry {
         $crate::registry::Entry {
             name: $m::NAME,
             file: $file,
-            generated: include_str!(concat!(env!("OUT_DIR"), "/", stringify!($m), ".rs")),
+            generated: $generated,
             dims: $crate::registry::Dims { nq: $m::NQ, nm: $m::NM, np: $m::NP, nphi: $m::NPHI, mp: $m::MP, nt: $m::NT },
             configuration: &$m::CONFIGURATION,
             inputs: &$m::INPUTS,
@@ -215,8 +325,12 @@ macro_rules! registry_entry {
             sketch,
             eval_f64: eval::<f64>,
             eval_f32: eval::<f32>,
-            simulate_f64: |s| $crate::sim::simulate(&$m::Model::<f64>::default(), s, &$m::INPUTS),
-            simulate_f32: |s| $crate::sim::simulate(&$m::Model::<f32>::default(), s, &$m::INPUTS),
+            simulate_f64: |s, sink| {
+                $crate::sim::simulate(&$m::Model::<f64>::default(), s, &$m::CONFIGURATION, &$m::INPUTS, &$m::TASK, sink)
+            },
+            simulate_f32: |s, sink| {
+                $crate::sim::simulate(&$m::Model::<f32>::default(), s, &$m::CONFIGURATION, &$m::INPUTS, &$m::TASK, sink)
+            },
         }
     }};
 }

@@ -44,15 +44,54 @@ pub enum TrajectorySpec {
 /// A validated scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
+    /// Name of the run: a plain file name (the folder `nmm run` writes into).
     pub name: String,
+    /// A built-in model's name, or the path of a model file as written in the scenario.
     pub model: String,
+    /// Free text.
     pub description: String,
+    /// The law and its gains.
     pub law: LawSpec,
+    /// Regularisation of the pseudoinverse.
     pub filter: FilterSpec,
+    /// The desired task trajectory.
     pub trajectory: TrajectorySpec,
+    /// q(0).
     pub initial: Vec<f64>,
+    /// Simulated time (s).
     pub duration: f64,
+    /// Control and integration step (s).
     pub step: f64,
+    /// Whether failed steps are expected (a test of failure handling): then they do not make
+    /// `nmm run` exit non-zero.
+    pub expect_failures: bool,
+}
+
+/// Largest gain a scenario accepts: beyond it the commands of any law exceed every actuator
+/// by orders of magnitude (1e300 made every step of law (10) fail).
+pub const MAX_GAIN: f64 = 1e6;
+/// Longest scenario name.
+pub const MAX_NAME: usize = 100;
+
+/// Whether `model` names a model file rather than a built-in model.
+pub fn is_model_file(model: &str) -> bool {
+    model.ends_with(".json") || model.contains('/') || model.contains(std::path::MAIN_SEPARATOR)
+}
+
+/// A scenario name must be a plain file name: it becomes the folder a run writes into.
+fn run_name(name: &str) -> std::result::Result<(), String> {
+    let plain = !name.is_empty()
+        && name.len() <= MAX_NAME
+        && !name.starts_with('.')
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+    if plain {
+        Ok(())
+    } else {
+        Err(format!(
+            "`{}` is not a plain name: 1–{MAX_NAME} letters, digits, `_`, `-` or `.`, not starting with `.` (it names the output folder)",
+            name.chars().take(MAX_NAME).collect::<String>()
+        ))
+    }
 }
 
 fn positive(c: Cursor<'_>) -> Result<f64> {
@@ -85,10 +124,12 @@ fn numbers(c: Cursor<'_>, n: usize) -> Result<Vec<f64>> {
 /// A positive gain: one number for every entry, or one number per entry.
 fn gain(c: Cursor<'_>, n: usize) -> Result<Vec<f64>> {
     let v = if c.value.is_number() { vec![c.number()?; n] } else { numbers(c, n)? };
-    if v.iter().all(|&g| g > 0.0) {
-        Ok(v)
-    } else {
+    if !v.iter().all(|&g| g > 0.0) {
         Err(c.error("gains must be positive"))
+    } else if !v.iter().all(|&g| g <= MAX_GAIN) {
+        Err(c.error(format!("gains must be at most {MAX_GAIN:e}")))
+    } else {
+        Ok(v)
     }
 }
 
@@ -163,7 +204,8 @@ fn filter(c: Cursor<'_>) -> Result<FilterSpec> {
         }
         "damped" => {
             c.only(&["kind", "lambda"])?;
-            Ok(FilterSpec::Damped { lambda: c.field("lambda", nonnegative)? })
+            // λ = 0 is no regularisation at all: the inputs blow up at the first singularity.
+            Ok(FilterSpec::Damped { lambda: c.field("lambda", positive)? })
         }
         other => c.field("kind", |k| Err(k.error(format!("unknown filter `{other}` (known: filtering, damped)")))),
     }
@@ -204,25 +246,55 @@ fn trajectory(c: Cursor<'_>, nt: usize) -> Result<TrajectorySpec> {
     }
 }
 
-/// Parses and validates the scenario in `text`, read from `file`.
+/// Parses and validates the scenario in `text`, read from `file`, on a built-in model.
 pub fn parse(file: &str, text: &str) -> Result<Scenario> {
-    let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| nmm_codegen::Error {
-        file: file.to_string(),
-        path: String::new(),
-        message: format!("invalid JSON: {e}"),
-    })?;
-    let c = Cursor::root(file, &doc);
-    c.only(&["name", "description", "note", "model", "law", "filter", "trajectory", "initial", "duration", "step"])?;
-    let stem = std::path::Path::new(file).file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
-    let name = c.optional("name", |n| n.str().map(str::to_string))?.unwrap_or(stem);
-    let model = c.field("model", |m| {
-        let name = m.str()?;
-        find(name).map(|_| name.to_string()).ok_or_else(|| {
+    parse_with(file, text, &|name| {
+        find(name).map(|e| e.dims).ok_or_else(|| {
             let known: Vec<&str> = crate::models::REGISTRY.iter().map(|e| e.name).collect();
-            m.error(format!("unknown model `{name}` (known: {})", known.join(", ")))
+            format!("unknown model `{name}` (known: {})", known.join(", "))
         })
+    })
+}
+
+/// [`parse`] with the dimensions of the model named by the scenario's `model` given by
+/// `dims_of` (which may load a model file).
+pub fn parse_with(
+    file: &str,
+    text: &str,
+    dims_of: &dyn Fn(&str) -> std::result::Result<Dims, String>,
+) -> Result<Scenario> {
+    let doc = nmm_codegen::model::json::parse_document(file, text)?;
+    let c = Cursor::root(file, &doc);
+    c.only(&[
+        "name",
+        "description",
+        "note",
+        "model",
+        "law",
+        "filter",
+        "trajectory",
+        "initial",
+        "duration",
+        "step",
+        "expect_failures",
+    ])?;
+    let stem = std::path::Path::new(file).file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+    let name = match c.optional("name", |n| {
+        let name = n.str()?;
+        run_name(name).map_err(|m| n.error(m))?;
+        Ok(name.to_string())
+    })? {
+        Some(name) => name,
+        None => {
+            run_name(&stem).map_err(|m| c.error(format!("the file name gives the run's name: {m}; give a `name`")))?;
+            stem
+        }
+    };
+    let (model, dims) = c.field("model", |m| {
+        let name = m.str()?;
+        let dims = dims_of(name).map_err(|e| m.error(e))?;
+        Ok((name.to_string(), dims))
     })?;
-    let dims = find(&model).map(|e| e.dims).ok_or_else(|| c.error("unknown model"))?;
     let law = c.field("law", |l| law(l, dims))?;
     let filter = c.field("filter", filter)?;
     let trajectory = c.field("trajectory", |t| trajectory(t, dims.nt))?;
@@ -236,7 +308,8 @@ pub fn parse(file: &str, text: &str) -> Result<Scenario> {
         return c.field("step", |s| Err(s.error("more than 1e8 steps")));
     }
     let description = c.optional("description", |d| d.str().map(str::to_string))?.unwrap_or_default();
-    Ok(Scenario { name, model, description, law, filter, trajectory, initial, duration, step })
+    let expect_failures = c.optional("expect_failures", |e| e.bool())?.unwrap_or(false);
+    Ok(Scenario { name, model, description, law, filter, trajectory, initial, duration, step, expect_failures })
 }
 
 #[cfg(test)]

@@ -1,5 +1,8 @@
 //! The simulator: q̇ = (u_m, G_p u_p, u_φ) integrated with RK4 at a fixed step, the control
 //! held constant over each step (zero-order hold), every step logged.
+//!
+//! Rows go to a [`Sink`] as they are made, so a run needs the same memory whatever its
+//! duration: `nmm run` streams them to `log.csv`; [`Log`] keeps them in memory (tests).
 
 use nmm_runtime::nalgebra::{convert, RealField, SVector};
 use nmm_runtime::{
@@ -9,11 +12,32 @@ use nmm_runtime::{
 
 use crate::scenario::{LawSpec, Scenario, TrajectorySpec};
 
-/// Every logged step: `columns` names the entries of each row.
+/// Where a simulation's rows go.
+pub trait Sink {
+    /// Called once, before the first row, with the name of every column.
+    fn columns(&mut self, columns: &[String]) -> Result<(), String>;
+    /// One logged step; its entries are in the order of the columns.
+    fn row(&mut self, row: &[f64]) -> Result<(), String>;
+}
+
+/// Every logged step in memory: `columns` names the entries of each row.
 #[derive(Clone, Debug, Default)]
 pub struct Log {
+    /// Column names.
     pub columns: Vec<String>,
+    /// One row per logged step.
     pub rows: Vec<Vec<f64>>,
+}
+
+impl Sink for Log {
+    fn columns(&mut self, columns: &[String]) -> Result<(), String> {
+        self.columns = columns.to_vec();
+        Ok(())
+    }
+    fn row(&mut self, row: &[f64]) -> Result<(), String> {
+        self.rows.push(row.to_vec());
+        Ok(())
+    }
 }
 
 impl Log {
@@ -38,8 +62,13 @@ enum Law<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>
     Dynamic(Dynamic<T, NT, NM, MP>),
 }
 
-/// Runs `scenario` on `model` in the scalar type `T`. Dimensions were checked when the
-/// scenario was loaded.
+/// Runs `scenario` on `model` in the scalar type `T`, every row to `sink`; the names of q, u
+/// and t head the columns. Dimensions were
+/// checked when the scenario was loaded.
+///
+/// A step whose law fails (a non-finite input or command) applies zero velocities, as a robot
+/// would be stopped; its row logs those zeros as the inputs, the true task and error at that
+/// configuration, NaN for what the failed inversion did not produce, and 1 in `failed`.
 pub fn simulate<
     T,
     M,
@@ -52,8 +81,11 @@ pub fn simulate<
 >(
     model: &M,
     scenario: &Scenario,
+    configuration: &[&str],
     inputs: &[&str],
-) -> Result<Log, String>
+    task: &[&str],
+    sink: &mut dyn Sink,
+) -> Result<(), String>
 where
     T: RealField + Copy,
     M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
@@ -107,18 +139,19 @@ where
             .map_err(|e| format!("initialisation failed: {e:?}"))?;
     }
 
-    let mut log = Log::default();
-    log.columns.push("t".into());
-    log.columns.extend(M::CONFIGURATION.iter().map(|s| s.to_string()));
-    log.columns.extend(inputs.iter().map(|s| s.to_string()));
-    log.columns.extend(M::TASK.iter().map(|s| format!("{s}_d")));
-    log.columns.extend(M::TASK.iter().map(|s| s.to_string()));
-    log.columns.extend(M::TASK.iter().map(|s| format!("e_{s}")));
-    log.columns.extend(["e_norm", "H", "sigma_min", "filtered", "failed"].map(String::from));
+    let mut columns = vec!["t".to_string()];
+    columns.extend(configuration.iter().map(|s| s.to_string()));
+    columns.extend(inputs.iter().map(|s| s.to_string()));
+    columns.extend(task.iter().map(|s| format!("{s}_d")));
+    columns.extend(task.iter().map(|s| s.to_string()));
+    columns.extend(task.iter().map(|s| format!("e_{s}")));
+    columns.extend(["e_norm", "H", "sigma_min", "filtered", "failed"].map(String::from));
     let dynamic = matches!(law, Law::Dynamic(_));
     if dynamic {
-        log.columns.push("sqrt_det_aat".into());
+        columns.push("sqrt_det_aat".into());
     }
+    sink.columns(&columns)?;
+    let mut row = Vec::with_capacity(columns.len());
 
     let steps = (scenario.duration / scenario.step).round() as usize;
     for k in 0..=steps {
@@ -130,9 +163,13 @@ where
             Law::Dynamic(l) => l.step(model, &q, &desired, dt),
         };
         let failed = result.is_err();
-        let cmd: Command<T, NT, NM, MP, NPHI> = result.unwrap_or_else(|_| Command::stop());
+        let cmd: Command<T, NT, NM, MP, NPHI> = result.unwrap_or_else(|_| {
+            let task = model.task(&q);
+            Command { task, error: desired.t - task, ..Command::stop() }
+        });
         let h = model.h(&q);
-        let mut row = vec![f64_of(time)];
+        row.clear();
+        row.push(f64_of(time));
         row.extend(q.iter().map(|&x| f64_of(x)));
         row.extend(cmd.u_m.iter().chain(cmd.u_p.iter()).chain(cmd.u_phi.iter()).map(|&x| f64_of(x)));
         row.extend(desired.t.iter().map(|&x| f64_of(x)));
@@ -140,19 +177,19 @@ where
         row.extend(cmd.error.iter().map(|&x| f64_of(x)));
         row.push(f64_of(cmd.error.norm()));
         row.push(f64_of(h));
-        row.push(f64_of(cmd.inversion.sigma_min()));
+        row.push(if failed { f64::NAN } else { f64_of(cmd.inversion.sigma_min()) });
         row.push(if cmd.inversion.filtered { 1.0 } else { 0.0 });
         row.push(if failed { 1.0 } else { 0.0 });
         if dynamic {
-            row.push(f64_of(cmd.inversion.sqrt_det()));
+            row.push(if failed { f64::NAN } else { f64_of(cmd.inversion.sqrt_det()) });
         }
-        log.rows.push(row);
+        sink.row(&row)?;
         if k == steps {
             break;
         }
         q = advance(model, &q, &cmd, dt);
     }
-    Ok(log)
+    Ok(())
 }
 
 /// One RK4 step of q̇ = (u_m, G_p(q) u_p, u_φ) with the command held (zero-order hold).
@@ -184,4 +221,11 @@ where
     let k3 = f(&(q + k2 * (dt * half)));
     let k4 = f(&(q + k3 * dt));
     q + (k1 + k2 * two + k3 * two + k4) * (dt * sixth)
+}
+
+/// Runs a scenario on any model and keeps every row in memory.
+pub fn run(model: &dyn crate::registry::Model, s: &Scenario, scalar: crate::registry::Scalar) -> Result<Log, String> {
+    let mut log = Log::default();
+    model.simulate(s, scalar, &mut log)?;
+    Ok(log)
 }

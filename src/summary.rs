@@ -1,72 +1,165 @@
-//! The figures of a run that the table and `summary.json` report.
+//! The figures of a run that the table and `summary.json` report, computed as the rows
+//! stream past ([`Summarizer`] is a [`Sink`]), so a run of any length needs no stored log.
 
-use crate::sim::Log;
+use crate::sim::{Log, Sink};
 
 /// Error above which tracking counts as lost (m), once it has been acquired (below
 /// `ACQUIRED`): a tenth of the smallest link of the case study is far outside transient noise.
 pub const LOST: f64 = 0.05;
+/// Error below which tracking counts as acquired (m).
 pub const ACQUIRED: f64 = 0.01;
+/// A driving input above this (m/s or rad/s) means the base moves.
+pub const MOVING: f64 = 0.05;
 
+/// What a run achieved.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Summary {
+    /// RMS of ‖e‖ over every step.
     pub rms_error: f64,
+    /// ‖e‖ at the last step.
     pub final_error: f64,
+    /// Smallest manipulability H, and when.
     pub min_h: f64,
+    /// Time of `min_h`.
     pub min_h_time: f64,
-    /// Smallest sqrt(det A Aᵀ) while the base moves (|v| > 0.05), law (10) only.
+    /// Smallest sqrt(det A Aᵀ) while the base moves (|u_p| > [`MOVING`]), law (10) only.
     pub min_sqrt_det_aat: Option<f64>,
+    /// First time ‖e‖ exceeded [`LOST`] after having been below [`ACQUIRED`].
     pub tracking_lost: Option<f64>,
+    /// First time the pseudoinverse filter engaged.
     pub first_filtered: Option<f64>,
+    /// Steps whose law failed (zero velocities applied).
     pub failed_steps: usize,
+    /// First failed step's time.
+    pub first_failed: Option<f64>,
     /// Largest |input| per input, by name.
     pub max_input: Vec<(String, f64)>,
 }
 
-/// `inputs` are the model's inputs in order, `drive` the names of the driving inputs u_p.
-pub fn summarize(log: &Log, inputs: &[&str], drive: &[&str]) -> Summary {
-    let col = |n: &str| log.column(n).unwrap_or_default();
-    let (t, e, h) = (col("t"), col("e_norm"), col("H"));
-    let rms_error = (e.iter().map(|x| x * x).sum::<f64>() / e.len().max(1) as f64).sqrt();
-    let (mut min_h, mut min_h_time) = (f64::INFINITY, 0.0);
-    for (ti, hi) in t.iter().zip(&h) {
-        if *hi < min_h {
-            (min_h, min_h_time) = (*hi, *ti);
+/// Builds a [`Summary`] from the rows of a run.
+#[derive(Clone, Debug)]
+pub struct Summarizer {
+    inputs: Vec<String>,
+    drive: Vec<String>,
+    index: Indices,
+    sum_sq: f64,
+    rows: usize,
+    acquired: bool,
+    s: Summary,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Indices {
+    t: usize,
+    e: usize,
+    h: usize,
+    filtered: usize,
+    failed: usize,
+    sqrt_det: Option<usize>,
+    inputs: Vec<usize>,
+    drive: Vec<usize>,
+}
+
+impl Summarizer {
+    /// `inputs` are the model's inputs in order, `drive` the names of the driving inputs u_p.
+    pub fn new(inputs: &[&str], drive: &[&str]) -> Summarizer {
+        Summarizer {
+            inputs: inputs.iter().map(|s| s.to_string()).collect(),
+            drive: drive.iter().map(|s| s.to_string()).collect(),
+            index: Indices::default(),
+            sum_sq: 0.0,
+            rows: 0,
+            acquired: false,
+            s: Summary {
+                rms_error: f64::NAN,
+                final_error: f64::NAN,
+                min_h: f64::INFINITY,
+                min_h_time: 0.0,
+                min_sqrt_det_aat: None,
+                tracking_lost: None,
+                first_filtered: None,
+                failed_steps: 0,
+                first_failed: None,
+                max_input: inputs.iter().map(|n| (n.to_string(), 0.0)).collect(),
+            },
         }
     }
-    let mut acquired = false;
-    let mut tracking_lost = None;
-    for (ti, ei) in t.iter().zip(&e) {
-        if *ei < ACQUIRED {
-            acquired = true;
-        } else if acquired && *ei > LOST {
-            tracking_lost = Some(*ti);
-            break;
-        }
-    }
-    let filtered = col("filtered");
-    let first_filtered = t.iter().zip(&filtered).find(|(_, f)| **f > 0.5).map(|(t, _)| *t);
-    let failed_steps = col("failed").iter().filter(|f| **f > 0.5).count();
-    // While the base moves: some driving input above 0.05 (m/s or rad/s). None if it never does.
-    let drives: Vec<Vec<f64>> = drive.iter().map(|n| col(n)).collect();
-    let moving = |k: usize| drives.iter().any(|v| v.get(k).is_some_and(|x| x.abs() > 0.05));
-    let min_sqrt_det_aat = log
-        .column("sqrt_det_aat")
-        .and_then(|d| d.iter().enumerate().filter(|(k, _)| moving(*k)).map(|(_, d)| *d).min_by(f64::total_cmp));
-    let max_input = inputs.iter().map(|n| (n.to_string(), col(n).iter().fold(0.0f64, |m, x| m.max(x.abs())))).collect();
-    Summary {
-        rms_error,
-        final_error: e.last().copied().unwrap_or(f64::NAN),
-        min_h,
-        min_h_time,
-        min_sqrt_det_aat,
-        tracking_lost,
-        first_filtered,
-        failed_steps,
-        max_input,
+
+    /// The summary of the rows seen so far.
+    pub fn finish(&self) -> Summary {
+        let mut s = self.s.clone();
+        s.rms_error = (self.sum_sq / self.rows.max(1) as f64).sqrt();
+        s
     }
 }
 
+impl Sink for Summarizer {
+    fn columns(&mut self, columns: &[String]) -> Result<(), String> {
+        let find = |n: &str| columns.iter().position(|c| c == n).ok_or_else(|| format!("the log has no column `{n}`"));
+        self.index = Indices {
+            t: find("t")?,
+            e: find("e_norm")?,
+            h: find("H")?,
+            filtered: find("filtered")?,
+            failed: find("failed")?,
+            sqrt_det: find("sqrt_det_aat").ok(),
+            inputs: self.inputs.iter().map(|n| find(n)).collect::<Result<_, _>>()?,
+            drive: self.drive.iter().map(|n| find(n)).collect::<Result<_, _>>()?,
+        };
+        Ok(())
+    }
+
+    fn row(&mut self, row: &[f64]) -> Result<(), String> {
+        let ix = &self.index;
+        let (t, e, h) = (row[ix.t], row[ix.e], row[ix.h]);
+        self.rows += 1;
+        self.sum_sq += e * e;
+        self.s.final_error = e;
+        // NaN compares false: a NaN H is not a minimum, but it is not hidden either (the
+        // failed column and the log show it).
+        if h < self.s.min_h {
+            (self.s.min_h, self.s.min_h_time) = (h, t);
+        }
+        if e < ACQUIRED {
+            self.acquired = true;
+        } else if self.acquired && self.s.tracking_lost.is_none() && (e.is_nan() || e > LOST) {
+            self.s.tracking_lost = Some(t);
+        }
+        if row[ix.filtered] > 0.5 && self.s.first_filtered.is_none() {
+            self.s.first_filtered = Some(t);
+        }
+        if row[ix.failed] > 0.5 {
+            self.s.failed_steps += 1;
+            self.s.first_failed.get_or_insert(t);
+        }
+        if let Some(k) = ix.sqrt_det {
+            let moving = ix.drive.iter().any(|&i| row[i].abs() > MOVING);
+            if moving && row[k].is_finite() {
+                let m = self.s.min_sqrt_det_aat.get_or_insert(row[k]);
+                *m = m.min(row[k]);
+            }
+        }
+        for (slot, &i) in self.s.max_input.iter_mut().zip(&ix.inputs) {
+            slot.1 = slot.1.max(row[i].abs());
+        }
+        Ok(())
+    }
+}
+
+/// The summary of a log in memory. `inputs` are the model's inputs in order, `drive` the
+/// names of the driving inputs u_p.
+pub fn summarize(log: &Log, inputs: &[&str], drive: &[&str]) -> Summary {
+    let mut s = Summarizer::new(inputs, drive);
+    if s.columns(&log.columns).is_ok() {
+        for row in &log.rows {
+            let _ = s.row(row);
+        }
+    }
+    s.finish()
+}
+
 impl Summary {
+    /// The summary as `summary.json` writes it.
     pub fn to_json(&self) -> serde_json::Value {
         serde_json::json!({
             "rms_error": self.rms_error,
@@ -77,6 +170,7 @@ impl Summary {
             "tracking_lost": self.tracking_lost,
             "first_filtered": self.first_filtered,
             "failed_steps": self.failed_steps,
+            "first_failed": self.first_failed,
             "max_abs_input": self.max_input.iter().map(|(n, v)| (n.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
         })
     }

@@ -57,9 +57,9 @@ fn eval_answers_every_line_and_reports_bad_lines_by_number() {
 fn codegen_prints_the_generated_module() {
     let out = nmm(&["codegen", "car_2r"], "");
     assert!(out.status.success());
-    assert_eq!(text(&out.stdout), nmm::registry::find("car_2r").unwrap().generated);
+    assert_eq!(text(&out.stdout), nmm::registry::find("car_2r").unwrap().generated.unwrap());
     let out = nmm(&["codegen", "models/car_2r.json"], "");
-    assert_eq!(text(&out.stdout), nmm::registry::find("car_2r").unwrap().generated);
+    assert_eq!(text(&out.stdout), nmm::registry::find("car_2r").unwrap().generated.unwrap());
 }
 
 #[test]
@@ -153,7 +153,10 @@ fn the_same_scenario_gives_a_bitwise_identical_log() {
     let file = "scenarios/paper_law8_alpha025.json";
     let s = nmm::scenario::parse(file, &std::fs::read_to_string(file).unwrap()).unwrap();
     let e = nmm::registry::find(&s.model).unwrap();
-    let (a, b) = ((e.simulate_f64)(&s).unwrap(), (e.simulate_f64)(&s).unwrap());
+    let (a, b) = (
+        nmm::sim::run(e, &s, nmm::registry::Scalar::F64).unwrap(),
+        nmm::sim::run(e, &s, nmm::registry::Scalar::F64).unwrap(),
+    );
     assert_eq!(a.columns, b.columns);
     let bits = |l: &nmm::sim::Log| l.rows.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&a), bits(&b));

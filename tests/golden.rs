@@ -6,7 +6,10 @@
 #[test]
 fn car_2r_module_matches_the_checked_in_golden_file() {
     let golden = include_str!("golden/car_2r.rs");
-    let built = nmm::registry::find("car_2r").expect("car_2r is generated").generated;
+    let built = nmm::registry::find("car_2r")
+        .expect("car_2r is generated")
+        .generated
+        .expect("the registry includes the source");
     assert!(
         built == golden,
         "tests/golden/car_2r.rs is stale; refresh it with `cargo run -- codegen car_2r > tests/golden/car_2r.rs`"

@@ -10,7 +10,12 @@ fn run(file: &str, f32: bool) -> (Log, Summary) {
     let text = std::fs::read_to_string(file).unwrap();
     let s = parse(file, &text).unwrap();
     let e = find(&s.model).unwrap();
-    let log = if f32 { (e.simulate_f32)(&s) } else { (e.simulate_f64)(&s) }.unwrap();
+    let log = if f32 {
+        nmm::sim::run(e, &s, nmm::registry::Scalar::F32)
+    } else {
+        nmm::sim::run(e, &s, nmm::registry::Scalar::F64)
+    }
+    .unwrap();
     let summary = summarize(&log, e.inputs, &e.inputs[e.dims.nm..e.dims.nm + e.dims.mp]);
     assert_eq!(summary.failed_steps, 0, "{file}: failed steps");
     (log, summary)

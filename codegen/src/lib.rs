@@ -11,17 +11,20 @@ pub mod derive;
 pub mod emit;
 pub mod error;
 pub mod expr;
+pub mod interpret;
 pub mod model;
 pub mod optimize;
 pub mod write;
 
 pub use error::{Error, Result};
+pub use write::{Builder, Output};
 
 /// The generated module of one model.
 #[derive(Clone, Debug)]
 pub struct Generated {
     /// Module name.
     pub name: String,
+    /// Dimensions in the paper's notation.
     pub dims: model::Dims,
     /// Formatted Rust source of the module, with its banner.
     pub code: String,
@@ -52,12 +55,41 @@ pub fn task_size_warnings(file: &str, d: model::Dims) -> Vec<String> {
     out
 }
 
+/// How generated code refers to the outside world.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Options {
+    /// Path of the runtime crate in generated code (default `::nmm_runtime`); must be
+    /// absolute (`::name…` or `crate::…`).
+    pub runtime: String,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { runtime: emit::rebase::DEFAULT_RUNTIME.to_string() }
+    }
+}
+
 /// Generates the module of the model in `text`, read from `file` (used in messages).
 pub fn generate(file: &str, text: &str) -> Result<Generated> {
+    generate_with(file, text, &Options::default())
+}
+
+/// [`generate`] with the given [`Options`].
+pub fn generate_with(file: &str, text: &str, options: &Options) -> Result<Generated> {
+    let runtime = emit::rebase::parse_path(&options.runtime).map_err(|message| Error {
+        file: file.to_string(),
+        path: String::new(),
+        message,
+    })?;
     let mut robot = model::load(file, text)?;
     let objects = derive::derive(&mut robot);
     let module = emit::module(&robot, &objects);
-    let syntax = syn::parse2::<syn::File>(module.tokens).map_err(|e| Error {
+    let tokens = if options.runtime == emit::rebase::DEFAULT_RUNTIME {
+        module.tokens
+    } else {
+        emit::rebase::rebase(module.tokens, &runtime)
+    };
+    let syntax = syn::parse2::<syn::File>(tokens).map_err(|e| Error {
         file: file.to_string(),
         path: String::new(),
         message: format!("internal error: generated code does not parse: {e}"),

@@ -1,11 +1,16 @@
-//! `nmm eval MODEL`: JSON lines in, every object of the model out, for cross-checking.
+//! `nmm eval MODEL|FILE.json`: JSON lines in, every object of the model out, for
+//! cross-checking. Input is read as bytes: a line that is not UTF-8 (or too long) gets an
+//! error line, and the next lines are answered.
 
-use std::io::BufRead;
+use std::io::{BufRead, Read};
 
-use nmm::registry::{Entry, Objects, Point};
+use nmm::registry::{Model, Objects, Point, Scalar};
 use serde_json::{json, Value};
 
 use super::{model, print};
+
+/// Longest input line answered (a 16-joint model's point is under 2 KB).
+const MAX_LINE: usize = 1 << 20;
 
 fn numbers(v: &Value, key: &str, len: usize) -> Result<Vec<f64>, String> {
     match v.get(key) {
@@ -18,7 +23,7 @@ fn numbers(v: &Value, key: &str, len: usize) -> Result<Vec<f64>, String> {
     }
 }
 
-fn point(e: &Entry, line: &str) -> Result<Point, String> {
+fn point(e: &dyn Model, line: &str) -> Result<Point, String> {
     let v: Value = serde_json::from_str(line).map_err(|err| format!("invalid JSON: {err}"))?;
     if !v.is_object() {
         return Err("expected an object {\"q\": [...], \"u_m\": [...], \"u_p\": [...]}".to_string());
@@ -26,11 +31,8 @@ fn point(e: &Entry, line: &str) -> Result<Point, String> {
     if let Some(key) = v.as_object().and_then(|o| o.keys().find(|k| !["q", "u_m", "u_p"].contains(&k.as_str()))) {
         return Err(format!("unknown field `{key}` (expected q, u_m, u_p)"));
     }
-    Ok(Point {
-        q: numbers(&v, "q", e.dims.nq)?,
-        u_m: numbers(&v, "u_m", e.dims.nm)?,
-        u_p: numbers(&v, "u_p", e.dims.mp)?,
-    })
+    let d = e.dims();
+    Ok(Point { q: numbers(&v, "q", d.nq)?, u_m: numbers(&v, "u_m", d.nm)?, u_p: numbers(&v, "u_p", d.mp)? })
 }
 
 /// The objects as one JSON object; non-finite numbers (e.g. ∇H where H = 0) become null.
@@ -44,16 +46,40 @@ pub fn to_json(o: &Objects) -> Value {
 
 /// Answers each line of stdin; a bad line gets an error line and the next lines go on.
 pub fn eval(name: &str) -> Result<(), String> {
-    let e = model(name)?;
+    let loaded = model(name)?;
+    let e = loaded.get();
     let stdin = std::io::stdin();
-    for (i, line) in stdin.lock().lines().enumerate() {
-        let line = line.map_err(|err| format!("cannot read stdin: {err}"))?;
-        if line.trim().is_empty() {
-            continue;
+    let mut input = stdin.lock();
+    let mut bytes = Vec::new();
+    for i in 0.. {
+        bytes.clear();
+        let n = (&mut input)
+            .take(MAX_LINE as u64 + 1)
+            .read_until(b'\n', &mut bytes)
+            .map_err(|err| format!("cannot read stdin: {err}"))?;
+        if n == 0 {
+            break;
         }
-        let answer = match point(e, &line).and_then(|p| (e.eval_f64)(&p)) {
-            Ok(o) => to_json(&o),
-            Err(msg) => json!({ "line": i + 1, "error": msg }),
+        let answer = if bytes.len() > MAX_LINE && !bytes.ends_with(b"\n") {
+            // Skip the rest of an overlong line.
+            let mut rest = Vec::new();
+            while !rest.ends_with(b"\n") {
+                rest.clear();
+                let k = (&mut input).take(1 << 16).read_until(b'\n', &mut rest).map_err(|err| err.to_string())?;
+                if k == 0 {
+                    break;
+                }
+            }
+            json!({ "line": i + 1, "error": format!("line longer than {MAX_LINE} bytes") })
+        } else {
+            match std::str::from_utf8(&bytes) {
+                Err(err) => json!({ "line": i + 1, "error": format!("not UTF-8: {err}") }),
+                Ok(line) if line.trim().is_empty() => continue,
+                Ok(line) => match point(e, line).and_then(|p| e.eval(&p, Scalar::F64)) {
+                    Ok(o) => to_json(&o),
+                    Err(msg) => json!({ "line": i + 1, "error": msg }),
+                },
+            }
         };
         print(&format!("{answer}\n"))?;
     }

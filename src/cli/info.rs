@@ -1,6 +1,6 @@
 //! `nmm models`, `nmm codegen`, `nmm ops`: what the generator made.
 
-use super::{model, print};
+use super::{builtin, print};
 
 /// Lists every model with its dimensions and the order of q.
 pub fn models() -> Result<(), String> {
@@ -25,18 +25,21 @@ pub fn models() -> Result<(), String> {
     print(&out)
 }
 
-/// Generates the module of a registered model (as built) or of a model file (now).
+/// Generates the module of a registered model (from its file) or of a model file (now).
 fn generate(target: &str) -> Result<nmm_codegen::Generated, String> {
-    let file = if target.ends_with(".json") { target.to_string() } else { model(target)?.file.to_string() };
-    let text = std::fs::read_to_string(&file).map_err(|e| format!("cannot read {file}: {e}"))?;
+    let file =
+        if nmm::scenario::is_model_file(target) { target.to_string() } else { builtin(target)?.file.to_string() };
+    let text = nmm_codegen::write::read_model(std::path::Path::new(&file)).map_err(|e| e.to_string())?;
     nmm_codegen::generate(&file, &text).map_err(|e| e.to_string())
 }
 
 /// Prints the generated module. For a registered model this is the module the build
 /// compiled, so it works away from the source tree too.
 pub fn codegen(target: &str) -> Result<(), String> {
-    if !target.ends_with(".json") {
-        return print(model(target)?.generated);
+    if !nmm::scenario::is_model_file(target) {
+        if let Some(code) = builtin(target)?.generated {
+            return print(code);
+        }
     }
     print(&generate(target)?.code)
 }

@@ -1,67 +1,157 @@
-//! Subcommands of `nmm`.
+//! Subcommands of `nmm`, parsed by clap: `--help` on every command, `--version`, options in
+//! any order.
 
+mod check;
 mod eval;
 mod info;
 mod run;
 mod scaling;
 
 use std::io::Write;
+use std::path::PathBuf;
 
-const USAGE: &str =
-    "usage: nmm [run SCENARIO... [--out DIR] | figures [SCENARIO...] [--out DIR] | models | eval MODEL | codegen MODEL|FILE.json | ops MODEL|FILE.json | scaling | help]";
+use clap::{Parser, Subcommand};
+use nmm::registry::Model;
 
-/// Runs the subcommand in `args`; errors are one-line messages.
-pub fn run(args: &[String]) -> Result<(), String> {
-    let rest = || args.iter().skip(1).map(String::as_str).collect::<Vec<_>>();
-    match args.first().map(String::as_str) {
-        None => run::run(&run::PAPER, std::path::Path::new("out"), run::Output::Everything),
-        Some(cmd @ ("run" | "figures")) => {
-            let (output, default_out) =
-                if cmd == "run" { (run::Output::Everything, "out") } else { (run::Output::Figures, "docs/figures") };
-            let rest = rest();
-            let (files, out) = match rest.iter().position(|a| *a == "--out") {
-                Some(i) => match rest.get(i + 1) {
-                    Some(dir) if i + 2 == rest.len() => (&rest[..i], *dir),
-                    Some(_) => return Err(format!("--out DIR must come last; {USAGE}")),
-                    None => return Err("--out needs a directory".to_string()),
-                },
-                None => (&rest[..], default_out),
-            };
-            let files = if files.is_empty() && cmd == "figures" { &run::PAPER[..] } else { files };
-            if files.is_empty() {
-                return Err(format!("missing scenario file; {USAGE}"));
-            }
-            if let Some(flag) = files.iter().find(|f| f.starts_with("--")) {
-                return Err(format!("unknown option `{flag}`; {USAGE}"));
-            }
-            run::run(files, std::path::Path::new(out), output)
+/// Generated kinematic controllers for nonholonomic mobile manipulators with steering wheels.
+///
+/// Without a command, runs the paper's case study (its four scenarios) into out/.
+#[derive(Parser, Debug)]
+#[command(name = "nmm", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+/// How a run is made and logged.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RunOptions {
+    /// Folder to write into: one subfolder per scenario.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Simulate in f32 (generated models only), as on a microcontroller's FPU.
+    #[arg(long)]
+    pub f32: bool,
+    /// Write every N-th step to log.csv (the summary still sees every step).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub log_every: u64,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run scenario files: log.csv, summary.json and figures per scenario, one table.
+    Run {
+        /// Scenario files (JSON).
+        #[arg(required = true, value_name = "SCENARIO")]
+        scenarios: Vec<PathBuf>,
+        #[command(flatten)]
+        options: RunOptions,
+    },
+    /// Regenerate the README figures (default: the paper's four runs into docs/figures/).
+    Figures {
+        /// Scenario files (default: the paper's four).
+        #[arg(value_name = "SCENARIO")]
+        scenarios: Vec<PathBuf>,
+        /// Folder to write into.
+        #[arg(long, value_name = "DIR", default_value = "docs/figures")]
+        out: PathBuf,
+    },
+    /// List the built-in models with their dimensions.
+    Models,
+    /// Answer JSON lines {"q": [...], "u_m": [...], "u_p": [...]} with every object of a model.
+    Eval {
+        /// A built-in model's name or a model file (evaluated by the interpreter).
+        #[arg(value_name = "MODEL|FILE.json")]
+        model: String,
+    },
+    /// Check every function of a model against finite differences, and its wheels' rolling.
+    Check {
+        /// A built-in model's name or a model file (evaluated by the interpreter).
+        #[arg(value_name = "MODEL|FILE.json")]
+        model: String,
+        /// Random configurations per check.
+        #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+        points: u64,
+    },
+    /// Print the generated module of a model.
+    Codegen {
+        /// A built-in model's name or a model file.
+        #[arg(value_name = "MODEL|FILE.json")]
+        model: String,
+    },
+    /// Print the operation count of every generated function.
+    Ops {
+        /// A built-in model's name or a model file.
+        #[arg(value_name = "MODEL|FILE.json")]
+        model: String,
+    },
+    /// How the generator grows with the arm, and every model's codegen time.
+    Scaling,
+}
+
+/// What a command achieved when it did not fail outright.
+pub enum Outcome {
+    /// Everything as expected.
+    Success,
+    /// It ran, but something failed (steps of a run, checks of a model): exit code 1.
+    Failed(String),
+}
+
+/// Parses the arguments, runs the command and returns the exit code.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if e.use_stderr() => {
+            // clap's messages span lines (usage, hints); ours are one line.
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments");
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            eprintln!("nmm: error: {} (see `nmm --help`)", one_line(first));
+            return 2;
         }
-        Some("models") => no_more(&rest()).and_then(|()| info::models()),
-        Some("eval") => eval::eval(&one(&rest(), "eval MODEL")?),
-        Some("codegen") => info::codegen(&one(&rest(), "codegen MODEL|FILE.json")?),
-        Some("ops") => info::ops(&one(&rest(), "ops MODEL|FILE.json")?),
-        Some("scaling") => no_more(&rest()).and_then(|()| scaling::scaling()),
-        Some("help" | "--help" | "-h") => {
-            println!("{USAGE}");
-            Ok(())
+        Err(e) => {
+            let _ = e.print();
+            return 0;
         }
-        Some(other) => Err(format!("unknown command `{other}`; {USAGE}")),
+    };
+    match run(cli) {
+        Ok(Outcome::Success) => 0,
+        Ok(Outcome::Failed(msg)) => {
+            eprintln!("nmm: {}", one_line(&msg));
+            1
+        }
+        Err(e) => {
+            eprintln!("nmm: error: {}", one_line(&e));
+            2
+        }
     }
 }
 
-fn no_more(rest: &[&str]) -> Result<(), String> {
-    match rest.first() {
-        None => Ok(()),
-        Some(extra) => Err(format!("unexpected argument `{extra}`; {USAGE}")),
+fn run(cli: Cli) -> Result<Outcome, String> {
+    match cli.command {
+        None => {
+            let options = RunOptions { out: None, f32: false, log_every: 1 };
+            let files: Vec<PathBuf> = run::PAPER.iter().map(PathBuf::from).collect();
+            run::run(&files, &options, run::Output::Everything)
+        }
+        Some(Command::Run { scenarios, options }) => run::run(&scenarios, &options, run::Output::Everything),
+        Some(Command::Figures { scenarios, out }) => {
+            let files = if scenarios.is_empty() { run::PAPER.iter().map(PathBuf::from).collect() } else { scenarios };
+            let options = RunOptions { out: Some(out), f32: false, log_every: 1 };
+            run::run(&files, &options, run::Output::Figures)
+        }
+        Some(Command::Models) => info::models().map(|()| Outcome::Success),
+        Some(Command::Eval { model }) => eval::eval(&model).map(|()| Outcome::Success),
+        Some(Command::Check { model, points }) => check::check(&model, points as usize),
+        Some(Command::Codegen { model }) => info::codegen(&model).map(|()| Outcome::Success),
+        Some(Command::Ops { model }) => info::ops(&model).map(|()| Outcome::Success),
+        Some(Command::Scaling) => scaling::scaling().map(|()| Outcome::Success),
     }
 }
 
-fn one(rest: &[&str], form: &str) -> Result<String, String> {
-    match rest {
-        [x] => Ok((*x).to_string()),
-        [] => Err(format!("missing argument: nmm {form}")),
-        [_, extra, ..] => Err(format!("unexpected argument `{extra}`: nmm {form}")),
-    }
+/// Messages may quote user input: control characters are escaped so an error stays one line.
+fn one_line(s: &str) -> String {
+    s.chars().flat_map(|c| if c.is_control() { c.escape_default().collect::<Vec<_>>() } else { vec![c] }).collect()
 }
 
 /// Writes to stdout, treating a closed pipe as the end of the output rather than a failure.
@@ -73,10 +163,37 @@ pub fn print(text: &str) -> Result<(), String> {
     }
 }
 
-/// The registered model called `name`, or a message listing the known ones.
-pub fn model(name: &str) -> Result<&'static nmm::registry::Entry, String> {
+/// The built-in model called `name`, or a message listing the known ones.
+pub fn builtin(name: &str) -> Result<&'static nmm::registry::Entry, String> {
     nmm::registry::find(name).ok_or_else(|| {
         let known: Vec<&str> = nmm::models::REGISTRY.iter().map(|e| e.name).collect();
-        format!("unknown model `{name}` (known: {})", known.join(", "))
+        format!("unknown model `{name}` (known: {}; or give a model file, FILE.json)", known.join(", "))
     })
+}
+
+/// A built-in model, or a model file loaded into the interpreter.
+pub enum Loaded {
+    /// Generated code, compiled into nmm.
+    Builtin(&'static nmm::registry::Entry),
+    /// A model file, evaluated by the interpreter.
+    File(Box<nmm::interpret::Interpreted>),
+}
+
+impl Loaded {
+    /// The model behind the dynamic interface.
+    pub fn get(&self) -> &dyn Model {
+        match self {
+            Loaded::Builtin(e) => *e,
+            Loaded::File(m) => m.as_ref(),
+        }
+    }
+}
+
+/// A built-in model by name, or a model file loaded into the interpreter.
+pub fn model(target: &str) -> Result<Loaded, String> {
+    if nmm::scenario::is_model_file(target) {
+        Ok(Loaded::File(Box::new(nmm::interpret::Interpreted::load(std::path::Path::new(target))?)))
+    } else {
+        Ok(Loaded::Builtin(builtin(target)?))
+    }
 }

@@ -1,12 +1,17 @@
-//! `nmm run SCENARIO... [--out DIR]`, and the default run of the paper's four scenarios.
+//! `nmm run SCENARIO... [--out DIR] [--f32] [--log-every N]`, and the default run of the
+//! paper's four scenarios. Rows stream to `log.csv` and the summary as they are made; the
+//! figures get at most [`PLOT_ROWS`] rows, so memory stays bounded whatever the duration.
 
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use nmm::scenario::{parse, Scenario};
-use nmm::summary::{summarize, Summary};
+use nmm::registry::Scalar;
+use nmm::scenario::{is_model_file, parse_with, Scenario};
+use nmm::sim::{Log, Sink};
+use nmm::summary::{Summarizer, Summary};
 
-use super::{model, print};
+use super::{model, print, Loaded, Outcome, RunOptions};
 
 /// The paper's Sect. V-A runs, in the order of its figures.
 pub const PAPER: [&str; 4] = [
@@ -16,20 +21,130 @@ pub const PAPER: [&str; 4] = [
     "scenarios/paper_law10.json",
 ];
 
-pub fn load(file: &str) -> Result<Scenario, String> {
-    let text = std::fs::read_to_string(file).map_err(|e| format!("cannot read {file}: {e}"))?;
-    parse(file, &text).map_err(|e| e.to_string())
+/// Largest number of rows the figures are drawn from (a 30 s run at 1 kHz fits whole).
+pub const PLOT_ROWS: usize = 40_000;
+
+/// Largest scenario file read.
+const MAX_SCENARIO_BYTES: u64 = 1 << 20;
+
+/// A scenario and the model it runs on.
+pub struct ScenarioRun {
+    scenario: Scenario,
+    model: Loaded,
 }
 
-fn write_csv(path: &Path, log: &nmm::sim::Log) -> Result<(), String> {
-    let mut s = log.columns.join(",");
-    s.push('\n');
-    for row in &log.rows {
-        let cells: Vec<String> = row.iter().map(|x| format!("{x}")).collect();
-        s.push_str(&cells.join(","));
-        s.push('\n');
+/// Reads a scenario; a `model` that is a file path is resolved relative to the scenario file.
+fn load(file: &Path) -> Result<ScenarioRun, String> {
+    let shown = file.display().to_string();
+    let text = nmm_codegen::write::read_model(file).map_err(|e| e.to_string())?;
+    if text.len() as u64 > MAX_SCENARIO_BYTES {
+        return Err(format!("{shown}: larger than {MAX_SCENARIO_BYTES} bytes"));
     }
-    std::fs::write(path, s).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    let base = file.parent().unwrap_or(Path::new("."));
+    let resolve = |name: &str| -> Result<Loaded, String> {
+        if is_model_file(name) {
+            model(&base.join(name).display().to_string())
+        } else {
+            model(name)
+        }
+    };
+    let loaded = std::cell::RefCell::new(None);
+    let scenario = parse_with(&shown, &text, &|name| {
+        let m = resolve(name)?;
+        let dims = m.get().dims();
+        *loaded.borrow_mut() = Some(m);
+        Ok(dims)
+    })
+    .map_err(|e| e.to_string())?;
+    let model = loaded.into_inner().ok_or_else(|| format!("{shown}: no model"))?;
+    Ok(ScenarioRun { scenario, model })
+}
+
+/// `log.csv`, every `every`-th row and the last one.
+struct Csv {
+    out: std::io::BufWriter<std::fs::File>,
+    path: PathBuf,
+    every: u64,
+    seen: u64,
+    last: Option<Vec<f64>>,
+    line: String,
+}
+
+impl Csv {
+    fn create(path: PathBuf, every: u64) -> Result<Csv, String> {
+        let file = std::fs::File::create(&path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        Ok(Csv { out: std::io::BufWriter::new(file), path, every, seen: 0, last: None, line: String::new() })
+    }
+
+    fn write(&mut self, row: &[f64]) -> Result<(), String> {
+        self.line.clear();
+        for (i, x) in row.iter().enumerate() {
+            let _ = write!(self.line, "{}{x}", if i == 0 { "" } else { "," });
+        }
+        self.line.push('\n');
+        self.out.write_all(self.line.as_bytes()).map_err(|e| format!("cannot write {}: {e}", self.path.display()))
+    }
+
+    fn finish(mut self) -> Result<(), String> {
+        if let Some(row) = self.last.take() {
+            self.write(&row)?;
+        }
+        self.out.flush().map_err(|e| format!("cannot write {}: {e}", self.path.display()))
+    }
+}
+
+impl Sink for Csv {
+    fn columns(&mut self, columns: &[String]) -> Result<(), String> {
+        let header = columns.join(",") + "\n";
+        self.out.write_all(header.as_bytes()).map_err(|e| format!("cannot write {}: {e}", self.path.display()))
+    }
+    fn row(&mut self, row: &[f64]) -> Result<(), String> {
+        let k = self.seen;
+        self.seen += 1;
+        if k.checked_rem(self.every) == Some(0) {
+            self.last = None;
+            self.write(row)
+        } else {
+            // The last row is always written, whatever N.
+            self.last = Some(row.to_vec());
+            Ok(())
+        }
+    }
+}
+
+/// Every row to the summary and the CSV, every `stride`-th row (and the last) to the figures.
+struct Tee<'a> {
+    summary: &'a mut Summarizer,
+    csv: Option<&'a mut Csv>,
+    plot: &'a mut Log,
+    stride: usize,
+    seen: usize,
+    last: Option<Vec<f64>>,
+}
+
+impl Sink for Tee<'_> {
+    fn columns(&mut self, columns: &[String]) -> Result<(), String> {
+        self.summary.columns(columns)?;
+        if let Some(csv) = self.csv.as_deref_mut() {
+            csv.columns(columns)?;
+        }
+        self.plot.columns(columns)
+    }
+    fn row(&mut self, row: &[f64]) -> Result<(), String> {
+        self.summary.row(row)?;
+        if let Some(csv) = self.csv.as_deref_mut() {
+            csv.row(row)?;
+        }
+        let k = self.seen;
+        self.seen += 1;
+        if k.checked_rem(self.stride) == Some(0) {
+            self.last = None;
+            self.plot.row(row)
+        } else {
+            self.last = Some(row.to_vec());
+            Ok(())
+        }
+    }
 }
 
 fn fmt_time(t: Option<f64>) -> String {
@@ -46,32 +161,71 @@ pub enum Output {
 }
 
 /// Runs every scenario, writes `DIR/<name>/` (see [`Output`]), prints one table.
-pub fn run(files: &[&str], out: &Path, output: Output) -> Result<(), String> {
-    let scenarios: Vec<Scenario> = files.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
+pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Outcome, String> {
+    let runs: Vec<ScenarioRun> = files.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
+    let out = options.out.clone().unwrap_or_else(|| PathBuf::from("out"));
+    let scalar = if options.f32 { Scalar::F32 } else { Scalar::F64 };
+    let mut names = std::collections::HashSet::new();
+    for r in &runs {
+        if !names.insert(r.scenario.name.clone()) {
+            return Err(format!("two scenarios are named `{}`: each run needs its own folder", r.scenario.name));
+        }
+    }
     let mut table = String::new();
     let _ = writeln!(
         table,
-        "{:<24} {:>4} {:>8} {:>8} {:>9} {:>7} {:>9} {:>9} {:>7}  max |input|",
-        "scenario", "law", "rms e", "final e", "min H", "at t", "lost at", "filtered", "min √AAᵀ"
+        "{:<24} {:>4} {:>8} {:>8} {:>9} {:>7} {:>9} {:>9} {:>7} {:>7}  max |input|",
+        "scenario", "law", "rms e", "final e", "min H", "at t", "lost at", "filtered", "min √AAᵀ", "failed"
     );
-    for s in &scenarios {
-        let e = model(&s.model)?;
-        let log = (e.simulate_f64)(s)?;
-        let drive = &e.inputs[e.dims.nm..e.dims.nm + e.dims.mp];
-        let summary: Summary = summarize(&log, e.inputs, drive);
+    let mut unexpected = Vec::new();
+    for r in &runs {
+        let (s, m) = (&r.scenario, r.model.get());
+        let d = m.dims();
+        let inputs = m.inputs();
+        let drive = &inputs[d.nm..d.nm + d.mp];
         let dir: PathBuf = out.join(&s.name);
         std::fs::create_dir_all(&dir).map_err(|err| format!("cannot create {}: {err}", dir.display()))?;
+        let mut summarizer = Summarizer::new(&inputs, drive);
+        let mut csv = match output {
+            Output::Everything => Some(Csv::create(dir.join("log.csv"), options.log_every)?),
+            Output::Figures => None,
+        };
+        let mut plot = Log::default();
+        let steps = (s.duration / s.step).round() as usize + 1;
+        let mut tee = Tee {
+            summary: &mut summarizer,
+            csv: csv.as_mut(),
+            plot: &mut plot,
+            stride: steps.div_ceil(PLOT_ROWS).max(1),
+            seen: 0,
+            last: None,
+        };
+        m.simulate(s, scalar, &mut tee).map_err(|e| format!("{}: {e}", s.name))?;
+        if let Some(last) = tee.last.take() {
+            plot.rows.push(last);
+        }
+        if let Some(csv) = csv {
+            csv.finish()?;
+        }
+        let summary: Summary = summarizer.finish();
         if output == Output::Everything {
-            write_csv(&dir.join("log.csv"), &log)?;
             let json = serde_json::to_string_pretty(&summary.to_json()).map_err(|err| err.to_string())?;
             std::fs::write(dir.join("summary.json"), json).map_err(|err| format!("cannot write summary: {err}"))?;
         }
         let title = format!("{} law {}", s.name, s.law.name());
-        nmm::plot::figures(&dir, &log, e, &title)?;
+        nmm::plot::figures(&dir, &plot, m, &title)?;
+        if summary.failed_steps > 0 && !s.expect_failures {
+            unexpected.push(format!(
+                "{}: {} of {steps} steps failed (first at t = {:.3} s)",
+                s.name,
+                summary.failed_steps,
+                summary.first_failed.unwrap_or(f64::NAN)
+            ));
+        }
         let inputs: Vec<String> = summary.max_input.iter().map(|(n, v)| format!("{n} {v:.3}")).collect();
         let _ = writeln!(
             table,
-            "{:<24} {:>4} {:>8.4} {:>8.4} {:>9.2e} {:>7.2} {:>9} {:>9} {:>7}  {}",
+            "{:<24} {:>4} {:>8.4} {:>8.4} {:>9.2e} {:>7.2} {:>9} {:>9} {:>7} {:>7}  {}",
             s.name,
             s.law.name(),
             summary.rms_error,
@@ -81,8 +235,15 @@ pub fn run(files: &[&str], out: &Path, output: Output) -> Result<(), String> {
             fmt_time(summary.tracking_lost),
             fmt_time(summary.first_filtered),
             summary.min_sqrt_det_aat.map_or("-".to_string(), |d| format!("{d:.3}")),
+            summary.failed_steps,
             inputs.join(", ")
         );
     }
-    print(&table)
+    print(&table)?;
+    eprintln!("nmm: wrote {} run(s) into {}", runs.len(), out.display());
+    if unexpected.is_empty() {
+        Ok(Outcome::Success)
+    } else {
+        Ok(Outcome::Failed(unexpected.join("; ")))
+    }
 }

@@ -4,6 +4,7 @@ pub mod function;
 pub mod module;
 pub mod ops;
 pub mod printer;
+pub mod rebase;
 
 pub use module::module;
 pub use ops::OpCount;

@@ -9,7 +9,7 @@ use crate::derive::Objects;
 use crate::model::Robot;
 
 /// The functions of a model, in the order they appear in the generated module.
-fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
+pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
     let d = robot.dims();
     let names = |v: &mut dyn Iterator<Item = &str>| v.collect::<Vec<_>>().join(", ");
     let task = names(&mut robot.task.iter().map(|t| t.name.as_str()));

@@ -106,6 +106,11 @@ impl<'a> Cursor<'a> {
         }
     }
 
+    /// A boolean.
+    pub fn bool(&self) -> Result<bool> {
+        self.value.as_bool().ok_or_else(|| self.error(format!("expected true or false, found {}", kind(self.value))))
+    }
+
     /// Refuses members other than `allowed`, suggesting the closest valid name.
     pub fn only(&self, allowed: &[&str]) -> Result<()> {
         for key in self.object()?.keys() {
@@ -114,6 +119,75 @@ impl<'a> Cursor<'a> {
                 let here = Cursor { file: self.file, value: self.value, path: &Path::Key(self.path, key) };
                 return Err(here.error(format!("unknown field `{key}`{hint}")));
             }
+        }
+        Ok(())
+    }
+}
+
+/// Parses a JSON document, refusing a key given twice in one object (serde_json would keep
+/// the last silently, so a typo'd override would pass unseen).
+pub fn parse_document(file: &str, text: &str) -> Result<Value> {
+    let located = |e: serde_json::Error| Error {
+        file: file.to_string(),
+        path: String::new(),
+        message: format!("invalid JSON at line {} column {}: {}", e.line(), e.column(), strip_position(&e.to_string())),
+    };
+    let mut de = serde_json::Deserializer::from_str(text);
+    serde::de::Deserializer::deserialize_any(&mut de, NoDuplicates).map_err(located)?;
+    de.end().map_err(located)?;
+    serde_json::from_str(text).map_err(located)
+}
+
+/// serde_json appends " at line L column C"; the message already says where.
+fn strip_position(msg: &str) -> &str {
+    msg.rfind(" at line ").map_or(msg, |i| &msg[..i])
+}
+
+/// Walks a document and fails on the first duplicate key.
+struct NoDuplicates;
+
+impl<'de> serde::de::DeserializeSeed<'de> for NoDuplicates {
+    type Value = ();
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> std::result::Result<(), D::Error> {
+        d.deserialize_any(NoDuplicates)
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for NoDuplicates {
+    type Value = ();
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, _: bool) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_i64<E>(self, _: i64) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_u64<E>(self, _: u64) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_f64<E>(self, _: f64) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_str<E>(self, _: &str) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_unit<E>(self) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<(), A::Error> {
+        while seq.next_element_seed(NoDuplicates)?.is_some() {}
+        Ok(())
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> std::result::Result<(), A::Error> {
+        let mut seen = std::collections::HashSet::new();
+        while let Some(key) = map.next_key::<String>()? {
+            if !seen.insert(key.clone()) {
+                let shown: String = key.chars().take(60).collect();
+                return Err(serde::de::Error::custom(format!("duplicate key `{}`", shown.escape_debug())));
+            }
+            map.next_value_seed(NoDuplicates)?;
         }
         Ok(())
     }

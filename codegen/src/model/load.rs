@@ -65,11 +65,7 @@ pub(super) struct Loader<'a> {
 
 /// Parses and validates one model file.
 pub fn load(file: &str, text: &str) -> Result<Robot> {
-    let doc: Value = serde_json::from_str(text).map_err(|e| crate::error::Error {
-        file: file.to_string(),
-        path: String::new(),
-        message: format!("invalid JSON at line {} column {}: {}", e.line(), e.column(), strip_position(&e.to_string())),
-    })?;
+    let doc: Value = super::json::parse_document(file, text)?;
     let root = Cursor::root(file, &doc);
     root.only(&["name", "description", "parameters", "base", "arm", "task"])?;
     let name = root.field("name", |c| identifier(c, false))?;
@@ -116,11 +112,6 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         sketch: l.sketch,
         wheels: l.wheels,
     })
-}
-
-/// serde_json appends " at line L column C"; the message already says where.
-fn strip_position(msg: &str) -> &str {
-    msg.rfind(" at line ").map_or(msg, |i| &msg[..i])
 }
 
 /// A string that is a valid, non-reserved identifier.

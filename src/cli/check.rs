@@ -1,0 +1,35 @@
+//! `nmm check MODEL|FILE.json`: the derivative checks of `nmm::check` on one model, through
+//! the interpreter for a model file (no rebuild).
+
+use nmm::check::{run, Check, Config};
+
+use super::{model, print, Outcome};
+
+/// Runs every check; a failure is exit code 1 with the located message.
+pub fn check(target: &str, points: usize) -> Result<Outcome, String> {
+    let loaded = model(target)?;
+    let m = loaded.get();
+    let config = Config { points, ..Config::default() };
+    let mut out = format!("{} ({}): {points} random configurations per check\n", m.name(), m.file());
+    for c in Check::ALL {
+        match run(m, c, &config) {
+            Ok(report) => {
+                if let Some(why) = report.skipped {
+                    out.push_str(&format!("  {:<24} skipped: {why}\n", c.name()));
+                    continue;
+                }
+                let worst = report.worst.iter().map(|w| format!("{} {:.1e}", w.object, w.error)).collect::<Vec<_>>();
+                let shown = if worst.is_empty() { "nothing to check".to_string() } else { worst.join(", ") };
+                out.push_str(&format!("  {:<24} ok   worst relative error: {shown}\n", c.name()));
+            }
+            Err(message) => {
+                out.push_str(&format!("  {:<24} FAILED\n", c.name()));
+                print(&out)?;
+                return Ok(Outcome::Failed(message));
+            }
+        }
+    }
+    out.push_str(&format!("every check passed (bound {:e})\n", config.tol));
+    print(&out)?;
+    Ok(Outcome::Success)
+}
