@@ -154,7 +154,7 @@ pub fn assert_check(model: &dyn Model, check: Check) {
 /// file ([`nmm_codegen::write::TESTS_FILE`]) invokes it with every model of a crate, so an
 /// integration test of one line covers every model file, including one added later:
 ///
-/// ```ignore
+/// ```text
 /// // tests/derivatives.rs
 /// include!(concat!(env!("OUT_DIR"), "/nmm_tests.rs"));
 /// ```

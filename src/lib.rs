@@ -2,8 +2,36 @@
 //!
 //! [`models`] holds one generated module per file in `models/`. Without the default `std`
 //! feature the library is `no_std` (the models and `nmm-runtime` only), for microcontrollers.
+//! With it: the simulator, scenario files, figures, the derivative checks ([`check`]) and the
+//! interpreter for model files loaded at run time ([`interpret`]).
+//!
+//! A control loop: the paper's car_2r under law (10)+(11), following its line for 30 s.
+//!
+//! ```
+//! use nmm::models::car_2r;
+//! use nmm::runtime::nalgebra::SVector;
+//! use nmm::runtime::{Dynamic, Kinematics, Line, Regularization, Trajectory};
+//!
+//! let robot = car_2r::Model::<f64>::default();
+//! let line = Line { start: SVector::from([1.0, -1.0]), end: SVector::from([-2.0, 4.2]), accel_time: 11.0, coast_time: 4.0 };
+//! let mut law = Dynamic {
+//!     kp: SVector::repeat(1.0), kd: SVector::repeat(2.0), dm: SVector::repeat(1.0), dp: SVector::repeat(1.0),
+//!     regularization: Regularization::Filtering { epsilon: 0.2, lambda_max: 0.2 },
+//!     u_m: SVector::zeros(), u_p: SVector::zeros(),
+//! };
+//! let (dt, mut q) = (1e-3, SVector::<f64, { car_2r::NQ }>::zeros());
+//! law.initialize(&robot, &q, &line.at(0.0).t_dot).unwrap();
+//! for k in 0..30_000 {
+//!     // A failed step (non-finite input or command) means: command zero velocities.
+//!     let cmd = law.step(&robot, &q, &line.at(k as f64 * dt), dt).unwrap();
+//!     q += robot.configuration_rate(&q, &cmd.u_m, &cmd.u_p, &cmd.u_phi) * dt;
+//! }
+//! let e = line.at(30.0).t - robot.task(&q);
+//! assert!(e.norm() < 1e-3, "error {e}");
+//! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
+#![deny(missing_docs)]
 
 // Generated registry and test files name this crate `::nmm`, as in a user's crate.
 extern crate self as nmm;

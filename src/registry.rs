@@ -1,6 +1,6 @@
 //! Every model behind one dynamic interface, [`Model`], for the command line and the checks.
 //!
-//! A generated module becomes an [`Entry`] through [`registry_entry!`]; the builder's registry
+//! A generated module becomes an [`Entry`] through [`registry_entry!`](crate::registry_entry); the builder's registry
 //! file lists one per model file, so a new file in `models/` appears in `nmm models` and in the
 //! derivative tests with no other change. A model file loaded at run time becomes a
 //! [`crate::interpret::Interpreted`] model, which implements [`Model`] too.
@@ -165,8 +165,9 @@ pub struct Entry {
     pub eval_f32: Evaluator,
     /// Drawing geometry at q, in f64.
     pub sketch: fn(&[f64]) -> Result<Sketch, String>,
-    /// Runs a scenario on the model in f64 or f32.
+    /// Runs a scenario on the model in f64.
     pub simulate_f64: Simulator,
+    /// Runs a scenario on the model in f32.
     pub simulate_f32: Simulator,
 }
 

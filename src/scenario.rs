@@ -10,14 +10,34 @@ use crate::registry::{find, Dims};
 #[derive(Clone, Debug, PartialEq)]
 pub enum LawSpec {
     /// Law (5) with gain F.
-    Pseudoinverse { gain: Vec<f64> },
+    Pseudoinverse {
+        /// Diagonal of F.
+        gain: Vec<f64>,
+    },
     /// Law (8) with gain F and step size α, optionally a line search (shrink factor, tries).
-    Gradient { gain: Vec<f64>, alpha: f64, line_search: Option<(f64, u8)> },
+    Gradient {
+        /// Diagonal of F.
+        gain: Vec<f64>,
+        /// Step size α (the largest one with a line search).
+        alpha: f64,
+        /// Shrink factor and tries of a line search.
+        line_search: Option<(f64, u8)>,
+    },
     /// Law (10)+(11) with F_P, F_D, D_m, D_p.
-    Dynamic { kp: Vec<f64>, kd: Vec<f64>, dm: Vec<f64>, dp: Vec<f64> },
+    Dynamic {
+        /// Diagonal of F_P.
+        kp: Vec<f64>,
+        /// Diagonal of F_D.
+        kd: Vec<f64>,
+        /// Diagonal of D_m.
+        dm: Vec<f64>,
+        /// Diagonal of D_p.
+        dp: Vec<f64>,
+    },
 }
 
 impl LawSpec {
+    /// The paper's equation number: `(5)`, `(8)` or `(10)`.
     pub fn name(&self) -> &'static str {
         match self {
             LawSpec::Pseudoinverse { .. } => "(5)",
@@ -30,15 +50,50 @@ impl LawSpec {
 /// Regularisation of the pseudoinverses.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum FilterSpec {
-    Filtering { epsilon: f64, lambda_max: f64 },
-    Damped { lambda: f64 },
+    /// Numerical filtering (see `nmm_runtime::Regularization::Filtering`).
+    Filtering {
+        /// σ below which the filter damps.
+        epsilon: f64,
+        /// Damping at σ = 0.
+        lambda_max: f64,
+    },
+    /// Damped least squares.
+    Damped {
+        /// The damping factor, positive.
+        lambda: f64,
+    },
 }
 
+/// The desired task trajectory.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TrajectorySpec {
-    Line { start: Vec<f64>, end: Vec<f64>, accel_time: f64, coast_time: f64 },
-    Circle { center: Vec<f64>, radius: f64, rate: f64, phase: f64 },
-    Fixed { point: Vec<f64> },
+    /// A straight line with a trapezoidal speed profile.
+    Line {
+        /// Start point.
+        start: Vec<f64>,
+        /// End point.
+        end: Vec<f64>,
+        /// Acceleration (and deceleration) time, s.
+        accel_time: f64,
+        /// Coast time, s.
+        coast_time: f64,
+    },
+    /// A circle in the first two coordinates at a constant rate.
+    Circle {
+        /// Centre.
+        center: Vec<f64>,
+        /// Radius.
+        radius: f64,
+        /// Angular rate, rad/s.
+        rate: f64,
+        /// Angle at t = 0, rad.
+        phase: f64,
+    },
+    /// A fixed point (regulation).
+    Fixed {
+        /// The point.
+        point: Vec<f64>,
+    },
 }
 
 /// A validated scenario.

@@ -15,17 +15,22 @@ use crate::model::{Robot, WheelAngle};
 /// A dense matrix of expressions, row-major.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mat {
+    /// Rows.
     pub rows: usize,
+    /// Columns.
     pub cols: usize,
+    /// Entries, row by row.
     pub data: Vec<Id>,
 }
 
 impl Mat {
+    /// A rows × cols matrix with entry (i, j) = f(i, j).
     pub fn from_fn(rows: usize, cols: usize, mut f: impl FnMut(usize, usize) -> Id) -> Mat {
         let data = (0..rows).flat_map(|i| (0..cols).map(move |j| (i, j))).map(|(i, j)| f(i, j)).collect();
         Mat { rows, cols, data }
     }
 
+    /// Entry (i, j).
     pub fn at(&self, i: usize, j: usize) -> Id {
         self.data[i * self.cols + j]
     }

@@ -10,6 +10,7 @@ pub struct Error {
     /// JSON path of the offending value, like `base.drive` or `task.outputs[1].expr`;
     /// empty for the document itself.
     pub path: String,
+    /// What is wrong.
     pub message: String,
 }
 
@@ -32,4 +33,5 @@ fn one_line(s: &str) -> String {
 
 impl std::error::Error for Error {}
 
+/// The result of every fallible stage.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

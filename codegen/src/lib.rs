@@ -2,10 +2,11 @@
 //!
 //! The pipeline is a pure function per model, one module per stage:
 //! [`model`] (JSON → validated [`model::Robot`]) → [`expr`] (hash-consed DAG) →
-//! [`derive`] (the paper's objects, by symbolic differentiation) → [`optimize`] (CSE
-//! schedule, sin/cos fusion) → [`emit`] (tokens, formatted source). Only [`write`] touches
+//! [`derive`](mod@derive) (the paper's objects, by symbolic differentiation) → [`optimize`] (CSE
+//! schedule, sin/cos fusion) → [`emit`] (tokens, formatted source). Only [`write`](mod@write) touches
 //! the file system.
 #![forbid(unsafe_code)]
+#![deny(missing_docs)]
 
 pub mod derive;
 pub mod emit;

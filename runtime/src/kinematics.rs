@@ -11,8 +11,11 @@ pub fn matrix<T: Scalar + Copy, const R: usize, const C: usize>(rows: [[T; C]; R
 /// What law (5) needs at a configuration: t = f(q), J_m and J_p G_p (J̄ in two blocks).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VelocityTerms<T: Scalar, const NT: usize, const NM: usize, const MP: usize> {
+    /// t = f(q).
     pub f: SVector<T, NT>,
+    /// J_m = ∂f/∂q_m.
     pub jm: SMatrix<T, NT, NM>,
+    /// J_p G_p, the driving block of J̄.
     pub jpgp: SMatrix<T, NT, MP>,
 }
 
@@ -26,23 +29,36 @@ pub struct GradientTerms<
     const NPHI: usize,
     const MP: usize,
 > {
+    /// t = f(q).
     pub f: SVector<T, NT>,
+    /// J_m = ∂f/∂q_m.
     pub jm: SMatrix<T, NT, NM>,
+    /// J_p G_p, the driving block of J̄.
     pub jpgp: SMatrix<T, NT, MP>,
+    /// G_p(q_b).
     pub gp: SMatrix<T, NP, MP>,
+    /// H = sqrt(det J̄ J̄ᵀ).
     pub h: T,
+    /// ∂H/∂q_m.
     pub grad_m: SVector<T, NM>,
+    /// ∂H/∂p.
     pub grad_p: SVector<T, NP>,
+    /// ∂H/∂φ.
     pub grad_phi: SVector<T, NPHI>,
 }
 
 /// What law (10) needs: the velocity terms, the steering block A_φ of A = (J̄  A_φ) and b.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccelerationTerms<T: Scalar, const NT: usize, const NM: usize, const NPHI: usize, const MP: usize> {
+    /// t = f(q).
     pub f: SVector<T, NT>,
+    /// J_m = ∂f/∂q_m.
     pub jm: SMatrix<T, NT, NM>,
+    /// J_p G_p, the driving block of J̄.
     pub jpgp: SMatrix<T, NT, MP>,
+    /// A_φ, the steering block of A: column j is J_p (∂G_p/∂φ_j) u_p.
     pub a_phi: SMatrix<T, NT, NPHI>,
+    /// b(q, u_m, u_p), the drift of eq. (9).
     pub b: SVector<T, NT>,
 }
 
@@ -70,8 +86,11 @@ pub trait Kinematics<
     fn gp(&self, q: &SVector<T, NQ>) -> SMatrix<T, NP, MP>;
     /// Manipulability H = sqrt(det J̄ J̄ᵀ).
     fn h(&self, q: &SVector<T, NQ>) -> T;
+    /// What law (5) needs at q, in one pass.
     fn velocity_terms(&self, q: &SVector<T, NQ>) -> VelocityTerms<T, NT, NM, MP>;
+    /// What law (8) needs at q, in one pass.
     fn gradient_terms(&self, q: &SVector<T, NQ>) -> GradientTerms<T, NT, NM, NP, NPHI, MP>;
+    /// What law (10) needs at (q, u_m, u_p), in one pass.
     fn acceleration_terms(
         &self,
         q: &SVector<T, NQ>,

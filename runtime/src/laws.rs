@@ -23,11 +23,15 @@ pub enum ControlError {
 /// Inputs to apply, and what the step saw.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Command<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize> {
+    /// Arm joint velocities u_m.
     pub u_m: SVector<T, NM>,
+    /// Driving velocities u_p.
     pub u_p: SVector<T, MP>,
+    /// Steering velocities u_φ.
     pub u_phi: SVector<T, NPHI>,
     /// Task t = f(q) and error e = t_d − t at this step.
     pub task: SVector<T, NT>,
+    /// e = t_d − t.
     pub error: SVector<T, NT>,
     /// The inversion of J̄ (laws (5), (8)) or A (law (10)): σ_min, sqrt(det), filtering.
     pub inversion: InversionReport<T>,
@@ -99,10 +103,12 @@ fn task_velocity<T: RealField + Copy, const NT: usize, const NM: usize, const MP
 pub struct Pseudoinverse<T: RealField + Copy, const NT: usize> {
     /// Diagonal of the positive definite gain F.
     pub gain: SVector<T, NT>,
+    /// How J̄† is regularised near singularities.
     pub regularization: Regularization<T>,
 }
 
 impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
+    /// One step at q toward `desired`: u = J̄†(ṫ_d + F e), u_φ = 0. Allocates nothing, never panics.
     pub fn step<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
         &self,
         model: &M,
@@ -138,21 +144,34 @@ impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
 pub enum StepSize<T> {
     /// A constant α (the paper's runs use α = 1 and α = 0.25).
     Constant(T),
-    /// Backtracking line search (the paper's [16]): starting from `max`, α is shrunk by
+    /// Backtracking line search (the paper's \[16\]): starting from `max`, α is shrunk by
     /// `shrink` up to `tries` times, keeping the α whose predicted configuration after one
     /// control period `dt` has the largest H.
-    LineSearch { max: T, shrink: T, tries: u8, dt: T },
+    LineSearch {
+        /// The largest α tried.
+        max: T,
+        /// Factor α is multiplied by at each try, in (0, 1).
+        shrink: T,
+        /// How many α are tried.
+        tries: u8,
+        /// The control period, s.
+        dt: T,
+    },
 }
 
 /// Law (8): u = (J̄†(ṫ_d + F e) + α P̄ (∇_{q_m}H, G_pᵀ ∇_p H),  α ∇_φ H).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Gradient<T: RealField + Copy, const NT: usize> {
+    /// Diagonal of the positive definite gain F.
     pub gain: SVector<T, NT>,
+    /// The step size α of the null-space term.
     pub step: StepSize<T>,
+    /// How J̄† is regularised near singularities.
     pub regularization: Regularization<T>,
 }
 
 impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
+    /// One step of law (8) at q toward `desired`. Allocates nothing, never panics.
     pub fn step<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
         &self,
         model: &M,
@@ -216,13 +235,19 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
 /// the state is integrated with the control period.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Dynamic<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> {
+    /// Diagonal of F_P, the gain on e.
     pub kp: SVector<T, NT>,
+    /// Diagonal of F_D, the gain on ė.
     pub kd: SVector<T, NT>,
+    /// Diagonal of D_m, the arm damping of eq. (11).
     pub dm: SVector<T, NM>,
+    /// Diagonal of D_p, the base damping of eq. (11).
     pub dp: SVector<T, MP>,
+    /// How A† is regularised near singularities.
     pub regularization: Regularization<T>,
-    /// Controller state: the velocity inputs u_m, u_p currently applied.
+    /// Controller state: the arm velocities u_m currently applied.
     pub u_m: SVector<T, NM>,
+    /// Controller state: the driving velocities u_p currently applied.
     pub u_p: SVector<T, MP>,
 }
 

@@ -4,6 +4,7 @@
 //! [`Kinematics`]; the laws are generic over it and over the scalar (f32 or f64).
 #![no_std]
 #![forbid(unsafe_code)]
+#![deny(missing_docs)]
 
 #[cfg(feature = "std")]
 extern crate std;

@@ -2,7 +2,7 @@
 //!
 //! For M = (M_1 M_2 M_3) with σ rows, the Gram matrix G = Σ M_i M_iᵀ (σ × σ) is diagonalised
 //! by Jacobi rotations, G = U Λ Uᵀ, and M† y = Mᵀ (G + Δ)⁻¹ y with Δ = U diag(δ_i) Uᵀ:
-//! - numerical filtering (Maciejewski and Klein, the paper's [17]): damping only along the
+//! - numerical filtering (Maciejewski and Klein, the paper's \[17\]): damping only along the
 //!   singular directions whose singular value σ_i = sqrt(λ_i) is below `epsilon`, growing as it
 //!   falls, δ_i = λ_max² (1 − (σ_i/ε)²). With one small singular value (the usual case) this is
 //!   exactly their filter on the smallest singular direction;
@@ -16,9 +16,17 @@ use nalgebra::{RealField, SMatrix, SVector};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Regularization<T> {
     /// Numerical filtering: damping `lambda_max²` at σ = 0, fading to none at σ = `epsilon`.
-    Filtering { epsilon: T, lambda_max: T },
+    Filtering {
+        /// σ below which the filter damps.
+        epsilon: T,
+        /// Damping factor at σ = 0.
+        lambda_max: T,
+    },
     /// Damped least squares with a constant damping factor.
-    Damped { lambda: T },
+    Damped {
+        /// The damping factor λ.
+        lambda: T,
+    },
 }
 
 impl<T: RealField + Copy> Regularization<T> {
@@ -99,6 +107,7 @@ impl<T: RealField + Copy> InversionReport<T> {
 /// The regularised inverse of a Gram matrix: apply with [`GramInverse::solve`].
 pub struct GramInverse<T: RealField + Copy, const N: usize> {
     inverse: SMatrix<T, N, N>,
+    /// What the inversion did: σ_min, sqrt(det), whether it filtered.
     pub report: InversionReport<T>,
 }
 

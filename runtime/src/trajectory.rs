@@ -5,19 +5,24 @@ use nalgebra::{RealField, SVector};
 /// Desired value, velocity and acceleration at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Desired<T: RealField + Copy, const NT: usize> {
+    /// t_d.
     pub t: SVector<T, NT>,
+    /// ṫ_d.
     pub t_dot: SVector<T, NT>,
+    /// ẗ_d.
     pub t_ddot: SVector<T, NT>,
 }
 
 /// A desired task trajectory.
 pub trait Trajectory<T: RealField + Copy, const NT: usize> {
+    /// t_d, ṫ_d and ẗ_d at `time` (s).
     fn at(&self, time: T) -> Desired<T, NT>;
 }
 
 /// A fixed point: regulation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fixed<T: RealField + Copy, const NT: usize> {
+    /// The point held.
     pub point: SVector<T, NT>,
 }
 
@@ -44,9 +49,13 @@ pub fn trapezoid_phases<T: RealField + Copy>(length: T, peak_speed: T, accelerat
 /// rest at `end`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Line<T: RealField + Copy, const NT: usize> {
+    /// Where the line starts (t = 0).
     pub start: SVector<T, NT>,
+    /// Where it ends, at rest.
     pub end: SVector<T, NT>,
+    /// Duration of the acceleration (and of the deceleration) phase, s.
     pub accel_time: T,
+    /// Duration of the coast phase, s.
     pub coast_time: T,
 }
 
@@ -101,7 +110,9 @@ impl<T: RealField + Copy, const NT: usize> Trajectory<T, NT> for Line<T, NT> {
 /// angular rate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Circle<T: RealField + Copy, const NT: usize> {
+    /// Centre of the circle (and the value of the other coordinates).
     pub center: SVector<T, NT>,
+    /// Radius.
     pub radius: T,
     /// Angular rate, rad/s.
     pub rate: T,

@@ -11,8 +11,11 @@ use crate::optimize::schedule;
 
 /// The shape of what a function returns, with the expressions of its entries.
 pub enum Value {
+    /// One expression.
     Scalar(Id),
+    /// A column vector.
     Vector(Vec<Id>),
+    /// A matrix.
     Matrix(Mat),
     /// A fixed-size array of values (e.g. one matrix per steering angle).
     Array(Vec<Value>),
@@ -45,18 +48,25 @@ pub enum Arg {
 
 /// A function to generate.
 pub struct Function {
+    /// The function name in the generated module.
     pub name: &'static str,
     /// First doc paragraph: which mathematical object it returns, with its shape.
     pub doc: String,
+    /// Vector arguments it takes, besides `params`.
     pub args: Vec<Arg>,
+    /// Its return type.
     pub ret: TokenStream,
+    /// What it returns, as expressions.
     pub value: Value,
 }
 
 /// Generated code of one function and its operation count.
 pub struct Emitted {
+    /// The function name.
     pub name: &'static str,
+    /// Its code.
     pub tokens: TokenStream,
+    /// Its operation count after CSE.
     pub ops: OpCount,
 }
 

@@ -149,7 +149,9 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
 
 /// Generated module of one model, and the operation count of each function.
 pub struct ModuleCode {
+    /// The module, unformatted.
     pub tokens: TokenStream,
+    /// Every function of the module, in order.
     pub functions: Vec<Emitted>,
 }
 

@@ -8,14 +8,20 @@ use std::fmt;
 /// call once (`sin_cos` is one call).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct OpCount {
+    /// Additions and subtractions.
     pub add: usize,
+    /// Multiplications.
     pub mul: usize,
+    /// Divisions.
     pub div: usize,
+    /// Negations not absorbed by a subtraction.
     pub neg: usize,
+    /// Calls of math functions, by name.
     pub calls: BTreeMap<&'static str, usize>,
 }
 
 impl OpCount {
+    /// Counts one call of `name`.
     pub fn call(&mut self, name: &'static str) {
         *self.calls.entry(name).or_default() += 1;
     }

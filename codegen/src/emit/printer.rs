@@ -23,6 +23,7 @@ struct Code {
     prec: Prec,
 }
 
+/// An identifier of generated code.
 pub fn ident(name: &str) -> Ident {
     Ident::new(name, Span::call_site())
 }
@@ -39,12 +40,14 @@ pub struct Printer<'g> {
     schedule: Schedule,
     names: HashMap<Id, Ident>,
     consts: BTreeMap<u64, Ident>,
+    /// Operations printed so far.
     pub ops: OpCount,
     temps: usize,
     uses_zero: bool,
 }
 
 impl<'g> Printer<'g> {
+    /// A printer of the nodes `schedule` plans.
     pub fn new(g: &'g Graph, schedule: Schedule) -> Printer<'g> {
         Printer {
             g,

@@ -40,19 +40,28 @@ pub enum SymKind {
 /// A named symbol.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Symbol {
+    /// Name in model expressions and generated code.
     pub name: String,
+    /// What the symbol stands for.
     pub kind: SymKind,
 }
 
 /// Unary math functions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Func {
+    /// sin x.
     Sin,
+    /// cos x.
     Cos,
+    /// tan x.
     Tan,
+    /// √x.
     Sqrt,
+    /// eˣ.
     Exp,
+    /// ln x.
     Ln,
+    /// |x|.
     Abs,
 }
 
@@ -96,15 +105,21 @@ impl Func {
 pub enum Node {
     /// A finite constant, stored as its bit pattern (never `-0.0`).
     Const(u64),
+    /// A symbol.
     Sym(Sym),
+    /// a + b.
     Add(Id, Id),
+    /// a · b.
     Mul(Id, Id),
+    /// a / b.
     Div(Id, Id),
+    /// −a.
     Neg(Id),
     /// Integer power, exponent not 0 or 1.
     PowI(Id, i32),
     /// Real power `a^b` with a non-constant-integer exponent.
     Pow(Id, Id),
+    /// f(a).
     Call(Func, Id),
     /// `atan2(y, x)`.
     Atan2(Id, Id),
@@ -135,6 +150,7 @@ pub struct Graph {
 }
 
 impl Graph {
+    /// An empty graph.
     pub fn new() -> Graph {
         Graph::default()
     }
@@ -208,10 +224,12 @@ impl Graph {
         self.intern(Node::Const(value.to_bits()))
     }
 
+    /// The constant 0.
     pub fn zero(&mut self) -> Id {
         self.constant(0.0)
     }
 
+    /// The constant 1.
     pub fn one(&mut self) -> Id {
         self.constant(1.0)
     }
@@ -236,6 +254,7 @@ impl Graph {
         }
     }
 
+    /// a + b, simplified.
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) => {
@@ -263,11 +282,13 @@ impl Graph {
         self.intern(Node::Add(a, b))
     }
 
+    /// a − b, simplified.
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
         let nb = self.neg(b);
         self.add(a, nb)
     }
 
+    /// −a, simplified.
     pub fn neg(&mut self, a: Id) -> Id {
         match self.nodes[a.index()].clone() {
             Node::Const(bits) => self.constant(-f64::from_bits(bits)),
@@ -276,6 +297,7 @@ impl Graph {
         }
     }
 
+    /// a · b, simplified.
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) => {
@@ -349,6 +371,7 @@ impl Graph {
         }
     }
 
+    /// a / b, simplified.
     pub fn div(&mut self, a: Id, b: Id) -> Id {
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) if y != 0.0 => {
@@ -395,6 +418,7 @@ impl Graph {
         self.intern(Node::Div(a, b))
     }
 
+    /// aⁿ, simplified.
     pub fn powi(&mut self, a: Id, n: i32) -> Id {
         if let Some(x) = self.as_const(a) {
             if let Some(id) = self.folded(x.powi(n)) {
@@ -420,6 +444,7 @@ impl Graph {
         }
     }
 
+    /// a^b, simplified.
     pub fn pow(&mut self, a: Id, b: Id) -> Id {
         if let Some(e) = self.as_const(b) {
             if e.fract() == 0.0 && e.abs() <= 64.0 {
@@ -437,6 +462,7 @@ impl Graph {
         self.intern(Node::Pow(a, b))
     }
 
+    /// f(a), folded where a is constant.
     pub fn call(&mut self, f: Func, a: Id) -> Id {
         if let Some(x) = self.as_const(a) {
             if let Some(id) = self.folded(f.apply(x)) {
@@ -457,6 +483,7 @@ impl Graph {
         }
     }
 
+    /// atan2(y, x), simplified.
     pub fn atan2(&mut self, y: Id, x: Id) -> Id {
         if let (Some(a), Some(b)) = (self.as_const(y), self.as_const(x)) {
             if let Some(id) = self.folded(a.atan2(b)) {

@@ -12,7 +12,9 @@ use super::dag::{Func, Graph, Id};
 /// A parse error at a 1-based character column.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParseError {
+    /// Column (1-based, in characters) where the problem is.
     pub column: usize,
+    /// What is wrong.
     pub message: String,
 }
 

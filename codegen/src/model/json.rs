@@ -7,15 +7,20 @@ use crate::error::{Error, Result};
 /// A JSON value together with the file it came from and its path in the document.
 #[derive(Clone, Copy)]
 pub struct Cursor<'a> {
+    /// The file the document came from.
     pub file: &'a str,
+    /// The value under the cursor.
     pub value: &'a Value,
     path: &'a Path<'a>,
 }
 
 /// A JSON path as a linked list of steps, cheap to extend while descending.
 pub enum Path<'a> {
+    /// The document itself.
     Root,
+    /// A member of an object.
     Key(&'a Path<'a>, &'a str),
+    /// An element of an array.
     Index(&'a Path<'a>, usize),
 }
 
@@ -37,6 +42,7 @@ impl Path<'_> {
 }
 
 impl<'a> Cursor<'a> {
+    /// A cursor at the root of a document.
     pub fn root(file: &'a str, value: &'a Value) -> Cursor<'a> {
         Cursor { file, value, path: &Path::Root }
     }
@@ -88,14 +94,17 @@ impl<'a> Cursor<'a> {
         map.iter().map(|(k, v)| f(k, Cursor { file: self.file, value: v, path: &Path::Key(self.path, k) })).collect()
     }
 
+    /// The value as an object.
     pub fn object(&self) -> Result<&'a Map<String, Value>> {
         self.value.as_object().ok_or_else(|| self.error(format!("expected an object, found {}", kind(self.value))))
     }
 
+    /// The value as a string.
     pub fn str(&self) -> Result<&'a str> {
         self.value.as_str().ok_or_else(|| self.error(format!("expected a string, found {}", kind(self.value))))
     }
 
+    /// The value as a finite number.
     pub fn number(&self) -> Result<f64> {
         let v =
             self.value.as_f64().ok_or_else(|| self.error(format!("expected a number, found {}", kind(self.value))))?;

@@ -5,22 +5,29 @@ use crate::expr::{Graph, Id};
 /// A named symbol of the model and its node.
 #[derive(Clone, Debug)]
 pub struct Var {
+    /// Its name.
     pub name: String,
+    /// Its symbol node.
     pub node: Id,
 }
 
 /// A parameter with its default value (SI units).
 #[derive(Clone, Debug)]
 pub struct Param {
+    /// Its name.
     pub name: String,
+    /// The model file's value.
     pub value: f64,
+    /// Its symbol node.
     pub node: Id,
 }
 
 /// One task coordinate.
 #[derive(Clone, Debug)]
 pub struct Output {
+    /// Its name.
     pub name: String,
+    /// Its expression in q.
     pub expr: Id,
 }
 
@@ -63,6 +70,7 @@ pub enum WheelAngle {
 /// One wheel of a built-in base, for the wheel commands.
 #[derive(Clone, Debug)]
 pub struct Wheel {
+    /// How its orientation is found.
     pub angle: WheelAngle,
     /// For a `Fixed` wheel, its rolling speed per unit of each driving input.
     pub speed: Vec<Id>,
@@ -74,26 +82,37 @@ pub struct Wheel {
 pub struct Robot {
     /// Module name, a Rust identifier.
     pub name: String,
+    /// Free text from the model file.
     pub description: String,
     /// The model file, as given to the loader.
     pub file: String,
     /// Built-in kinds (or `custom`) of base, arm and task, for documentation.
     pub base_kind: String,
+    /// Kind of arm.
     pub arm_kind: String,
+    /// Kind of task.
     pub task_kind: String,
+    /// Every expression of the model.
     pub graph: Graph,
+    /// Parameters, in declaration order.
     pub params: Vec<Param>,
     /// Arm joints q_m, base pose p and steering angles φ.
     pub arm: Vec<Var>,
+    /// Base pose p.
     pub pose: Vec<Var>,
+    /// Steering angles φ.
     pub steering: Vec<Var>,
     /// Arm joint velocities u_m, driving velocities u_p and steering velocities u_φ.
     pub arm_inputs: Vec<Var>,
+    /// Driving velocities u_p.
     pub drive_inputs: Vec<Var>,
+    /// Steering velocities u_φ.
     pub steer_inputs: Vec<Var>,
     /// Columns g_{p,i} of G_p, each with one entry per pose variable.
     pub gp_columns: Vec<Vec<Id>>,
+    /// The task coordinates t = f(q_m, p).
     pub task: Vec<Output>,
+    /// Drawing geometry.
     pub sketch: Sketch,
     /// The wheels of a built-in base (empty for custom bases).
     pub wheels: Vec<Wheel>,

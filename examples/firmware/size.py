@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""Size and stack report of the firmware image, from `llvm-objdump` (rustup component
+`llvm-tools`): .text of the whole image and of `control_step` with every function it calls,
+the worst-case stack of `control_step` (its frame plus the deepest chain of callees' frames,
+read from each prologue's push / vpush / sub sp; the code has no recursion and no dynamic
+stack), and which math and soft-float routines are linked.
+
+Usage: size.py [ELF]   (default: target/thumbv7em-none-eabihf/release/firmware)
+"""
+import glob
+import re
+import subprocess
+import sys
+
+elf = sys.argv[1] if len(sys.argv) > 1 else "target/thumbv7em-none-eabihf/release/firmware"
+sysroot = subprocess.run(["rustc", "--print", "sysroot"], capture_output=True, text=True, check=True).stdout.strip()
+tools = glob.glob(f"{sysroot}/lib/rustlib/*/bin/llvm-objdump")
+if not tools:
+    sys.exit("size.py: llvm-objdump not found: rustup component add llvm-tools")
+objdump = tools[0]
+
+# Function symbols and sizes.
+functions = {}
+for line in subprocess.run([objdump, "-t", elf], capture_output=True, text=True, check=True).stdout.splitlines():
+    m = re.match(r"^([0-9a-f]{8}) .* F (\S+)\s+([0-9a-f]{8}) (.+)$", line)
+    if m and m.group(2) == ".text":
+        name = m.group(4).removeprefix(".hidden ")
+        functions[name] = (int(m.group(1), 16) & ~1, int(m.group(3), 16))
+sections = {}
+for line in subprocess.run([objdump, "-h", elf], capture_output=True, text=True, check=True).stdout.splitlines():
+    m = re.match(r"^\s*\d+\s+(\S+)\s+([0-9a-f]{8})\s", line)
+    if m:
+        sections[m.group(1)] = int(m.group(2), 16)
+
+# Per function: the stack its prologue reserves, and whom it calls.
+frame, calls, current = {}, {}, None
+disassembly = subprocess.run([objdump, "-d", "--no-show-raw-insn", elf], capture_output=True, text=True, check=True).stdout
+for line in disassembly.splitlines():
+    m = re.match(r"^[0-9a-f]{8} <(.+)>:$", line)
+    if m:
+        current = m.group(1)
+        frame[current], calls[current] = 0, set()
+        in_prologue = True
+        continue
+    if current is None or ":" not in line:
+        continue
+    insn = line.split(":", 1)[1].strip()
+    op, _, args = insn.partition("\t")
+    if in_prologue:
+        regs = re.search(r"\{(.*)\}", args)
+        if op in ("push", "push.w") and regs:
+            frame[current] += 4 * len(regs.group(1).split(","))
+            continue
+        if op == "vpush" and regs:
+            frame[current] += sum(8 if r.strip().startswith("d") else 4 for r in regs.group(1).split(","))
+            continue
+        sub = re.match(r"sp,\s*(?:sp,\s*)?#(0x[0-9a-f]+|\d+)", args)
+        if op in ("sub", "sub.w", "subw") and sub:
+            frame[current] += int(sub.group(1), 0)
+            continue
+        if op in ("add", "mov") and "r7" in args:
+            continue
+        in_prologue = False
+    target = re.search(r"<([^>+]+)>", args)
+    if op in ("bl", "blx") and target:
+        calls[current].add(target.group(1))
+    # A tail call branches to the start of another function.
+    if op in ("b", "b.w") and target and target.group(1) != current and "+" not in args.split("<", 1)[1]:
+        calls[current].add(target.group(1))
+
+
+def stack(f, seen=()):
+    if f in seen:
+        sys.exit(f"size.py: recursion through {f}")
+    return frame.get(f, 0) + max((stack(c, seen + (f,)) for c in calls.get(f, ())), default=0)
+
+
+def reachable(f, out):
+    if f not in out:
+        out.add(f)
+        for c in calls.get(f, ()):
+            reachable(c, out)
+    return out
+
+
+step = reachable("control_step", set())
+step_text = sum(functions.get(f, (0, 0))[1] for f in step)
+print(f"image: .text {sections.get('.text', 0)} bytes; flash (.vector_table + .text + .rodata + .data) "
+      f"{sum(sections.get(s, 0) for s in ('.vector_table', '.text', '.rodata', '.data'))} bytes")
+print(f"control_step: {functions['control_step'][1]} bytes of .text; with everything it calls {step_text} bytes "
+      f"({len(step)} functions)")
+print(f"control_step stack: {stack('control_step')} bytes worst case (own frame {frame['control_step']} bytes)")
+linked = sorted(n for n in functions if re.search(r"(sin|cos|sqrt|__aeabi_[a-z0-9]+|__(add|mul|sub|div)[sd]f3)", n))
+def short_name(n):
+    """The last path segment of a mangled name: `sincosf`, `__adddf3`."""
+    builtin = re.search(r"(__[a-z0-9_]+)$", n)
+    if not n.startswith(("_ZN", "_R")) or (n.startswith("_R") and builtin):
+        return builtin.group(1).lstrip("_").join(["__", ""]) if builtin else n
+    segments = []
+    i = 0
+    while i < len(n):
+        m = re.match(r"\d+", n[i:])
+        if not m:
+            i += 1
+            continue
+        k = int(m.group(0))
+        start = i + len(m.group(0))
+        segments.append(n[start:start + k])
+        i = start + k
+    names = [s for s in segments if not re.fullmatch(r"h[0-9a-f]{16}", s)]
+    return names[-1] if names else n
+
+
+short = [short_name(n) for n in linked]
+print("math and soft-float routines: " + ", ".join(f"{s} {functions[n][1]} B" for s, n in zip(short, linked)))
