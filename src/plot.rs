@@ -36,14 +36,20 @@ fn err<E: std::fmt::Display>(e: E) -> String {
     format!("cannot draw figure: {e}")
 }
 
-/// The range of `values` with a margin, never empty.
+/// Largest magnitude drawn: beyond it axis arithmetic (spans, ticks) overflows.
+const DRAWABLE: f64 = 1e150;
+
+/// The range of `values` with a margin, never empty, always finite: non-finite values are
+/// left out and magnitudes are clamped to ±[`DRAWABLE`], so the span never overflows.
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) =
-        values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .map(|v| v.clamp(-DRAWABLE, DRAWABLE))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
     if !lo.is_finite() {
         return (-1.0, 1.0);
     }
-    let pad = ((hi - lo) * 0.05).max(1e-3);
+    let pad = ((hi - lo) * 0.05).max(1e-3).max(1e-12 * hi.abs().max(lo.abs()));
     (lo - pad, hi + pad)
 }
 
@@ -69,7 +75,8 @@ fn time_panel(
         let color = COLORS[i % COLORS.len()];
         // Every 10th sample is plenty for a 30 s run at 1 kHz and keeps the files small.
         let stride = (t.len() / 3000).max(1);
-        let points = t.iter().zip(values).step_by(stride).map(|(a, b)| (*a, *b));
+        // Values beyond the axis (clamped outliers, overflows) are drawn at its edge.
+        let points = t.iter().zip(values).step_by(stride).map(|(a, b)| (*a, b.clamp(y0, y1)));
         chart
             .draw_series(LineSeries::new(points, color.stroke_width(2)))
             .map_err(err)?
@@ -213,6 +220,8 @@ fn motion(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), 
     let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
     let (x0, x1, y0, y1) = (cx - span / 2.0, cx + span / 2.0, cy - span / 2.0, cy + span / 2.0);
 
+    // Points beyond the frame (overflowed coordinates) are drawn at its edge.
+    let clip = move |(x, y): (f64, f64)| (x.clamp(x0, x1), y.clamp(y0, y1));
     let root = BitMapBackend::new(path, (1000, 1000)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let panels = root.split_evenly((2, 2));
@@ -229,19 +238,19 @@ fn motion(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), 
             .map_err(err)?;
         chart.configure_mesh().x_desc("x [m]").y_desc("y [m]").label_style(("sans-serif", 12)).draw().map_err(err)?;
         chart
-            .draw_series(LineSeries::new(desired.iter().copied(), RGBColor(150, 150, 150).stroke_width(2)))
+            .draw_series(LineSeries::new(desired.iter().copied().map(clip), RGBColor(150, 150, 150).stroke_width(2)))
             .map_err(err)?;
-        let trace = sketches[..=k].iter().filter_map(|s| s.links.last().map(|p| (p[0], p[1])));
+        let trace = sketches[..=k].iter().filter_map(|s| s.links.last().map(|p| clip((p[0], p[1]))));
         chart.draw_series(LineSeries::new(trace, COLORS[0].stroke_width(2))).map_err(err)?;
         let s = &sketches[k];
         let (body, wheels) = robot_outline(s);
         for line in body {
-            chart.draw_series(LineSeries::new(line, BLACK.stroke_width(2))).map_err(err)?;
+            chart.draw_series(LineSeries::new(line.into_iter().map(clip), BLACK.stroke_width(2))).map_err(err)?;
         }
         for line in wheels {
-            chart.draw_series(LineSeries::new(line, BLACK.stroke_width(6))).map_err(err)?;
+            chart.draw_series(LineSeries::new(line.into_iter().map(clip), BLACK.stroke_width(6))).map_err(err)?;
         }
-        let arm: Vec<(f64, f64)> = s.links.iter().map(|p| (p[0], p[1])).collect();
+        let arm: Vec<(f64, f64)> = s.links.iter().map(|p| clip((p[0], p[1]))).collect();
         chart.draw_series(LineSeries::new(arm.iter().copied(), COLORS[1].stroke_width(4))).map_err(err)?;
         chart.draw_series(arm.iter().map(|&p| Circle::new(p, 4, COLORS[1].filled()))).map_err(err)?;
     }
@@ -251,7 +260,16 @@ fn motion(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), 
 /// Writes `errors.png`, `inputs.png` and `motion.png` of a run into `dir`.
 pub fn figures(dir: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
     register_font()?;
-    errors(&dir.join("errors.png"), log, entry, title)?;
-    inputs(&dir.join("inputs.png"), log, entry, title)?;
-    motion(&dir.join("motion.png"), log, entry, title)
+    // The plotting library asserts on what it cannot draw; such a run still has its log and
+    // summary, so a figure that cannot be drawn is an error message, not an abort.
+    let draw = || -> Result<(), String> {
+        errors(&dir.join("errors.png"), log, entry, title)?;
+        inputs(&dir.join("inputs.png"), log, entry, title)?;
+        motion(&dir.join("motion.png"), log, entry, title)
+    };
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(draw));
+    std::panic::set_hook(hook);
+    result.unwrap_or_else(|_| Err(format!("cannot draw the figures of {}: values out of range", dir.display())))
 }

@@ -74,7 +74,7 @@ fn ops_prints_a_table_of_every_function() {
 
 #[test]
 fn bad_arguments_get_one_line_and_exit_code_2() {
-    let cases: [&[&str]; 23] = [
+    let cases: [&[&str]; 26] = [
         &["frobnicate"],
         &["eval"],
         &["eval", "no_such_model"],
@@ -98,6 +98,9 @@ fn bad_arguments_get_one_line_and_exit_code_2() {
         &["codegen", "a", "b"],
         &["eval", "tests/bad_models/bad_drive.json"],
         &["--version-please"],
+        &["help", "extra"],
+        &["run", "scenarios/paper_law5.json", "--log-every", "0"],
+        &["check", "car_2r", "--points", "0"],
     ];
     for args in cases {
         let out = nmm(args, "");
@@ -171,4 +174,164 @@ fn the_same_scenario_gives_a_bitwise_identical_log() {
     for d in &dirs {
         std::fs::remove_dir_all(d).unwrap();
     }
+}
+
+#[test]
+fn every_bad_scenario_gives_its_expected_message_and_writes_nothing() {
+    let out_dir = std::env::temp_dir().join(format!("nmm-bad-scenarios-{}", std::process::id()));
+    let mut files: Vec<_> = std::fs::read_dir("tests/bad_scenarios")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 12, "only {} bad scenarios", files.len());
+    for file in &files {
+        let expected = std::fs::read_to_string(file.with_extension("expected")).unwrap();
+        let out = nmm(&["run", file.to_str().unwrap(), "--out", out_dir.to_str().unwrap()], "");
+        assert_eq!(out.status.code(), Some(2), "{}", file.display());
+        assert_eq!(text(&out.stderr), expected, "{}", file.display());
+    }
+    assert!(!out_dir.exists(), "a refused scenario wrote into --out");
+    assert!(!std::path::Path::new("/tmp/nmm-escape").exists(), "a scenario name escaped --out");
+}
+
+#[test]
+fn failed_steps_are_visible_in_the_table_the_log_and_the_exit_code() {
+    let dir = std::env::temp_dir().join(format!("nmm-failing-{}", std::process::id()));
+    let out = nmm(&["run", "tests/scenarios/failing_steps.json", "--out", dir.to_str().unwrap()], "");
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.lines().any(|l| l.starts_with("nmm: failing_steps: ") && l.contains(" steps failed (first at t = ")),
+        "{err}"
+    );
+    let table = text(&out.stdout);
+    let row = table.lines().find(|l| l.starts_with("failing_steps")).unwrap();
+    let header = table.lines().next().unwrap();
+    assert!(header.contains("failed"), "{header}");
+    let csv = std::fs::read_to_string(dir.join("failing_steps/log.csv")).unwrap();
+    let columns: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| columns.iter().position(|c| *c == name).unwrap();
+    let rows: Vec<Vec<f64>> =
+        csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect()).collect();
+    let failed: Vec<&Vec<f64>> = rows.iter().filter(|r| r[col("failed")] == 1.0).collect();
+    assert!(!failed.is_empty() && failed.len() < rows.len(), "{row}");
+    assert!(row.split_whitespace().any(|w| w == failed.len().to_string()), "{row}");
+    for r in &failed {
+        // The robot is stopped; its error is the true one (NaN where the task is NaN), never a
+        // fabricated zero, and the inversion reports nothing.
+        assert_eq!((r[col("theta1_dot")], r[col("v")], r[col("omega")]), (0.0, 0.0, 0.0));
+        assert!(r[col("e_norm")] != 0.0 && r[col("sigma_min")].is_nan());
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("failing_steps/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["failed_steps"].as_u64().unwrap() as usize, failed.len());
+    // A scenario that expects failures exits 0 with the same table entry.
+    let out = nmm(&["run", "tests/scenarios/expected_failures.json", "--out", dir.to_str().unwrap()], "");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `nmm` with raw (possibly non-UTF-8) arguments.
+fn nmm_os(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_nmm")).args(args).output().expect("nmm runs")
+}
+
+#[test]
+fn overflowing_values_end_in_a_table_not_a_panic() {
+    // A fixed point at 1e308 from x = -1e308: every error overflows, every step fails (as the
+    // scenario expects), and the figures clip what they cannot draw.
+    let dir = std::env::temp_dir().join(format!("nmm-huge-{}", std::process::id()));
+    let out = nmm(&["run", "tests/scenarios/huge_values.json", "--out", dir.to_str().unwrap()], "");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("huge_values"));
+    assert!(dir.join("huge_values/motion.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn non_utf8_arguments_are_paths_or_one_line_errors() {
+    use std::os::unix::ffi::OsStrExt;
+    let bad = std::ffi::OsStr::from_bytes(b"\xff.json");
+    for cmd in ["codegen", "ops", "eval", "check"] {
+        let out = nmm_os(&[std::ffi::OsStr::new(cmd), bad]);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{cmd}: {err}");
+        assert!(
+            err.starts_with("nmm: error: ") && err.contains(".json: cannot read") && err.lines().count() == 1,
+            "{cmd}: {err}"
+        );
+    }
+    let out = nmm_os(&[std::ffi::OsStr::new("run"), bad]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = nmm_os(&[std::ffi::OsStr::new("models"), std::ffi::OsStr::new("--out"), bad]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+}
+
+#[test]
+fn eval_answers_the_lines_after_a_non_utf8_line() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_nmm"))
+        .args(["eval", "car_2r"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let good = b"{\"q\":[0,0,0,0,0,0]}\n";
+    let input = [&good[..], b"\xff\xfe not utf-8\n", &good[..]].concat();
+    child.stdin.take().unwrap().write_all(&input).unwrap();
+    let out = child.wait_with_output().unwrap();
+    let lines: Vec<serde_json::Value> = text(&out.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), 3);
+    assert!(lines[0].get("f").is_some() && lines[2].get("f").is_some());
+    assert_eq!(lines[1]["line"], 2);
+    assert!(lines[1]["error"].as_str().unwrap().starts_with("not UTF-8"));
+}
+
+#[test]
+fn only_regular_model_files_of_bounded_size_are_read() {
+    let dir = std::env::temp_dir().join(format!("nmm-files-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("fifo.json");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let big = dir.join("big.json");
+    std::fs::write(&big, vec![b' '; (1 << 20) + 1]).unwrap();
+    for (file, message) in [
+        (fifo.to_str().unwrap(), "not a regular file"),
+        ("/dev/zero", "not a regular file"),
+        (big.to_str().unwrap(), "larger than the limit of 1048576 bytes"),
+    ] {
+        let out = nmm(&["check", file], "");
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{file}: {err}");
+        assert!(err.contains(message) && err.lines().count() == 1, "{file}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_long_run_streams_its_log_in_bounded_memory() {
+    // 1e6 steps (1000 s at 1 kHz) under a 200 MB address-space limit: the whole log in memory
+    // took 722 MB of it; streamed, the run needs the same memory as a short one.
+    let dir = std::env::temp_dir().join(format!("nmm-long-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string("scenarios/paper_law10.json").unwrap()).unwrap();
+    s["name"] = "long".into();
+    s["duration"] = 1000.0.into();
+    s["trajectory"] = serde_json::json!({ "kind": "fixed", "point": [2.0, 1.0] });
+    let file = dir.join("long.json");
+    std::fs::write(&file, s.to_string()).unwrap();
+    let script = format!(
+        "ulimit -v 200000 && exec {} run {} --out {} --log-every 1000",
+        env!("CARGO_BIN_EXE_nmm"),
+        file.display(),
+        dir.display()
+    );
+    let out = Command::new("sh").arg("-c").arg(&script).output().unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("long/log.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 1001, "header, every 1000th of 1,000,001 rows");
+    assert!(csv.lines().last().unwrap().starts_with("1000,"), "the last row is kept");
+    let _ = std::fs::remove_dir_all(&dir);
 }

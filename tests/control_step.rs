@@ -111,3 +111,119 @@ fn law10_with_the_base_at_rest_uses_j_and_never_turns_the_wheels() {
     assert_eq!(c.u_phi[0], 0.0);
     assert!(c.inversion.sqrt_det() > 0.1, "J has full rank here, so A does too");
 }
+
+/// Runs every law on `model` at `q` 250 times and returns the allocations counted.
+fn allocations_of_every_law<
+    M,
+    const NQ: usize,
+    const NT: usize,
+    const NM: usize,
+    const NP: usize,
+    const NPHI: usize,
+    const MP: usize,
+>(
+    model: &M,
+    q: SVector<f64, NQ>,
+) -> usize
+where
+    M: nmm::runtime::Kinematics<f64, NQ, NT, NM, NP, NPHI, MP>,
+{
+    let t = model.task(&q);
+    let d = Desired { t: t.add_scalar(0.05), t_dot: SVector::repeat(0.1), t_ddot: SVector::repeat(0.01) };
+    let law5 = Pseudoinverse { gain: SVector::<f64, NT>::repeat(0.5), regularization: REG };
+    let law8 = Gradient { gain: SVector::<f64, NT>::repeat(0.5), step: StepSize::Constant(1.0), regularization: REG };
+    let law8ls = Gradient {
+        gain: SVector::<f64, NT>::repeat(0.5),
+        step: StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 4, dt: 1e-3 },
+        regularization: nmm::runtime::Regularization::Damped { lambda: 0.05 },
+    };
+    let mut law10 = Dynamic {
+        kp: SVector::<f64, NT>::repeat(1.0),
+        kd: SVector::repeat(2.0),
+        dm: SVector::<f64, NM>::repeat(1.0),
+        dp: SVector::<f64, MP>::repeat(1.0),
+        regularization: REG,
+        u_m: SVector::repeat(0.1),
+        u_p: SVector::repeat(0.3),
+    };
+    let before = ALLOCATIONS.with(Cell::get);
+    let mut sink = 0.0;
+    for _ in 0..250 {
+        sink += law5.step(model, &q, &d).map_or(f64::NAN, |c| c.u_m[0]);
+        sink += law8.step(model, &q, &d).map_or(f64::NAN, |c| c.u_m[0]);
+        sink += law8ls.step(model, &q, &d).map_or(f64::NAN, |c| c.u_m[0]);
+        sink += law10.step(model, &q, &d, 1e-3).map_or(f64::NAN, |c| c.u_m[0]);
+    }
+    assert!(sink.is_finite(), "{}: a step failed", M::NAME);
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+#[test]
+fn every_law_allocates_nothing_for_every_inverse_size() {
+    // σ_t = 2 (closed-form 2×2 inverse), 3 (planar pose, spatial position) and 6 (spatial
+    // pose): every path of the Gram inversion, with filtering and with damping.
+    use nmm::models::{car_2r_pose, car_3r_spatial, car_ur_pose, justin_7dof};
+    fn q3<const N: usize>(n: usize) -> SVector<f64, N> {
+        SVector::from_fn(|i, _| 0.1 + 0.17 * i as f64 + 0.01 * n as f64)
+    }
+    assert_eq!(allocations_of_every_law(&car_2r_pose::Model::<f64>::default(), q3(0)), 0, "car_2r_pose");
+    assert_eq!(allocations_of_every_law(&car_3r_spatial::Model::<f64>::default(), q3(1)), 0, "car_3r_spatial");
+    assert_eq!(allocations_of_every_law(&justin_7dof::Model::<f64>::default(), q3(2)), 0, "justin_7dof");
+    assert_eq!(allocations_of_every_law(&car_ur_pose::Model::<f64>::default(), q3(3)), 0, "car_ur_pose");
+    assert_eq!(allocations_of_every_law(&Model::<f64>::default(), q3(4)), 0, "car_2r");
+}
+
+/// car_2r with a model error: J_m is NaN wherever θ1 > 1 (a finite configuration).
+struct Poisoned(Model<f64>);
+
+impl nmm::runtime::Kinematics<f64, 6, 2, 2, 3, 1, 1> for Poisoned {
+    const NAME: &'static str = "poisoned";
+    const CONFIGURATION: [&'static str; 6] = Model::<f64>::CONFIGURATION;
+    const TASK: [&'static str; 2] = Model::<f64>::TASK;
+    fn task(&self, q: &SVector<f64, 6>) -> SVector<f64, 2> {
+        self.0.task(q)
+    }
+    fn gp(&self, q: &SVector<f64, 6>) -> nmm::runtime::nalgebra::SMatrix<f64, 3, 1> {
+        self.0.gp(q)
+    }
+    fn h(&self, q: &SVector<f64, 6>) -> f64 {
+        self.0.h(q)
+    }
+    fn velocity_terms(&self, q: &SVector<f64, 6>) -> nmm::runtime::VelocityTerms<f64, 2, 2, 1> {
+        let mut v = self.0.velocity_terms(q);
+        v.jm[(0, 0)] = if q[0] > 1.0 { f64::NAN } else { v.jm[(0, 0)] };
+        v
+    }
+    fn gradient_terms(&self, q: &SVector<f64, 6>) -> nmm::runtime::GradientTerms<f64, 2, 2, 3, 1, 1> {
+        let mut g = self.0.gradient_terms(q);
+        g.jm[(0, 0)] = if q[0] > 1.0 { f64::NAN } else { g.jm[(0, 0)] };
+        g
+    }
+    fn acceleration_terms(
+        &self,
+        q: &SVector<f64, 6>,
+        u_m: &SVector<f64, 2>,
+        u_p: &SVector<f64, 1>,
+    ) -> nmm::runtime::AccelerationTerms<f64, 2, 2, 1, 1> {
+        let mut a = self.0.acceleration_terms(q, u_m, u_p);
+        a.jm[(0, 0)] = if q[0] > 1.0 { f64::NAN } else { a.jm[(0, 0)] };
+        a
+    }
+}
+
+#[test]
+fn a_model_that_computes_nan_gives_non_finite_command() {
+    let model = Poisoned(Model::<f64>::default());
+    let (good, bad) =
+        (SVector::<f64, 6>::from([0.5, 0.2, 0.3, 0.4, 0.5, 0.6]), SVector::from([1.5, 0.2, 0.3, 0.4, 0.5, 0.6]));
+    let law5 = Pseudoinverse { gain: Vector2::repeat(0.5), regularization: REG };
+    let law8 = Gradient { gain: Vector2::repeat(0.5), step: StepSize::Constant(1.0), regularization: REG };
+    assert!(law5.step(&model, &good, &desired()).is_ok() && law8.step(&model, &good, &desired()).is_ok());
+    assert_eq!(law5.step(&model, &bad, &desired()), Err(ControlError::NonFiniteCommand));
+    assert_eq!(law8.step(&model, &bad, &desired()), Err(ControlError::NonFiniteCommand));
+    let mut law10 = dynamic();
+    let state = (law10.u_m, law10.u_p);
+    assert_eq!(law10.step(&model, &bad, &desired(), 1e-3), Err(ControlError::NonFiniteCommand));
+    assert_eq!((law10.u_m, law10.u_p), state, "a failed step leaves the state alone");
+    assert!(law10.step(&model, &good, &desired(), 1e-3).is_ok());
+}

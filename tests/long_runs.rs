@@ -22,11 +22,13 @@ fn dynamic() -> Dynamic<f64, 2, 2, 1> {
     }
 }
 
-/// Largest error after `settle` seconds, final error, and the largest |state| seen.
+/// Largest error after `settle` seconds, final error, the largest velocity command (arm and
+/// drive) and the farthest the base went from the origin.
 struct Run {
     max_error_after_settling: f64,
     final_error: f64,
-    max_state: f64,
+    max_speed: f64,
+    max_distance: f64,
 }
 
 fn run_dynamic(traj: &dyn Trajectory<f64, 2>, seconds: f64, settle: f64) -> Run {
@@ -34,7 +36,7 @@ fn run_dynamic(traj: &dyn Trajectory<f64, 2>, seconds: f64, settle: f64) -> Run 
     let mut q = SVector::<f64, 6>::zeros();
     let mut law = dynamic();
     law.initialize(&model, &q, &traj.at(0.0).t_dot).unwrap();
-    let mut run = Run { max_error_after_settling: 0.0, final_error: f64::NAN, max_state: 0.0 };
+    let mut run = Run { max_error_after_settling: 0.0, final_error: f64::NAN, max_speed: 0.0, max_distance: 0.0 };
     let steps = (seconds / DT).round() as usize;
     for k in 0..=steps {
         let t = k as f64 * DT;
@@ -44,7 +46,9 @@ fn run_dynamic(traj: &dyn Trajectory<f64, 2>, seconds: f64, settle: f64) -> Run 
             run.max_error_after_settling = run.max_error_after_settling.max(e);
         }
         run.final_error = e;
-        run.max_state = run.max_state.max(law.u_m.amax()).max(law.u_p.amax()).max(q.amax().min(1e300));
+        // NaN would make `max` keep the old value: the finiteness assertion below catches it.
+        run.max_speed = run.max_speed.max(c.u_m.amax()).max(c.u_p.amax());
+        run.max_distance = run.max_distance.max(q[2].hypot(q[3]));
         q = advance(&model, &q, &c, DT);
         assert!(q.iter().all(|x| x.is_finite()), "configuration finite at t = {t}");
     }
@@ -62,8 +66,13 @@ fn law10_tracks_a_circle_for_ten_minutes() {
     // falls below the filter threshold, so the error briefly grows to about 1.3 mm. Bounded
     // by 5 mm is what law (10) guarantees here, with the state finite.
     assert!(run.max_error_after_settling < 5e-3, "error {}", run.max_error_after_settling);
-    assert!(run.max_state.is_finite());
-    println!("circle: max error after 20 s {:.2e}, final {:.2e}", run.max_error_after_settling, run.final_error);
+    // The commands stay at the scale of the task (0.1 m/s), the base near the circle.
+    assert!(run.max_speed < 2.0, "largest velocity command {}", run.max_speed);
+    assert!(run.max_distance < 4.0, "base went {} m from the origin", run.max_distance);
+    println!(
+        "circle: max error after 20 s {:.2e}, final {:.2e}, largest command {:.3}, farthest base {:.2} m",
+        run.max_error_after_settling, run.final_error, run.max_speed, run.max_distance
+    );
 }
 
 #[test]

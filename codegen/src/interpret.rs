@@ -58,7 +58,7 @@ pub struct Tape {
 impl Tape {
     fn new(g: &Graph, name: &'static str, value: &Value, args: &[Arg]) -> Tape {
         let mut roots = Vec::new();
-        entries(value, &mut roots);
+        value.entries(&mut roots);
         let s = schedule(g, &roots);
         let mut slot: HashMap<Id, u32> = HashMap::with_capacity(s.cone.len());
         let mut ops = Vec::with_capacity(s.cone.len());
@@ -148,16 +148,6 @@ impl Tape {
     /// Whether the tape is empty (a function of no nodes).
     pub fn is_empty(&self) -> bool {
         self.ops.is_empty()
-    }
-}
-
-fn entries(v: &Value, out: &mut Vec<Id>) {
-    match v {
-        Value::Scalar(id) => out.push(*id),
-        Value::Vector(items) => out.extend(items),
-        Value::Matrix(m) => out.extend(&m.data),
-        Value::Array(items) => items.iter().for_each(|v| entries(v, out)),
-        Value::Struct(_, fields) => fields.iter().for_each(|(_, v)| entries(v, out)),
     }
 }
 

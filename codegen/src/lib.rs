@@ -70,6 +70,29 @@ impl Default for Options {
     }
 }
 
+/// Refuses a model whose derived functions divide by zero (or leave the reals) whatever the
+/// configuration, at the model's parameter values: a zero wheelbase or track, coincident
+/// wheels. Each expression of the file was checked as it was read; this covers what the
+/// base, arm and task kinds derive from them.
+fn check_parameter_values(robot: &model::Robot, objects: &derive::Objects) -> Result<()> {
+    let params: Vec<f64> = robot.params.iter().map(|p| p.value).collect();
+    for f in emit::module::functions(robot, objects) {
+        let mut roots = Vec::new();
+        f.value.entries(&mut roots);
+        if let Some(v) = expr::eval::non_finite_parameter_part(&robot.graph, &roots, &params) {
+            return Err(Error {
+                file: robot.file.clone(),
+                path: "parameters".to_string(),
+                message: format!(
+                    "at these values the generated `{}` computes {v} from the parameters alone (a zero length, coincident wheels or another degenerate geometry)",
+                    f.name
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Generates the module of the model in `text`, read from `file` (used in messages).
 pub fn generate(file: &str, text: &str) -> Result<Generated> {
     generate_with(file, text, &Options::default())
@@ -84,6 +107,7 @@ pub fn generate_with(file: &str, text: &str, options: &Options) -> Result<Genera
     })?;
     let mut robot = model::load(file, text)?;
     let objects = derive::derive(&mut robot);
+    check_parameter_values(&robot, &objects)?;
     let module = emit::module(&robot, &objects);
     let tokens = if options.runtime == emit::rebase::DEFAULT_RUNTIME {
         module.tokens

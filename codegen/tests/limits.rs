@@ -83,3 +83,14 @@ fn jbar_a_b_and_the_fused_steps_grow_linearly_with_the_arm() {
         assert_eq!(n16 - n8, 2 * (n8 - n4), "{f}: {n4}, {n8}, {n16} ops for 4, 8, 16 links");
     }
 }
+
+#[test]
+fn an_expression_longer_than_the_limit_is_refused_without_echoing_it() {
+    let expr = "a+".repeat(nmm_codegen::model::load::MAX_EXPR / 2) + "a";
+    let err = nmm_codegen::generate("models/big.json", &model_with_task(&expr)).unwrap_err();
+    assert_eq!(err.path, "task.outputs[0].expr");
+    assert_eq!(
+        err.message,
+        format!("an expression of {} bytes: longer than {}", expr.len(), nmm_codegen::model::load::MAX_EXPR)
+    );
+}

@@ -6,7 +6,7 @@ use nmm::check::{run, Check, Config};
 use super::{model, print, Outcome};
 
 /// Runs every check; a failure is exit code 1 with the located message.
-pub fn check(target: &str, points: usize) -> Result<Outcome, String> {
+pub fn check(target: &super::Target, points: usize) -> Result<Outcome, String> {
     let loaded = model(target)?;
     let m = loaded.get();
     let config = Config { points, ..Config::default() };

@@ -45,7 +45,7 @@ pub fn to_json(o: &Objects) -> Value {
 }
 
 /// Answers each line of stdin; a bad line gets an error line and the next lines go on.
-pub fn eval(name: &str) -> Result<(), String> {
+pub fn eval(name: &super::Target) -> Result<(), String> {
     let loaded = model(name)?;
     let e = loaded.get();
     let stdin = std::io::stdin();

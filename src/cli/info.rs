@@ -1,6 +1,6 @@
 //! `nmm models`, `nmm codegen`, `nmm ops`: what the generator made.
 
-use super::{builtin, print};
+use super::{builtin, print, Target};
 
 /// Lists every model with its dimensions and the order of q.
 pub fn models() -> Result<(), String> {
@@ -26,18 +26,20 @@ pub fn models() -> Result<(), String> {
 }
 
 /// Generates the module of a registered model (from its file) or of a model file (now).
-fn generate(target: &str) -> Result<nmm_codegen::Generated, String> {
-    let file =
-        if nmm::scenario::is_model_file(target) { target.to_string() } else { builtin(target)?.file.to_string() };
-    let text = nmm_codegen::write::read_model(std::path::Path::new(&file)).map_err(|e| e.to_string())?;
-    nmm_codegen::generate(&file, &text).map_err(|e| e.to_string())
+fn generate(target: &Target) -> Result<nmm_codegen::Generated, String> {
+    let file = match target {
+        Target::File(path) => path.clone(),
+        Target::Builtin(name) => std::path::PathBuf::from(builtin(name)?.file),
+    };
+    let text = nmm_codegen::write::read_model(&file).map_err(|e| e.to_string())?;
+    nmm_codegen::generate(&file.display().to_string(), &text).map_err(|e| e.to_string())
 }
 
 /// Prints the generated module. For a registered model this is the module the build
 /// compiled, so it works away from the source tree too.
-pub fn codegen(target: &str) -> Result<(), String> {
-    if !nmm::scenario::is_model_file(target) {
-        if let Some(code) = builtin(target)?.generated {
+pub fn codegen(target: &Target) -> Result<(), String> {
+    if let Target::Builtin(name) = target {
+        if let Some(code) = builtin(name)?.generated {
             return print(code);
         }
     }
@@ -45,7 +47,7 @@ pub fn codegen(target: &str) -> Result<(), String> {
 }
 
 /// Prints the operation count of every generated function.
-pub fn ops(target: &str) -> Result<(), String> {
+pub fn ops(target: &Target) -> Result<(), String> {
     let g = generate(target)?;
     let mut calls: Vec<&str> = g.ops.iter().flat_map(|(_, o)| o.calls.keys().copied()).collect();
     calls.sort_unstable();

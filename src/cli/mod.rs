@@ -62,13 +62,13 @@ enum Command {
     Eval {
         /// A built-in model's name or a model file (evaluated by the interpreter).
         #[arg(value_name = "MODEL|FILE.json")]
-        model: String,
+        model: PathBuf,
     },
     /// Check every function of a model against finite differences, and its wheels' rolling.
     Check {
         /// A built-in model's name or a model file (evaluated by the interpreter).
         #[arg(value_name = "MODEL|FILE.json")]
-        model: String,
+        model: PathBuf,
         /// Random configurations per check.
         #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u64).range(1..=100_000))]
         points: u64,
@@ -77,13 +77,13 @@ enum Command {
     Codegen {
         /// A built-in model's name or a model file.
         #[arg(value_name = "MODEL|FILE.json")]
-        model: String,
+        model: PathBuf,
     },
     /// Print the operation count of every generated function.
     Ops {
         /// A built-in model's name or a model file.
         #[arg(value_name = "MODEL|FILE.json")]
-        model: String,
+        model: PathBuf,
     },
     /// How the generator grows with the arm, and every model's codegen time.
     Scaling,
@@ -141,11 +141,26 @@ fn run(cli: Cli) -> Result<Outcome, String> {
             run::run(&files, &options, run::Output::Figures)
         }
         Some(Command::Models) => info::models().map(|()| Outcome::Success),
-        Some(Command::Eval { model }) => eval::eval(&model).map(|()| Outcome::Success),
-        Some(Command::Check { model, points }) => check::check(&model, points as usize),
-        Some(Command::Codegen { model }) => info::codegen(&model).map(|()| Outcome::Success),
-        Some(Command::Ops { model }) => info::ops(&model).map(|()| Outcome::Success),
+        Some(Command::Eval { model }) => eval::eval(&target(&model)).map(|()| Outcome::Success),
+        Some(Command::Check { model, points }) => check::check(&target(&model), points as usize),
+        Some(Command::Codegen { model }) => info::codegen(&target(&model)).map(|()| Outcome::Success),
+        Some(Command::Ops { model }) => info::ops(&target(&model)).map(|()| Outcome::Success),
         Some(Command::Scaling) => scaling::scaling().map(|()| Outcome::Success),
+    }
+}
+
+/// What a model argument names: a built-in model, or a model file (any path, UTF-8 or not).
+pub enum Target {
+    /// A built-in model's name.
+    Builtin(String),
+    /// A model file.
+    File(PathBuf),
+}
+
+fn target(arg: &std::path::Path) -> Target {
+    match arg.to_str() {
+        Some(s) if !nmm::scenario::is_model_file(s) => Target::Builtin(s.to_string()),
+        _ => Target::File(arg.to_path_buf()),
     }
 }
 
@@ -190,10 +205,9 @@ impl Loaded {
 }
 
 /// A built-in model by name, or a model file loaded into the interpreter.
-pub fn model(target: &str) -> Result<Loaded, String> {
-    if nmm::scenario::is_model_file(target) {
-        Ok(Loaded::File(Box::new(nmm::interpret::Interpreted::load(std::path::Path::new(target))?)))
-    } else {
-        Ok(Loaded::Builtin(builtin(target)?))
+pub fn model(target: &Target) -> Result<Loaded, String> {
+    match target {
+        Target::File(path) => Ok(Loaded::File(Box::new(nmm::interpret::Interpreted::load(path)?))),
+        Target::Builtin(name) => Ok(Loaded::Builtin(builtin(name)?)),
     }
 }

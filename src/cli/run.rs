@@ -11,7 +11,7 @@ use nmm::scenario::{is_model_file, parse_with, Scenario};
 use nmm::sim::{Log, Sink};
 use nmm::summary::{Summarizer, Summary};
 
-use super::{model, print, Loaded, Outcome, RunOptions};
+use super::{model, print, Loaded, Outcome, RunOptions, Target};
 
 /// The paper's Sect. V-A runs, in the order of its figures.
 pub const PAPER: [&str; 4] = [
@@ -43,9 +43,9 @@ fn load(file: &Path) -> Result<ScenarioRun, String> {
     let base = file.parent().unwrap_or(Path::new("."));
     let resolve = |name: &str| -> Result<Loaded, String> {
         if is_model_file(name) {
-            model(&base.join(name).display().to_string())
+            model(&Target::File(base.join(name)))
         } else {
-            model(name)
+            model(&Target::Builtin(name.to_string()))
         }
     };
     let loaded = std::cell::RefCell::new(None);

@@ -24,7 +24,8 @@ pub enum Value {
 }
 
 impl Value {
-    fn entries(&self, out: &mut Vec<Id>) {
+    /// Every expression of the value, in the order the generated function returns them.
+    pub fn entries(&self, out: &mut Vec<Id>) {
         match self {
             Value::Scalar(id) => out.push(*id),
             Value::Vector(v) => out.extend(v),

@@ -30,3 +30,38 @@ pub fn eval(g: &Graph, roots: &[Id], env: &dyn Fn(Sym) -> f64) -> Vec<f64> {
     }
     roots.iter().map(|r| value[r.index()]).collect()
 }
+
+/// The value of the first node among the cones of `roots` that depends on parameters (and
+/// constants) only and is not finite, at the parameter values `params` (by index): a model
+/// whose generated code would divide by zero, or take a root or logarithm out of range,
+/// whatever the configuration.
+pub fn non_finite_parameter_part(g: &Graph, roots: &[Id], params: &[f64]) -> Option<f64> {
+    let cone = g.cone(roots);
+    let mut value: Vec<Option<f64>> = vec![None; g.len()];
+    for id in cone {
+        let v = |x: Id| value[x.index()];
+        let both = |a: Id, b: Id, f: fn(f64, f64) -> f64| Some(f(v(a)?, v(b)?));
+        let here = match *g.node(id) {
+            Node::Const(bits) => Some(f64::from_bits(bits)),
+            Node::Sym(s) => match g.symbol(s).kind {
+                super::dag::SymKind::Param(i) => params.get(i).copied(),
+                _ => None,
+            },
+            Node::Add(a, b) => both(a, b, |x, y| x + y),
+            Node::Mul(a, b) => both(a, b, |x, y| x * y),
+            Node::Div(a, b) => both(a, b, |x, y| x / y),
+            Node::Neg(a) => v(a).map(|x| -x),
+            Node::PowI(a, n) => v(a).map(|x| x.powi(n)),
+            Node::Pow(a, b) => both(a, b, f64::powf),
+            Node::Atan2(y, x) => both(y, x, f64::atan2),
+            Node::Call(f, a) => v(a).map(|x| f.apply(x)),
+        };
+        if let Some(x) = here {
+            if !x.is_finite() {
+                return Some(x);
+            }
+        }
+        value[id.index()] = here;
+    }
+    None
+}

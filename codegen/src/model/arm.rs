@@ -95,7 +95,21 @@ impl Loader<'_> {
         let mount = c.optional("mount", |m| self.exprs(m, PARAMS, "the mount point [x, y] in the base frame"))?;
         let mount = mount.unwrap_or_else(|| [self.graph.zero(), self.graph.zero()]);
         let mount_angle = c.optional("mount_angle", |a| self.expr(a, PARAMS))?.unwrap_or_else(|| self.graph.zero());
-        let lengths = c.field("joints", |j| j.each(|joint| joint.field("length", |l| self.expr(l, PARAMS))))?;
+        let lengths = c.field("joints", |j| {
+            j.each(|joint| {
+                joint.field("length", |l| {
+                    let id = self.expr(l, PARAMS)?;
+                    let v = self.param_value(id);
+                    if v >= 0.0 {
+                        Ok(id)
+                    } else {
+                        Err(l.error(format!(
+                            "a link length must not be negative, is {v} at the model's parameter values"
+                        )))
+                    }
+                })
+            })
+        })?;
 
         // Point in the base frame: mount + Σ ℓ_k (cos α_k, sin α_k), α_k = mount angle + θ_1 + … + θ_k.
         let g = &mut self.graph;

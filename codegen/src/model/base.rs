@@ -71,7 +71,7 @@ impl Loader<'_> {
             c.optional("pose", |p| names_list(p, Some(3)))?.unwrap_or_else(|| default_names(&["x", "y", "theta"]));
         let one_or_list = |c: Cursor<'_>, n: usize| {
             if n == 1 && c.value.is_string() {
-                Ok(vec![super::load::identifier(c, true)?])
+                Ok(vec![super::load::identifier(c)?])
             } else {
                 names_list(c, Some(n))
             }
@@ -107,7 +107,7 @@ impl Loader<'_> {
         c.only(&["kind", "drive", "wheelbase", "pose", "steering", "drive_input", "steering_input"])?;
         let front = Self::front_drive(c)?;
         self.base_names(c, &["phi"], &["v"], &["omega"])?;
-        let l = c.field("wheelbase", |w| self.expr(w, PARAMS))?;
+        let l = c.field("wheelbase", |w| self.positive_length(w))?;
         let g = &mut self.graph;
         let phi = self.steering[0].node;
         let (cp, sp) = (g.call(Func::Cos, phi), g.call(Func::Sin, phi));
@@ -136,6 +136,12 @@ impl Loader<'_> {
         self.base_names(c, &["phi_f", "phi_r"], &["v"], &["omega_f", "omega_r"])?;
         let a = c.field("front_axle", |w| self.expr(w, PARAMS))?;
         let b = c.field("rear_axle", |w| self.expr(w, PARAMS))?;
+        let (va, vb) = (self.param_value(a), self.param_value(b));
+        if (va + vb).is_nan() || va + vb <= 0.0 {
+            return c.field("rear_axle", |w| {
+                Err(w.error(format!("the wheels coincide: front_axle + rear_axle = {} must be positive", va + vb)))
+            });
+        }
         let g = &mut self.graph;
         let zero = g.zero();
         let minus_b = g.neg(b);
@@ -180,6 +186,14 @@ impl Loader<'_> {
             })?;
             if list.len() < 3 {
                 return Err(w.error(format!("a Justin-like base has at least 3 wheels, found {}", list.len())));
+            }
+            let at: Vec<(f64, f64)> = list.iter().map(|&(x, y)| (self.param_value(x), self.param_value(y))).collect();
+            for (i, a) in at.iter().enumerate() {
+                for (j, b) in at.iter().enumerate().take(i) {
+                    if (a.0 - b.0).hypot(a.1 - b.1) < 1e-9 {
+                        return Err(w.error(format!("wheels {j} and {i} are at the same place ({}, {})", a.0, a.1)));
+                    }
+                }
             }
             Ok(list)
         })?;
@@ -235,7 +249,7 @@ impl Loader<'_> {
     fn differential_drive(&mut self, c: Cursor<'_>) -> Result<BodyModel> {
         c.only(&["kind", "track", "pose", "drive_inputs"])?;
         self.base_names(c, &[], &["v", "omega"], &[])?;
-        let track = c.field("track", |w| self.expr(w, PARAMS))?;
+        let track = c.field("track", |w| self.positive_length(w))?;
         let g = &mut self.graph;
         let (zero, one) = (g.zero(), g.one());
         let half = g.constant(0.5);

@@ -68,7 +68,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
     let doc: Value = super::json::parse_document(file, text)?;
     let root = Cursor::root(file, &doc);
     root.only(&["name", "description", "parameters", "base", "arm", "task"])?;
-    let name = root.field("name", |c| identifier(c, false))?;
+    let name = root.field("name", identifier)?;
     let description = root.optional("description", |c| c.str().map(str::to_string))?.unwrap_or_default();
 
     let mut l = Loader {
@@ -114,21 +114,42 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
     })
 }
 
+/// Longest name of a model, parameter, joint, input or task coordinate.
+pub const MAX_NAME: usize = 64;
+/// Longest expression string (a chain of 10,000 operations is about 120 KB).
+pub const MAX_EXPR: usize = 256 * 1024;
+
+/// Text from a model file quoted in a message: at most 80 characters.
+pub(crate) fn quoted(s: &str) -> String {
+    if s.chars().count() <= 80 {
+        s.to_string()
+    } else {
+        format!("{}…", s.chars().take(80).collect::<String>())
+    }
+}
+
 /// A string that is a valid, non-reserved identifier.
-pub(super) fn identifier(c: Cursor<'_>, allow_upper: bool) -> Result<String> {
+pub(super) fn identifier(c: Cursor<'_>) -> Result<String> {
     let s = c.str()?;
-    check_name(s, allow_upper).map_err(|m| c.error(m))?;
+    check_name(s).map_err(|m| c.error(m))?;
     Ok(s.to_string())
 }
 
-/// Why `s` cannot name a symbol, if it cannot.
-fn check_name(s: &str, allow_upper: bool) -> std::result::Result<(), String> {
+/// Why `s` cannot name a symbol, if it cannot. Names become Rust identifiers in generated
+/// code (fields, locals, modules, under `#[deny(warnings)]`), so they are snake case: a
+/// lower-case letter, then lower-case letters, digits and `_`.
+fn check_name(s: &str) -> std::result::Result<(), String> {
     let mut chars = s.chars();
-    let first_ok = chars.next().is_some_and(|ch| ch.is_ascii_alphabetic() || ch == '_');
-    let rest_ok = chars.all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
-    if !first_ok || !rest_ok || (!allow_upper && s.chars().any(|ch| ch.is_ascii_uppercase())) {
-        let case = if allow_upper { "" } else { "lower-case " };
-        return Err(format!("`{s}` is not a valid {case}name (letters, digits and `_`, not starting with a digit)"));
+    let first_ok = chars.next().is_some_and(|ch| ch.is_ascii_lowercase());
+    let rest_ok = chars.all(|ch| ch.is_ascii_lowercase() || ch.is_ascii_digit() || ch == '_');
+    if !first_ok || !rest_ok {
+        return Err(format!(
+            "`{}` is not a valid name (a lower-case letter, then lower-case letters, digits and `_`: names become Rust identifiers)",
+            quoted(s)
+        ));
+    }
+    if s.len() > MAX_NAME {
+        return Err(format!("`{}` is longer than {MAX_NAME} characters", quoted(s)));
     }
     if RESERVED.contains(&s) || is_temporary(s) {
         return Err(format!("`{s}` is reserved (a Rust keyword or a name the generated code uses)"));
@@ -142,7 +163,7 @@ fn is_temporary(s: &str) -> bool {
 }
 
 pub(super) fn names_list(c: Cursor<'_>, expected: Option<usize>) -> Result<Vec<String>> {
-    let names = c.each(|e| identifier(e, true))?;
+    let names = c.each(identifier)?;
     if let Some(n) = expected {
         if names.len() != n {
             return Err(c.error(format!("expected {n} names, found {}", names.len())));
@@ -174,23 +195,59 @@ impl Loader<'_> {
             return Ok(self.graph.constant(v));
         }
         let src = c.str().map_err(|_| c.error("expected a number or an expression string"))?;
+        if src.len() > MAX_EXPR {
+            return Err(c.error(format!("an expression of {} bytes: longer than {MAX_EXPR}", src.len())));
+        }
         let names = &self.names;
         let resolve = |n: &str| names.get(n).filter(|(_, r)| roles.contains(r)).map(|(id, _)| *id);
-        parse(src, &mut self.graph, &resolve).map_err(|e| {
+        let id = parse(src, &mut self.graph, &resolve).map_err(|e| {
             let hint = match names.get(src_name(src, e.column)) {
                 Some((_, r)) if e.message.starts_with("unknown name") => {
                     format!(" ({} may not be used here)", role_name(*r))
                 }
                 _ => String::new(),
             };
-            c.error(format!("in `{src}`: {e}{hint}"))
-        })
+            c.error(format!("in `{}`: {e}{hint}", quoted(src)))
+        })?;
+        if let Some(v) = crate::expr::eval::non_finite_parameter_part(&self.graph, &[id], &self.param_values()) {
+            return Err(c.error(format!(
+                "in `{}`: a part that depends on parameters only is {v} at the model's values (a division by zero, a root or logarithm out of range, or an overflow)",
+                quoted(src)
+            )));
+        }
+        Ok(id)
+    }
+
+    /// The parameters' values, by index.
+    pub(super) fn param_values(&self) -> Vec<f64> {
+        self.params.iter().map(|p| p.value).collect()
+    }
+
+    /// The value of an expression over parameters only.
+    pub(super) fn param_value(&self, id: Id) -> f64 {
+        let values = self.param_values();
+        let graph = &self.graph;
+        crate::expr::eval::eval(graph, &[id], &|s| match graph.symbol(s).kind {
+            SymKind::Param(i) => values[i],
+            _ => f64::NAN,
+        })[0]
+    }
+
+    /// A length over parameters that must be positive (a wheelbase, a track).
+    pub(super) fn positive_length(&mut self, c: Cursor<'_>) -> Result<Id> {
+        let id = self.expr(c, PARAMS)?;
+        let v = self.param_value(id);
+        if v > 0.0 {
+            Ok(id)
+        } else {
+            Err(c.error(format!("must be positive, is {v} at the model's parameter values")))
+        }
     }
 
     fn parameters(&mut self, c: Cursor<'_>) -> Result<()> {
         c.members(|name, v| {
             let value = v.number()?;
-            check_name(name, true).map_err(|m| v.error(m))?;
+            check_name(name).map_err(|m| v.error(m))?;
             let name = name.to_string();
             let index = self.params.len();
             let var = self.declare(v, &name, SymKind::Param(index), Role::Param)?;
@@ -228,11 +285,11 @@ impl Loader<'_> {
             j.each(|joint| {
                 joint.only(allowed)?;
                 let index = self.arm.len();
-                let name = joint.field("name", |n| identifier(n, true))?;
+                let name = joint.field("name", identifier)?;
                 let var = joint.field("name", |n| self.declare(n, &name, SymKind::Config(index), Role::Arm))?;
                 self.arm.push(var);
                 let at = if joint.object()?.contains_key("input") { "input" } else { "name" };
-                let input = joint.optional("input", |n| identifier(n, true))?.unwrap_or(format!("{name}_dot"));
+                let input = joint.optional("input", identifier)?.unwrap_or(format!("{name}_dot"));
                 let var = joint.field(at, |n| self.declare(n, &input, SymKind::ArmInput(index), Role::Input))?;
                 self.arm_inputs.push(var);
                 Ok(())

@@ -31,7 +31,7 @@ impl Loader<'_> {
                 let outputs = c.field("outputs", |o| {
                     o.each(|out| {
                         out.only(&["name", "expr"])?;
-                        let name = out.field("name", |n| identifier(n, true))?;
+                        let name = out.field("name", identifier)?;
                         let expr = out.field("expr", |e| self.expr(e, CONFIGURATION))?;
                         Ok((Output { name, expr }, out.path()))
                     })
