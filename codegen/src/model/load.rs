@@ -142,9 +142,10 @@ fn check_name(s: &str) -> std::result::Result<(), String> {
     let mut chars = s.chars();
     let first_ok = chars.next().is_some_and(|ch| ch.is_ascii_lowercase());
     let rest_ok = chars.all(|ch| ch.is_ascii_lowercase() || ch.is_ascii_digit() || ch == '_');
-    if !first_ok || !rest_ok {
+    // rustc's snake-case lint also refuses `__`; a trailing `_` would make one in `<joint>_dot`.
+    if !first_ok || !rest_ok || s.contains("__") || s.ends_with('_') {
         return Err(format!(
-            "`{}` is not a valid name (a lower-case letter, then lower-case letters, digits and `_`: names become Rust identifiers)",
+            "`{}` is not a valid name (a lower-case letter, then lower-case letters, digits and single `_` between them: names become Rust identifiers)",
             quoted(s)
         ));
     }
