@@ -131,16 +131,17 @@ fn random_model(rng: &mut Rng, index: usize) -> (String, String) {
     let model_name = format!("{}_{index}", pick(rng, NAMES)).replace("__", "_").replace("c_", "cc_");
     let params: Vec<(String, f64)> =
         names(rng, 4, &mut taken).into_iter().map(|n| (n, (rng.uniform(0.2, 0.9) * 1000.0).round() / 1000.0)).collect();
-    let spatial_arm = rng.next_u64() % 2 == 0;
+    let spatial_arm = rng.uniform(0.0, 1.0) < 0.5;
     let n_joints = 1 + (rng.next_u64() % if spatial_arm { 6 } else { 5 }) as usize;
     let joints = names(rng, n_joints, &mut taken);
     let arm = if spatial_arm {
-        let convention = if rng.next_u64() % 2 == 0 { "standard" } else { "modified" };
+        let convention = if rng.uniform(0.0, 1.0) < 0.5 { "standard" } else { "modified" };
         let js: Vec<String> = joints
             .iter()
             .enumerate()
             .map(|(i, j)| {
-                let kind = if i > 0 && rng.next_u64() % 5 == 0 { r#", "type": "prismatic", "theta": 0.3"# } else { "" };
+                let kind =
+                    if i > 0 && rng.uniform(0.0, 1.0) < 0.2 { r#", "type": "prismatic", "theta": 0.3"# } else { "" };
                 let alpha = ["0", "pi / 2", "-pi / 2", "0.3"][(rng.next_u64() % 4) as usize];
                 format!(
                     r#"{{ "name": "{j}", "a": "{}", "d": "{}", "alpha": "{alpha}"{kind} }}"#,
@@ -164,7 +165,7 @@ fn random_model(rng: &mut Rng, index: usize) -> (String, String) {
         1 => format!(r#"{{ "kind": "car_like", "drive": "rear", "wheelbase": "{}" }}"#, length(rng, &params)),
         2 => format!(
             r#"{{ "kind": "cycab_like", "drive": "{}", "front_axle": "{}", "rear_axle": "{}" }}"#,
-            if rng.next_u64() % 2 == 0 { "front" } else { "rear" },
+            if rng.uniform(0.0, 1.0) < 0.5 { "front" } else { "rear" },
             length(rng, &params),
             length(rng, &params)
         ),
