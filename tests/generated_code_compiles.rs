@@ -214,7 +214,10 @@ fn env_number(name: &str, default: u64) -> u64 {
 }
 
 /// Row-major printing helpers and one `println!` per function, in the scratch binary.
-fn main_rs(models: &[(String, Interpreted, Vec<[Vec<f64>; 3]>)]) -> String {
+/// A model's name, its interpreter, and the points (q, u_m, u_p) it is evaluated at.
+type Case = (String, Interpreted, Vec<[Vec<f64>; 3]>);
+
+fn main_rs(models: &[Case]) -> String {
     let mut s = String::from(
         r#"use nmm_runtime::nalgebra::{SMatrix, SVector};
 use nmm_scratch::models::*;
