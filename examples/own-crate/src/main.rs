@@ -20,9 +20,9 @@ fn main() {
     let (dt, mut q) = (1e-3, SVector::<f64, { rwd_3r::NQ }>::from([0.3, 0.6, 0.4, 0.0, 0.0, 0.0, 0.1]));
     law.initialize(&robot, &q, &line.at(0.0).t_dot).expect("finite initial state");
     for k in 0..=20_000 {
-        let cmd = match law.step(&robot, &q, &line.at(k as f64 * dt), dt) {
-            Ok(cmd) => cmd,
-            Err(e) => panic!("step {k}: {e:?}"),
+        let Ok(cmd) = law.step(&robot, &q, &line.at(k as f64 * dt), dt) else {
+            eprintln!("step {k} failed: a robot would now be commanded zero velocities");
+            break;
         };
         q += robot.configuration_rate(&q, &cmd.u_m, &cmd.u_p, &cmd.u_phi) * dt;
         if k % 5_000 == 0 {
