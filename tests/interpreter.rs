@@ -88,3 +88,38 @@ fn f32_needs_the_generated_code() {
     let err = m.eval(&Point { q: vec![0.0; 6], u_m: vec![0.0; 2], u_p: vec![0.0] }, Scalar::F32).unwrap_err();
     assert!(err.contains("f64 only"), "{err}");
 }
+
+#[test]
+fn models_without_a_scenario_run_the_same_through_the_interpreter() {
+    // Law (10) with the paper's gains, regulating the task from q = 0.1 to 0.3 away, 5 s.
+    let mut covered = std::collections::HashSet::new();
+    for f in std::fs::read_dir("scenarios").unwrap() {
+        let f = f.unwrap().path();
+        let s = nmm::scenario::parse(&f.display().to_string(), &std::fs::read_to_string(&f).unwrap()).unwrap();
+        covered.insert(s.model);
+    }
+    let mut ran = 0;
+    for e in nmm::models::REGISTRY.iter().filter(|e| !covered.contains(e.name)) {
+        let d = e.dims;
+        let q0 = vec![0.1; d.nq];
+        let t0 = nmm::check::task(e, &q0).unwrap();
+        let point: Vec<f64> = t0.iter().map(|x| x + 0.3).collect();
+        let text = serde_json::json!({
+            "name": format!("{}_regulate", e.name), "model": e.name,
+            "law": { "kind": "dynamic", "kp": 1.0, "kd": 2.0, "dm": 1.0, "dp": 1.0 },
+            "filter": { "kind": "filtering", "epsilon": 0.2, "lambda_max": 0.2 },
+            "trajectory": { "kind": "fixed", "point": point }, "initial": q0, "duration": 5.0, "step": 0.001
+        })
+        .to_string();
+        let s = nmm::scenario::parse("generated.json", &text).unwrap();
+        let m = interpreted(e);
+        let (a, b) = (nmm::sim::run(&m, &s, Scalar::F64).unwrap(), nmm::sim::run(e, &s, Scalar::F64).unwrap());
+        for (ra, rb) in a.rows.iter().zip(&b.rows) {
+            let err = diff(ra, rb);
+            assert!(err <= 1e-12, "{}: interpreted and generated logs differ by {err:e} at t = {}", e.name, rb[0]);
+        }
+        assert_eq!(a.rows.len(), 5001);
+        ran += 1;
+    }
+    assert!(ran >= 2, "car_2r_rear and car_2r_custom have no scenario: {ran} run");
+}
