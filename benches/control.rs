@@ -34,7 +34,12 @@ fn law5_step(b: Bencher) {
 #[divan::bench(sample_size = 3200)]
 fn law8_step(b: Bencher) {
     let (model, qs, d) = (Model::<f64>::default(), configurations(), desired());
-    let law = Gradient { gain: Vector2::repeat(0.5), step: StepSize::Constant(1.0), regularization: REG };
+    let law = Gradient {
+        gain: Vector2::repeat(0.5),
+        step: StepSize::Constant(1.0),
+        regularization: REG,
+        measure: Default::default(),
+    };
     let mut i = 0;
     b.bench_local(|| {
         i = (i + 1) & 63;
@@ -46,7 +51,7 @@ fn law8_step(b: Bencher) {
 fn law8_line_search_step(b: Bencher) {
     let (model, qs, d) = (Model::<f64>::default(), configurations(), desired());
     let step = StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 4, dt: 1e-3 };
-    let law = Gradient { gain: Vector2::repeat(0.5), step, regularization: REG };
+    let law = Gradient { gain: Vector2::repeat(0.5), step, regularization: REG, measure: Default::default() };
     let mut i = 0;
     b.bench_local(|| {
         i = (i + 1) & 63;

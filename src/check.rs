@@ -524,6 +524,30 @@ impl Ctx<'_> {
                         _ => o.h * o.h,
                     };
                     self.check("H", &[o.h], &[det.abs().sqrt()], &p)?;
+                    // H̃ against differences of itself; it is finite wherever G_p is.
+                    let fd: Vec<f64> = (0..d.nq)
+                        .map(|k| {
+                            d1(
+                                |s| {
+                                    let mut q = p.q.clone();
+                                    q[k] += s;
+                                    vec![eval(m, &Point { q, ..p.clone() }).map_or(f64::NAN, |o| o.h_bounded)]
+                                },
+                                H1,
+                            )[0]
+                        })
+                        .collect();
+                    if o.h_bounded >= H_MIN {
+                        self.check("∇H̃", &o.grad_h_bounded, &fd, &p)?;
+                    }
+                    if !(o.h_bounded.is_finite() && o.h_bounded <= bounded_bound(&o)) {
+                        return Err(format!(
+                            "{}: H̃ = {} exceeds the product of J̃'s column norms at q = {:?}",
+                            m.name(),
+                            o.h_bounded,
+                            p.q
+                        ));
+                    }
                 }
                 Check::Fused => {
                     let a_phi: Vec<f64> = o.a.iter().flat_map(|row| row[d.nm + d.mp..].to_vec()).collect();
@@ -536,6 +560,8 @@ impl Ctx<'_> {
                             "gp" => o.gp.concat(),
                             "h" => vec![o.h],
                             "grad_h" => o.grad_h.clone(),
+                            "h_bounded" => vec![o.h_bounded],
+                            "grad_h_bounded" => o.grad_h_bounded.clone(),
                             "a_phi" => a_phi.clone(),
                             "b" => o.b.clone(),
                             other => return Err(format!("{}: unknown fused field {function}.{other}", m.name())),
@@ -543,6 +569,7 @@ impl Ctx<'_> {
                         let object: &'static str = match *function {
                             "velocity_terms" => "velocity_terms",
                             "gradient_terms" => "gradient_terms",
+                            "bounded_gradient_terms" => "bounded_gradient_terms",
                             _ => "acceleration_terms",
                         };
                         self.compare(object, got, &want, &p, 1e-12)?;
@@ -645,6 +672,28 @@ impl Ctx<'_> {
         }
         Ok(None)
     }
+}
+
+/// An upper bound of H̃ = sqrt(det J̃ J̃ᵀ) that does not depend on G_p: by Cauchy–Binet and
+/// Hadamard, det J̃ J̃ᵀ ≤ e_σ(‖c_1‖², …), the elementary symmetric polynomial of degree σ_t of
+/// the squared column norms; each driving column is J_p times a unit vector, so its norm is at
+/// most ‖J_p‖_F.
+fn bounded_bound(o: &Objects) -> f64 {
+    let cols = o.jm.first().map_or(0, Vec::len);
+    let norm2 = |j: usize| o.jm.iter().map(|r| r[j] * r[j]).sum::<f64>();
+    let jp2 = o.jp.iter().flatten().map(|x| x * x).sum::<f64>();
+    let mut squares: Vec<f64> = (0..cols).map(norm2).collect();
+    squares.extend(std::iter::repeat_n(jp2, o.gp.first().map_or(0, Vec::len)));
+    let nt = o.f.len();
+    // e_k by the recurrence e_k ← e_k + x e_{k−1}, over every column.
+    let mut e = vec![0.0; nt + 1];
+    e[0] = 1.0;
+    for x in squares {
+        for k in (1..=nt).rev() {
+            e[k] += x * e[k - 1];
+        }
+    }
+    e[nt].sqrt() * (1.0 + 1e-9) + 1e-12
 }
 
 /// The task after moving for time `s` under constant inputs; NaN where evaluation fails.

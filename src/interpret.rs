@@ -126,6 +126,7 @@ impl Model for Interpreted {
         let block = (d.np * d.mp).max(1);
         let v = call("velocity_terms");
         let g = call("gradient_terms");
+        let gb = call("bounded_gradient_terms");
         let a = call("acceleration_terms");
         // Fused outputs are split by their fields' sizes, in the order the struct lists them.
         let split = |flat: &[f64], sizes: &[usize]| {
@@ -142,6 +143,7 @@ impl Model for Interpreted {
         let (nt, nm, mp) = (d.nt, d.nm, d.mp);
         let vs = split(&v, &[nt, nt * nm, nt * mp]);
         let gs = split(&g, &[nt, nt * nm, nt * mp, d.np * mp, 1, nm + d.np + d.nphi]);
+        let gbs = split(&gb, &[nt, nt * nm, nt * mp, d.np * mp, 1, nm + d.np + d.nphi]);
         let as_ = split(&a, &[nt, nt * nm, nt * mp, nt * d.nphi, nt]);
         Ok(Objects {
             f: call("f"),
@@ -158,6 +160,8 @@ impl Model for Interpreted {
             b: call("b"),
             h: call("h").first().copied().unwrap_or(f64::NAN),
             grad_h: call("grad_h"),
+            h_bounded: call("h_bounded").first().copied().unwrap_or(f64::NAN),
+            grad_h_bounded: call("grad_h_bounded"),
             wheel_angles: call("wheel_angles"),
             wheel_speeds: call("wheel_speeds"),
             fused: vec![
@@ -170,6 +174,12 @@ impl Model for Interpreted {
                 ("gradient_terms", "gp", gs[3].clone()),
                 ("gradient_terms", "h", gs[4].clone()),
                 ("gradient_terms", "grad_h", gs[5].clone()),
+                ("bounded_gradient_terms", "f", gbs[0].clone()),
+                ("bounded_gradient_terms", "jm", gbs[1].clone()),
+                ("bounded_gradient_terms", "jpgp", gbs[2].clone()),
+                ("bounded_gradient_terms", "gp", gbs[3].clone()),
+                ("bounded_gradient_terms", "h_bounded", gbs[4].clone()),
+                ("bounded_gradient_terms", "grad_h_bounded", gbs[5].clone()),
                 ("acceleration_terms", "f", as_[0].clone()),
                 ("acceleration_terms", "jm", as_[1].clone()),
                 ("acceleration_terms", "jpgp", as_[2].clone()),
@@ -236,24 +246,25 @@ impl<const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const N
         VelocityTerms { f: vector(f), jm: matrix(jm), jpgp: matrix(jpgp) }
     }
     fn gradient_terms(&self, q: &SVector<f64, NQ>) -> GradientTerms<f64, NT, NM, NP, NPHI, MP> {
-        let v = self.0.call("gradient_terms", q.as_slice(), &[], &[]);
-        let (f, rest) = v.split_at(NT);
-        let (jm, rest) = rest.split_at(NT * NM);
-        let (jpgp, rest) = rest.split_at(NT * MP);
-        let (gp, rest) = rest.split_at(NP * MP);
-        let (h, rest) = rest.split_at(1);
-        let (grad_m, rest) = rest.split_at(NM);
-        let (grad_p, grad_phi) = rest.split_at(NP);
-        GradientTerms {
-            f: vector(f),
-            jm: matrix(jm),
-            jpgp: matrix(jpgp),
-            gp: matrix(gp),
-            h: h[0],
-            grad_m: vector(grad_m),
-            grad_p: vector(grad_p),
-            grad_phi: vector(grad_phi),
+        gradient_terms(&self.0.call("gradient_terms", q.as_slice(), &[], &[]))
+    }
+    fn limits(&self) -> nmm_runtime::Limits<f64, NM, MP, NPHI> {
+        let l = &self.0.program.robot.limits;
+        let (lo, hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        nmm_runtime::Limits {
+            arm_min: SVector::from_fn(|i, _| l.arm[i].min.unwrap_or(lo)),
+            arm_max: SVector::from_fn(|i, _| l.arm[i].max.unwrap_or(hi)),
+            arm_velocity: SVector::from_fn(|i, _| l.arm[i].velocity.unwrap_or(hi)),
+            arm_acceleration: SVector::from_fn(|i, _| l.arm[i].acceleration.unwrap_or(hi)),
+            drive_velocity: SVector::from_fn(|i, _| l.drive[i].velocity.unwrap_or(hi)),
+            drive_acceleration: SVector::from_fn(|i, _| l.drive[i].acceleration.unwrap_or(hi)),
+            steering_min: SVector::from_fn(|i, _| l.steering[i].min.unwrap_or(lo)),
+            steering_max: SVector::from_fn(|i, _| l.steering[i].max.unwrap_or(hi)),
+            steering_rate: SVector::from_fn(|i, _| l.steering[i].velocity.unwrap_or(hi)),
         }
+    }
+    fn bounded_gradient_terms(&self, q: &SVector<f64, NQ>) -> GradientTerms<f64, NT, NM, NP, NPHI, MP> {
+        gradient_terms(&self.0.call("bounded_gradient_terms", q.as_slice(), &[], &[]))
     }
     fn acceleration_terms(
         &self,
@@ -267,6 +278,29 @@ impl<const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const N
         let (jpgp, rest) = rest.split_at(NT * MP);
         let (a_phi, b) = rest.split_at(NT * NPHI);
         AccelerationTerms { f: vector(f), jm: matrix(jm), jpgp: matrix(jpgp), a_phi: matrix(a_phi), b: vector(b) }
+    }
+}
+
+/// The fields of a fused `*gradient_terms` output, in order.
+fn gradient_terms<const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+    v: &[f64],
+) -> GradientTerms<f64, NT, NM, NP, NPHI, MP> {
+    let (f, rest) = v.split_at(NT);
+    let (jm, rest) = rest.split_at(NT * NM);
+    let (jpgp, rest) = rest.split_at(NT * MP);
+    let (gp, rest) = rest.split_at(NP * MP);
+    let (h, rest) = rest.split_at(1);
+    let (grad_m, rest) = rest.split_at(NM);
+    let (grad_p, grad_phi) = rest.split_at(NP);
+    GradientTerms {
+        f: vector(f),
+        jm: matrix(jm),
+        jpgp: matrix(jpgp),
+        gp: matrix(gp),
+        h: h[0],
+        grad_m: vector(grad_m),
+        grad_p: vector(grad_p),
+        grad_phi: vector(grad_phi),
     }
 }
 

@@ -105,6 +105,10 @@ pub struct Objects {
     pub h: f64,
     /// ∇_q H.
     pub grad_h: Vec<f64>,
+    /// The bounded manipulability H̃ (G_p's columns scaled to unit length).
+    pub h_bounded: f64,
+    /// ∇_q H̃.
+    pub grad_h_bounded: Vec<f64>,
     /// Orientation of each wheel w.r.t. the body, and its rolling speed, under u_p
     /// (built-in bases; empty for custom ones).
     pub wheel_angles: Vec<f64>,
@@ -270,6 +274,7 @@ macro_rules! registry_entry {
             let k = $m::Params::<T>::default();
             let v = $m::velocity_terms(&q, &k);
             let g = $m::gradient_terms(&q, &k);
+            let gb = $m::bounded_gradient_terms(&q, &k);
             let a = $m::acceleration_terms(&q, &u_m, &u_p, &k);
             Ok($crate::registry::Objects {
                 f: entries(&$m::f(&q, &k)),
@@ -282,6 +287,8 @@ macro_rules! registry_entry {
                 b: entries(&$m::b(&q, &u_m, &u_p, &k)),
                 h: scalar($m::h(&q, &k)),
                 grad_h: entries(&$m::grad_h(&q, &k)),
+                h_bounded: scalar($m::h_bounded(&q, &k)),
+                grad_h_bounded: entries(&$m::grad_h_bounded(&q, &k)),
                 wheel_angles: entries(&$m::wheel_angles(&q, &u_p, &k)),
                 wheel_speeds: entries(&$m::wheel_speeds(&q, &u_p, &k)),
                 fused: vec![
@@ -297,6 +304,16 @@ macro_rules! registry_entry {
                         "gradient_terms",
                         "grad_h",
                         [entries(&g.grad_m), entries(&g.grad_p), entries(&g.grad_phi)].concat(),
+                    ),
+                    ("bounded_gradient_terms", "f", entries(&gb.f)),
+                    ("bounded_gradient_terms", "jm", flat(&gb.jm)),
+                    ("bounded_gradient_terms", "jpgp", flat(&gb.jpgp)),
+                    ("bounded_gradient_terms", "gp", flat(&gb.gp)),
+                    ("bounded_gradient_terms", "h_bounded", vec![scalar(gb.h)]),
+                    (
+                        "bounded_gradient_terms",
+                        "grad_h_bounded",
+                        [entries(&gb.grad_m), entries(&gb.grad_p), entries(&gb.grad_phi)].concat(),
                     ),
                     ("acceleration_terms", "f", entries(&a.f)),
                     ("acceleration_terms", "jm", flat(&a.jm)),

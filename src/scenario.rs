@@ -22,6 +22,8 @@ pub enum LawSpec {
         alpha: f64,
         /// Shrink factor and tries of a line search.
         line_search: Option<(f64, u8)>,
+        /// Whether the null-space term ascends the bounded manipulability H̃ instead of H.
+        bounded: bool,
     },
     /// Law (10)+(11) with F_P, F_D, D_m, D_p.
     Dynamic {
@@ -96,6 +98,101 @@ pub enum TrajectorySpec {
     },
 }
 
+/// Who respects the model's limits in a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LimitMode {
+    /// Nobody: the paper's law on an unlimited robot (the default).
+    #[default]
+    None,
+    /// The simulated robot saturates at its bounds whatever the (paper's) law commands.
+    Actuators,
+    /// The law respects them (SNS, `step_limited`), and so does the robot.
+    Law,
+}
+
+/// One variable's limits given in a scenario, over the model's.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct LimitOverride {
+    /// An arm joint, steering angle or driving input.
+    pub name: String,
+    /// New range.
+    pub position: Option<(f64, f64)>,
+    /// New speed bound.
+    pub velocity: Option<f64>,
+    /// New acceleration bound.
+    pub acceleration: Option<f64>,
+}
+
+/// The limits of a run.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct LimitsSpec {
+    /// Who respects them.
+    pub mode: LimitMode,
+    /// Changes to the model's limits, by variable.
+    pub overrides: Vec<LimitOverride>,
+}
+
+/// What a scenario needs to know about its model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelInfo {
+    /// Dimensions.
+    pub dims: Dims,
+    /// Names of q in order.
+    pub configuration: Vec<String>,
+    /// Names of u in order.
+    pub inputs: Vec<String>,
+}
+
+fn limits(c: Cursor<'_>, info: &ModelInfo) -> Result<LimitsSpec> {
+    let mode = |m: Cursor<'_>| match m.str()? {
+        "none" => Ok(LimitMode::None),
+        "actuators" => Ok(LimitMode::Actuators),
+        "law" => Ok(LimitMode::Law),
+        other => Err(m.error(format!("unknown limits mode `{other}` (known: none, actuators, law)"))),
+    };
+    if c.value.is_string() {
+        return Ok(LimitsSpec { mode: mode(c)?, overrides: Vec::new() });
+    }
+    c.only(&["mode", "overrides"])?;
+    let d = info.dims;
+    let arm = &info.configuration[..d.nm];
+    let steering = &info.configuration[d.nm + d.np..];
+    let drive = &info.inputs[d.nm..d.nm + d.mp];
+    let overrides = c
+        .optional("overrides", |o| {
+            o.members(|name, v| {
+                let allowed: &[&str] = if arm.iter().any(|n| n == name) {
+                    &["position", "velocity", "acceleration"]
+                } else if steering.iter().any(|n| n == name) {
+                    &["position", "velocity"]
+                } else if drive.iter().any(|n| n == name) {
+                    &["velocity", "acceleration"]
+                } else {
+                    return Err(
+                        v.error(format!("`{name}` is not an arm joint, steering angle or driving input of the model"))
+                    );
+                };
+                v.only(allowed)?;
+                let position = v.optional("position", |p| {
+                    let pair = numbers(p, 2)?;
+                    if pair[0] < pair[1] {
+                        Ok((pair[0], pair[1]))
+                    } else {
+                        Err(p.error("the range is empty"))
+                    }
+                })?;
+                Ok(LimitOverride {
+                    name: name.to_string(),
+                    position,
+                    velocity: v.optional("velocity", positive)?,
+                    acceleration: v.optional("acceleration", positive)?,
+                })
+            })
+        })?
+        .unwrap_or_default();
+    Ok(LimitsSpec { mode: c.field("mode", mode)?, overrides })
+}
+
 /// A validated scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
@@ -120,6 +217,8 @@ pub struct Scenario {
     /// Whether failed steps are expected (a test of failure handling): then they do not make
     /// `nmm run` exit non-zero.
     pub expect_failures: bool,
+    /// Who respects the model's limits, and changes to them.
+    pub limits: LimitsSpec,
 }
 
 /// Largest gain a scenario accepts: beyond it the commands of any law exceed every actuator
@@ -210,7 +309,7 @@ fn law(c: Cursor<'_>, d: Dims) -> Result<LawSpec> {
             Ok(LawSpec::Pseudoinverse { gain: c.field("gain", |g| gain(g, d.nt))? })
         }
         "gradient" => {
-            c.only(&["kind", "gain", "alpha", "line_search"])?;
+            c.only(&["kind", "gain", "alpha", "line_search", "measure"])?;
             let line_search = c.optional("line_search", |l| {
                 l.only(&["shrink", "tries"])?;
                 let shrink = l.field("shrink", positive)?;
@@ -224,10 +323,18 @@ fn law(c: Cursor<'_>, d: Dims) -> Result<LawSpec> {
                 })?;
                 Ok((shrink, tries))
             })?;
+            let bounded = c
+                .optional("measure", |m| match m.str()? {
+                    "manipulability" => Ok(false),
+                    "bounded" => Ok(true),
+                    other => Err(m.error(format!("unknown measure `{other}` (known: manipulability, bounded)"))),
+                })?
+                .unwrap_or(false);
             Ok(LawSpec::Gradient {
                 gain: c.field("gain", |g| gain(g, d.nt))?,
                 alpha: c.field("alpha", positive)?,
                 line_search,
+                bounded,
             })
         }
         "dynamic" => {
@@ -304,19 +411,25 @@ fn trajectory(c: Cursor<'_>, nt: usize) -> Result<TrajectorySpec> {
 /// Parses and validates the scenario in `text`, read from `file`, on a built-in model.
 pub fn parse(file: &str, text: &str) -> Result<Scenario> {
     parse_with(file, text, &|name| {
-        find(name).map(|e| e.dims).ok_or_else(|| {
-            let known: Vec<&str> = crate::models::REGISTRY.iter().map(|e| e.name).collect();
-            format!("unknown model `{name}` (known: {})", known.join(", "))
-        })
+        find(name)
+            .map(|e| ModelInfo {
+                dims: e.dims,
+                configuration: e.configuration.iter().map(|s| s.to_string()).collect(),
+                inputs: e.inputs.iter().map(|s| s.to_string()).collect(),
+            })
+            .ok_or_else(|| {
+                let known: Vec<&str> = crate::models::REGISTRY.iter().map(|e| e.name).collect();
+                format!("unknown model `{name}` (known: {})", known.join(", "))
+            })
     })
 }
 
-/// [`parse`] with the dimensions of the model named by the scenario's `model` given by
-/// `dims_of` (which may load a model file).
+/// [`parse`] with what the scenario needs of the model named by its `model` given by
+/// `model_of` (which may load a model file).
 pub fn parse_with(
     file: &str,
     text: &str,
-    dims_of: &dyn Fn(&str) -> std::result::Result<Dims, String>,
+    model_of: &dyn Fn(&str) -> std::result::Result<ModelInfo, String>,
 ) -> Result<Scenario> {
     let doc = nmm_codegen::model::json::parse_document(file, text)?;
     let c = Cursor::root(file, &doc);
@@ -332,6 +445,7 @@ pub fn parse_with(
         "duration",
         "step",
         "expect_failures",
+        "limits",
     ])?;
     let stem = std::path::Path::new(file).file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
     let name = match c.optional("name", |n| {
@@ -345,11 +459,12 @@ pub fn parse_with(
             stem
         }
     };
-    let (model, dims) = c.field("model", |m| {
+    let (model, info) = c.field("model", |m| {
         let name = m.str()?;
-        let dims = dims_of(name).map_err(|e| m.error(e))?;
-        Ok((name.to_string(), dims))
+        let info = model_of(name).map_err(|e| m.error(e))?;
+        Ok((name.to_string(), info))
     })?;
+    let dims = info.dims;
     let law = c.field("law", |l| law(l, dims))?;
     let filter = c.field("filter", filter)?;
     let trajectory = c.field("trajectory", |t| trajectory(t, dims.nt))?;
@@ -364,7 +479,8 @@ pub fn parse_with(
     }
     let description = c.optional("description", |d| d.str().map(str::to_string))?.unwrap_or_default();
     let expect_failures = c.optional("expect_failures", |e| e.bool())?.unwrap_or(false);
-    Ok(Scenario { name, model, description, law, filter, trajectory, initial, duration, step, expect_failures })
+    let limits = c.optional("limits", |l| limits(l, &info))?.unwrap_or_default();
+    Ok(Scenario { name, model, description, law, filter, trajectory, initial, duration, step, expect_failures, limits })
 }
 
 #[cfg(test)]

@@ -6,11 +6,11 @@
 
 use nmm_runtime::nalgebra::{convert, RealField, SVector};
 use nmm_runtime::{
-    Circle, Command, Desired, Dynamic, Fixed, Gradient, Kinematics, Line, Pseudoinverse, Regularization, StepSize,
-    Trajectory,
+    Circle, Command, Desired, Dynamic, Fixed, Gradient, Inputs, Kinematics, Limits, Line, Measure, Pseudoinverse,
+    Regularization, StepSize, Trajectory,
 };
 
-use crate::scenario::{LawSpec, Scenario, TrajectorySpec};
+use crate::scenario::{LawSpec, LimitMode, LimitsSpec, Scenario, TrajectorySpec};
 
 /// Where a simulation's rows go.
 pub trait Sink {
@@ -99,14 +99,15 @@ where
     let dt: T = convert(scenario.step);
     let mut law: Law<T, NT, NM, MP> = match &scenario.law {
         LawSpec::Pseudoinverse { gain } => Law::Pseudoinverse(Pseudoinverse { gain: vector(gain), regularization }),
-        LawSpec::Gradient { gain, alpha, line_search } => {
+        LawSpec::Gradient { gain, alpha, line_search, bounded } => {
             let step = match line_search {
                 None => StepSize::Constant(convert(*alpha)),
                 Some((shrink, tries)) => {
                     StepSize::LineSearch { max: convert(*alpha), shrink: convert(*shrink), tries: *tries, dt }
                 }
             };
-            Law::Gradient(Gradient { gain: vector(gain), step, regularization })
+            let measure = if *bounded { Measure::Bounded } else { Measure::Manipulability };
+            Law::Gradient(Gradient { gain: vector(gain), step, regularization, measure })
         }
         LawSpec::Dynamic { kp, kd, dm, dp } => Law::Dynamic(Dynamic {
             kp: vector(kp),
@@ -133,6 +134,8 @@ where
         }),
         TrajectorySpec::Fixed { point } => Box::new(Fixed { point: vector(point) }),
     };
+    let limits = limits_of::<T, _, NQ, NT, NM, NP, NPHI, MP>(model, &scenario.limits, configuration, inputs);
+    let mode = scenario.limits.mode;
     let mut q: SVector<T, NQ> = vector(&scenario.initial);
     if let Law::Dynamic(d) = &mut law {
         d.initialize(model, &q, &trajectory.at(T::zero()).t_dot)
@@ -145,7 +148,8 @@ where
     columns.extend(task.iter().map(|s| format!("{s}_d")));
     columns.extend(task.iter().map(|s| s.to_string()));
     columns.extend(task.iter().map(|s| format!("e_{s}")));
-    columns.extend(["e_norm", "H", "sigma_min", "filtered", "failed"].map(String::from));
+    columns
+        .extend(["e_norm", "H", "sigma_min", "filtered", "failed", "saturated", "clamped", "scale"].map(String::from));
     let dynamic = matches!(law, Law::Dynamic(_));
     if dynamic {
         columns.push("sqrt_det_aat".into());
@@ -157,16 +161,30 @@ where
     for k in 0..=steps {
         let time: T = convert(k as f64 * scenario.step);
         let desired: Desired<T, NT> = trajectory.at(time);
-        let result = match &mut law {
-            Law::Pseudoinverse(l) => l.step(model, &q, &desired),
-            Law::Gradient(l) => l.step(model, &q, &desired),
-            Law::Dynamic(l) => l.step(model, &q, &desired, dt),
+        let result = match (&mut law, mode) {
+            (Law::Pseudoinverse(l), LimitMode::Law) => l.step_limited(model, &q, &desired, &limits, dt),
+            (Law::Gradient(l), LimitMode::Law) => l.step_limited(model, &q, &desired, &limits, dt),
+            (Law::Dynamic(l), LimitMode::Law) => l.step_limited(model, &q, &desired, dt, &limits),
+            (Law::Pseudoinverse(l), _) => l.step(model, &q, &desired),
+            (Law::Gradient(l), _) => l.step(model, &q, &desired),
+            (Law::Dynamic(l), _) => l.step(model, &q, &desired, dt),
         };
         let failed = result.is_err();
         let cmd: Command<T, NT, NM, MP, NPHI> = result.unwrap_or_else(|_| {
             let task = model.task(&q);
             Command { task, error: desired.t - task, ..Command::stop() }
         });
+        // A limited robot delivers what its actuators can, whatever the law commanded.
+        let mut cmd = cmd;
+        let mut clamped = 0u32;
+        if mode != LimitMode::None {
+            let q_m = SVector::<T, NM>::from_fn(|i, _| q[i]);
+            let phi = SVector::<T, NPHI>::from_fn(|i, _| q[NM + NP + i]);
+            let asked = Inputs { m: cmd.u_m, p: cmd.u_p, phi: cmd.u_phi };
+            let got = limits.actuate(&q_m, &phi, &asked, dt);
+            clamped = (0..NM + MP + NPHI).filter(|&i| got.get(i) != asked.get(i)).count() as u32;
+            (cmd.u_m, cmd.u_p, cmd.u_phi) = (got.m, got.p, got.phi);
+        }
         let h = model.h(&q);
         row.clear();
         row.push(f64_of(time));
@@ -180,6 +198,9 @@ where
         row.push(if failed { f64::NAN } else { f64_of(cmd.inversion.sigma_min()) });
         row.push(if cmd.inversion.filtered { 1.0 } else { 0.0 });
         row.push(if failed { 1.0 } else { 0.0 });
+        row.push(f64::from(cmd.saturation.count()));
+        row.push(f64::from(clamped));
+        row.push(if failed { f64::NAN } else { f64_of(cmd.saturation.scale) });
         if dynamic {
             row.push(if failed { f64::NAN } else { f64_of(cmd.inversion.sqrt_det()) });
         }
@@ -190,6 +211,48 @@ where
         q = advance(model, &q, &cmd, dt);
     }
     Ok(())
+}
+
+/// The model's limits with the scenario's overrides applied (by variable name).
+fn limits_of<
+    T,
+    M,
+    const NQ: usize,
+    const NT: usize,
+    const NM: usize,
+    const NP: usize,
+    const NPHI: usize,
+    const MP: usize,
+>(
+    model: &M,
+    spec: &LimitsSpec,
+    configuration: &[&str],
+    inputs: &[&str],
+) -> Limits<T, NM, MP, NPHI>
+where
+    T: RealField + Copy,
+    M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+{
+    let mut l = model.limits();
+    for o in &spec.overrides {
+        let c = |x: f64| convert::<f64, T>(x);
+        if let Some(i) = configuration[..NM].iter().position(|n| *n == o.name) {
+            if let Some((lo, hi)) = o.position {
+                (l.arm_min[i], l.arm_max[i]) = (c(lo), c(hi));
+            }
+            o.velocity.inspect(|&v| l.arm_velocity[i] = c(v));
+            o.acceleration.inspect(|&a| l.arm_acceleration[i] = c(a));
+        } else if let Some(i) = configuration[NM + NP..].iter().position(|n| *n == o.name) {
+            if let Some((lo, hi)) = o.position {
+                (l.steering_min[i], l.steering_max[i]) = (c(lo), c(hi));
+            }
+            o.velocity.inspect(|&v| l.steering_rate[i] = c(v));
+        } else if let Some(i) = inputs[NM..NM + MP].iter().position(|n| *n == o.name) {
+            o.velocity.inspect(|&v| l.drive_velocity[i] = c(v));
+            o.acceleration.inspect(|&a| l.drive_acceleration[i] = c(a));
+        }
+    }
+    l
 }
 
 /// One RK4 step of q̇ = (u_m, G_p(q) u_p, u_φ) with the command held (zero-order hold).

@@ -34,6 +34,12 @@ pub struct Summary {
     pub first_failed: Option<f64>,
     /// Largest |input| per input, by name.
     pub max_input: Vec<(String, f64)>,
+    /// Largest |u_φ| over the steering inputs (0 without steering).
+    pub max_steering_rate: f64,
+    /// Fraction of the steps where the law held an input at a bound or the actuators clamped one.
+    pub saturated_fraction: f64,
+    /// Smallest task scale of the limited law (1 when the task was always met).
+    pub min_scale: f64,
 }
 
 /// Builds a [`Summary`] from the rows of a run.
@@ -41,9 +47,11 @@ pub struct Summary {
 pub struct Summarizer {
     inputs: Vec<String>,
     drive: Vec<String>,
+    steering: Vec<String>,
     index: Indices,
     sum_sq: f64,
     rows: usize,
+    saturated_rows: usize,
     acquired: bool,
     s: Summary,
 }
@@ -56,19 +64,26 @@ struct Indices {
     filtered: usize,
     failed: usize,
     sqrt_det: Option<usize>,
+    saturated: Option<usize>,
+    clamped: Option<usize>,
+    scale: Option<usize>,
     inputs: Vec<usize>,
     drive: Vec<usize>,
+    steering: Vec<usize>,
 }
 
 impl Summarizer {
-    /// `inputs` are the model's inputs in order, `drive` the names of the driving inputs u_p.
-    pub fn new(inputs: &[&str], drive: &[&str]) -> Summarizer {
+    /// `inputs` are the model's inputs in order; `nm` and `mp` the numbers of arm and driving
+    /// inputs (the rest steer).
+    pub fn new(inputs: &[&str], nm: usize, mp: usize) -> Summarizer {
         Summarizer {
             inputs: inputs.iter().map(|s| s.to_string()).collect(),
-            drive: drive.iter().map(|s| s.to_string()).collect(),
+            drive: inputs[nm..nm + mp].iter().map(|s| s.to_string()).collect(),
+            steering: inputs[nm + mp..].iter().map(|s| s.to_string()).collect(),
             index: Indices::default(),
             sum_sq: 0.0,
             rows: 0,
+            saturated_rows: 0,
             acquired: false,
             s: Summary {
                 rms_error: f64::NAN,
@@ -81,6 +96,9 @@ impl Summarizer {
                 failed_steps: 0,
                 first_failed: None,
                 max_input: inputs.iter().map(|n| (n.to_string(), 0.0)).collect(),
+                max_steering_rate: 0.0,
+                saturated_fraction: 0.0,
+                min_scale: 1.0,
             },
         }
     }
@@ -89,6 +107,7 @@ impl Summarizer {
     pub fn finish(&self) -> Summary {
         let mut s = self.s.clone();
         s.rms_error = (self.sum_sq / self.rows.max(1) as f64).sqrt();
+        s.saturated_fraction = self.saturated_rows as f64 / self.rows.max(1) as f64;
         s
     }
 }
@@ -103,8 +122,12 @@ impl Sink for Summarizer {
             filtered: find("filtered")?,
             failed: find("failed")?,
             sqrt_det: find("sqrt_det_aat").ok(),
+            saturated: find("saturated").ok(),
+            clamped: find("clamped").ok(),
+            scale: find("scale").ok(),
             inputs: self.inputs.iter().map(|n| find(n)).collect::<Result<_, _>>()?,
             drive: self.drive.iter().map(|n| find(n)).collect::<Result<_, _>>()?,
+            steering: self.steering.iter().map(|n| find(n)).collect::<Result<_, _>>()?,
         };
         Ok(())
     }
@@ -142,14 +165,26 @@ impl Sink for Summarizer {
         for (slot, &i) in self.s.max_input.iter_mut().zip(&ix.inputs) {
             slot.1 = slot.1.max(row[i].abs());
         }
+        for &i in &ix.steering {
+            self.s.max_steering_rate = self.s.max_steering_rate.max(row[i].abs());
+        }
+        let count = |k: Option<usize>| k.map_or(0.0, |k| row[k]);
+        if count(ix.saturated) > 0.0 || count(ix.clamped) > 0.0 {
+            self.saturated_rows += 1;
+        }
+        if let Some(k) = ix.scale {
+            if row[k] < self.s.min_scale {
+                self.s.min_scale = row[k];
+            }
+        }
         Ok(())
     }
 }
 
-/// The summary of a log in memory. `inputs` are the model's inputs in order, `drive` the
-/// names of the driving inputs u_p.
-pub fn summarize(log: &Log, inputs: &[&str], drive: &[&str]) -> Summary {
-    let mut s = Summarizer::new(inputs, drive);
+/// The summary of a log in memory. `inputs` are the model's inputs in order; `nm` and `mp`
+/// the numbers of arm and driving inputs.
+pub fn summarize(log: &Log, inputs: &[&str], nm: usize, mp: usize) -> Summary {
+    let mut s = Summarizer::new(inputs, nm, mp);
     if s.columns(&log.columns).is_ok() {
         for row in &log.rows {
             let _ = s.row(row);
@@ -171,6 +206,9 @@ impl Summary {
             "first_filtered": self.first_filtered,
             "failed_steps": self.failed_steps,
             "first_failed": self.first_failed,
+            "max_steering_rate": self.max_steering_rate,
+            "saturated_fraction": self.saturated_fraction,
+            "min_scale": self.min_scale,
             "max_abs_input": self.max_input.iter().map(|(n, v)| (n.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
         })
     }

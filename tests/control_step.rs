@@ -53,11 +53,17 @@ fn a_step_of_each_law_allocates_nothing() {
     let q = SVector::<f64, 6>::from([0.1, 0.2, 0.3, 0.4, 0.5, 0.6]);
     let d = desired();
     let law5 = Pseudoinverse { gain: Vector2::repeat(0.5), regularization: REG };
-    let law8 = Gradient { gain: Vector2::repeat(0.5), step: StepSize::Constant(1.0), regularization: REG };
+    let law8 = Gradient {
+        gain: Vector2::repeat(0.5),
+        step: StepSize::Constant(1.0),
+        regularization: REG,
+        measure: Default::default(),
+    };
     let law8ls = Gradient {
         gain: Vector2::repeat(0.5),
         step: StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 4, dt: 1e-3 },
         regularization: REG,
+        measure: Default::default(),
     };
     let mut law10 = dynamic();
     let before = ALLOCATIONS.with(Cell::get);
@@ -81,7 +87,12 @@ fn non_finite_inputs_give_an_error_not_nan_commands() {
     let model = Model::<f64>::default();
     let q = SVector::<f64, 6>::from([0.1, 0.2, 0.3, 0.4, 0.5, 0.6]);
     let law5 = Pseudoinverse { gain: Vector2::repeat(0.5), regularization: REG };
-    let law8 = Gradient { gain: Vector2::repeat(0.5), step: StepSize::Constant(1.0), regularization: REG };
+    let law8 = Gradient {
+        gain: Vector2::repeat(0.5),
+        step: StepSize::Constant(1.0),
+        regularization: REG,
+        measure: Default::default(),
+    };
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let mut bad_q = q;
         bad_q[4] = bad;
@@ -131,11 +142,17 @@ where
     let t = model.task(&q);
     let d = Desired { t: t.add_scalar(0.05), t_dot: SVector::repeat(0.1), t_ddot: SVector::repeat(0.01) };
     let law5 = Pseudoinverse { gain: SVector::<f64, NT>::repeat(0.5), regularization: REG };
-    let law8 = Gradient { gain: SVector::<f64, NT>::repeat(0.5), step: StepSize::Constant(1.0), regularization: REG };
+    let law8 = Gradient {
+        gain: SVector::<f64, NT>::repeat(0.5),
+        step: StepSize::Constant(1.0),
+        regularization: REG,
+        measure: Default::default(),
+    };
     let law8ls = Gradient {
         gain: SVector::<f64, NT>::repeat(0.5),
         step: StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 4, dt: 1e-3 },
         regularization: nmm::runtime::Regularization::Damped { lambda: 0.05 },
+        measure: Default::default(),
     };
     let mut law10 = Dynamic {
         kp: SVector::<f64, NT>::repeat(1.0),
@@ -154,12 +171,33 @@ where
         sink += law8ls.step(model, &q, &d).map_or(f64::NAN, |c| c.u_m[0]);
         sink += law10.step(model, &q, &d, 1e-3).map_or(f64::NAN, |c| c.u_m[0]);
     }
+    let limits = model.limits();
+    let law8b = Gradient { measure: nmm::runtime::Measure::Bounded, ..law8 };
+    for _ in 0..250 {
+        sink += law5.step_limited(model, &q, &d, &limits, 1e-3).map_or(f64::NAN, |c| c.u_m[0]);
+        sink += law8b.step_limited(model, &q, &d, &limits, 1e-3).map_or(f64::NAN, |c| c.u_m[0]);
+        sink += law8ls.step_limited(model, &q, &d, &limits, 1e-3).map_or(f64::NAN, |c| c.u_m[0]);
+        sink += law10.step_limited(model, &q, &d, 1e-3, &limits).map_or(f64::NAN, |c| c.u_m[0]);
+    }
+    // Tight limits, so that inputs saturate and the task is scaled: the linear program runs.
+    let mut tight = limits;
+    tight.arm_velocity = SVector::repeat(1e-3);
+    tight.drive_velocity = SVector::repeat(1e-3);
+    tight.arm_acceleration = SVector::repeat(1e-3);
+    tight.drive_acceleration = SVector::repeat(1e-3);
+    let mut scaled = 0;
+    for _ in 0..100 {
+        let c = law5.step_limited(model, &q, &d, &tight, 1e-3).unwrap();
+        scaled += usize::from(c.saturation.scale < 1.0);
+        sink += c.u_m[0] + law10.step_limited(model, &q, &d, 1e-3, &tight).map_or(f64::NAN, |c| c.u_m[0]);
+    }
+    assert!(scaled == 100, "{}: the tight limits did not scale the task", M::NAME);
     assert!(sink.is_finite(), "{}: a step failed", M::NAME);
     ALLOCATIONS.with(Cell::get) - before
 }
 
 #[test]
-fn every_law_allocates_nothing_for_every_inverse_size() {
+fn every_law_and_every_limited_law_allocates_nothing_for_every_inverse_size() {
     // σ_t = 2 (closed-form 2×2 inverse), 3 (planar pose, spatial position) and 6 (spatial
     // pose): every path of the Gram inversion, with filtering and with damping.
     use nmm::models::{car_2r_pose, car_3r_spatial, car_ur_pose, justin_7dof};
@@ -199,6 +237,11 @@ impl nmm::runtime::Kinematics<f64, 6, 2, 2, 3, 1, 1> for Poisoned {
         g.jm[(0, 0)] = if q[0] > 1.0 { f64::NAN } else { g.jm[(0, 0)] };
         g
     }
+    fn bounded_gradient_terms(&self, q: &SVector<f64, 6>) -> nmm::runtime::GradientTerms<f64, 2, 2, 3, 1, 1> {
+        let mut g = self.0.bounded_gradient_terms(q);
+        g.jm[(0, 0)] = if q[0] > 1.0 { f64::NAN } else { g.jm[(0, 0)] };
+        g
+    }
     fn acceleration_terms(
         &self,
         q: &SVector<f64, 6>,
@@ -217,7 +260,12 @@ fn a_model_that_computes_nan_gives_non_finite_command() {
     let (good, bad) =
         (SVector::<f64, 6>::from([0.5, 0.2, 0.3, 0.4, 0.5, 0.6]), SVector::from([1.5, 0.2, 0.3, 0.4, 0.5, 0.6]));
     let law5 = Pseudoinverse { gain: Vector2::repeat(0.5), regularization: REG };
-    let law8 = Gradient { gain: Vector2::repeat(0.5), step: StepSize::Constant(1.0), regularization: REG };
+    let law8 = Gradient {
+        gain: Vector2::repeat(0.5),
+        step: StepSize::Constant(1.0),
+        regularization: REG,
+        measure: Default::default(),
+    };
     assert!(law5.step(&model, &good, &desired()).is_ok() && law8.step(&model, &good, &desired()).is_ok());
     assert_eq!(law5.step(&model, &bad, &desired()), Err(ControlError::NonFiniteCommand));
     assert_eq!(law8.step(&model, &bad, &desired()), Err(ControlError::NonFiniteCommand));

@@ -199,11 +199,18 @@ fn random_model(rng: &mut Rng, index: usize) -> (String, String) {
         _ => r#"{ "kind": "planar_position" }"#.to_string(),
     };
     let params_json: Vec<String> = params.iter().map(|(n, v)| format!(r#""{n}": {v}"#)).collect();
+    // Limits on some arm joints, so that their emission is compiled too.
+    let limits: Vec<String> = joints
+        .iter()
+        .filter(|_| rng.uniform(0.0, 1.0) < 0.5)
+        .map(|j| format!(r#""{j}": {{ "position": [-2.5, 2.5], "velocity": 1.5, "acceleration": 3 }}"#))
+        .collect();
+    let limits = if limits.is_empty() { String::new() } else { format!(r#", "limits": {{ {} }}"#, limits.join(", ")) };
     let text = format!(
         r#"{{ "name": "{model_name}", "description": "random model {index}", "parameters": {{ {} }},
   "arm": {arm},
   "base": {base},
-  "task": {task} }}"#,
+  "task": {task}{limits} }}"#,
         params_json.join(", ")
     );
     (model_name, text)
@@ -237,8 +244,9 @@ fn main() {
                 s,
                 "    {{ use {name} as k; let q = SVector::from({q:?}); let u_m = SVector::from({um:?}); let u_p = SVector::from({up:?}); let p = k::Params::<f64>::default();"
             );
-            for f in ["f", "jm", "jp", "gp", "jbar", "h", "grad_h", "sketch"] {
-                let call = if f == "h" { "vec![k::h(&q, &p)]".to_string() } else { format!("m(&k::{f}(&q, &p))") };
+            for f in ["f", "jm", "jp", "gp", "jbar", "h", "grad_h", "h_bounded", "grad_h_bounded", "sketch"] {
+                let call =
+                    if f.starts_with("h") { format!("vec![k::{f}(&q, &p)]") } else { format!("m(&k::{f}(&q, &p))") };
                 let _ = writeln!(s, "      out({name:?}, {f:?}, &{call});");
             }
             for f in ["wheel_angles", "wheel_speeds", "a"] {
@@ -256,6 +264,10 @@ fn main() {
             let _ = writeln!(
                 s,
                 "      let g = k::gradient_terms(&q, &p); out({name:?}, \"gradient_terms\", &[m(&g.f), m(&g.jm), m(&g.jpgp), m(&g.gp), vec![g.h], m(&g.grad_m), m(&g.grad_p), m(&g.grad_phi)].concat());"
+            );
+            let _ = writeln!(
+                s,
+                "      let g = k::bounded_gradient_terms(&q, &p); out({name:?}, \"bounded_gradient_terms\", &[m(&g.f), m(&g.jm), m(&g.jpgp), m(&g.gp), vec![g.h], m(&g.grad_m), m(&g.grad_p), m(&g.grad_phi)].concat());"
             );
             let _ = writeln!(
                 s,
@@ -348,7 +360,7 @@ fn random_models_compile_warning_free_and_compute_what_the_interpreter_computes(
     let mut compared = 0;
     for (name, m, points) in &models {
         for [q, um, up] in points {
-            for _ in 0..16 {
+            for _ in 0..19 {
                 let line = lines.next().unwrap_or_else(|| panic!("{name}: output ends early"));
                 let (head, values) = line.split_once(" [").map(|(h, v)| (h, format!("[{v}"))).unwrap();
                 let (model, function) = head.split_once(' ').unwrap();
@@ -363,7 +375,7 @@ fn random_models_compile_warning_free_and_compute_what_the_interpreter_computes(
             }
         }
     }
-    assert_eq!(compared, cases * 3 * 16);
+    assert_eq!(compared, cases * 3 * 19);
     assert!(lines.next().is_none(), "more output than functions");
     let _ = Path::new(&scratch);
 }

@@ -121,5 +121,5 @@ fn models_without_a_scenario_run_the_same_through_the_interpreter() {
         assert_eq!(a.rows.len(), 5001);
         ran += 1;
     }
-    assert!(ran >= 2, "car_2r_rear and car_2r_custom have no scenario: {ran} run");
+    assert!(ran >= 1, "car_2r_custom has no scenario, yet {ran} models ran");
 }

@@ -91,7 +91,12 @@ fn law10_regulates_to_a_point_and_stays() {
 fn law8_regulates_to_a_point_and_stays() {
     let model = Model::<f64>::default();
     let point = Fixed { point: Vector2::new(2.5, 1.5) };
-    let law = Gradient { gain: Vector2::repeat(0.5), step: StepSize::Constant(1.0), regularization: REG };
+    let law = Gradient {
+        gain: Vector2::repeat(0.5),
+        step: StepSize::Constant(1.0),
+        regularization: REG,
+        measure: Default::default(),
+    };
     let mut q = SVector::<f64, 6>::zeros();
     let mut worst_late = 0.0f64;
     let mut last = f64::NAN;

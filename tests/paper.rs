@@ -16,7 +16,7 @@ fn run(file: &str, f32: bool) -> (Log, Summary) {
         nmm::sim::run(e, &s, nmm::registry::Scalar::F64)
     }
     .unwrap();
-    let summary = summarize(&log, e.inputs, &e.inputs[e.dims.nm..e.dims.nm + e.dims.mp]);
+    let summary = summarize(&log, e.inputs, e.dims.nm, e.dims.mp);
     assert_eq!(summary.failed_steps, 0, "{file}: failed steps");
     (log, summary)
 }

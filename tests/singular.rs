@@ -68,7 +68,8 @@ fn law5_and_law8_commands_are_bounded_at_exact_singularities() {
             assert!(u <= b * y * (1.0 + 1e-9), "law (5): |u| = {u} above {}", b * y);
 
             let alpha = 1.0;
-            let law8 = Gradient { gain, step: StepSize::Constant(alpha), regularization: reg };
+            let law8 =
+                Gradient { gain, step: StepSize::Constant(alpha), regularization: reg, measure: Default::default() };
             let c = law8.step(&model, &q, &d).unwrap();
             // |ū| ≤ B |ṫ_d + F e| + α (1 + B |J̄|) |w̄| and |u_φ| = α |∇_φ H|, with w̄ = (∇_m H, G_pᵀ ∇_p H).
             let g = car_2r::gradient_terms(&q, &model.params);

@@ -63,6 +63,12 @@ pub struct Objects {
     pub h: Id,
     /// ∇_q H, ν_q.
     pub grad_h: Vec<Id>,
+    /// The bounded manipulability H̃ = sqrt(det J̃ J̃ᵀ), J̃ = (J_m  J_p G̃_p), where each
+    /// column of G̃_p is that of G_p divided by its Euclidean norm: bounded where G_p has a
+    /// pole (docs/limits.md).
+    pub h_bounded: Id,
+    /// ∇_q H̃, ν_q.
+    pub grad_h_bounded: Vec<Id>,
     /// Each wheel's orientation w.r.t. the body axis, over q and u_p (built-in bases).
     pub wheel_angles: Vec<Id>,
     /// Each wheel's rolling speed along its orientation, over q and u_p.
@@ -182,28 +188,68 @@ pub fn derive(robot: &mut Robot) -> Objects {
         arm.iter().zip(&u_m).chain(pose.iter().zip(&pose_rate)).map(|(&q, &rate)| (sym_of(g, q), rate)).collect();
     let b = directional(g, &v, &seeds);
 
-    let jbar_t = Mat::from_fn(jbar.cols, jbar.rows, |i, j| jbar.at(j, i));
-    let gram = product(g, &jbar, &jbar_t);
-    let det = determinant(g, &gram);
-    // det J̄ J̄ᵀ ≥ 0 in exact arithmetic; near singularities rounding can make it slightly
-    // negative, and |det| keeps H finite (≈ sqrt of the rounding error) instead of NaN.
-    let det = g.call(Func::Abs, det);
-    let h = g.call(Func::Sqrt, det);
-    // ∇H both ways: forward mode (one pass per variable) shares most with J̄ for small arms,
-    // reverse mode (one pass) is linear in the arm's length. Keep the smaller.
     let syms: Vec<Sym> = config.iter().map(|&q| sym_of(g, q)).collect();
-    let forward: Vec<Id> = syms.iter().map(|&s| partial(g, &[h], s)[0]).collect();
-    let reverse = gradient(g, h, &syms);
-    let size = |g: &Graph, roots: &[Id]| {
-        let mut all = roots.to_vec();
-        all.extend(&jbar.data);
-        g.cone(&all).len()
-    };
-    let grad_h = if size(g, &reverse) < size(g, &forward) { reverse } else { forward };
+    let (h, grad_h) = manipulability(g, &jbar, &syms);
+    // G_p with unit columns: the base's motion per unit of its own speed, finite everywhere.
+    let unit_gp = Mat::from_fn(gp.rows, gp.cols, |_, _| g.zero());
+    let mut unit_gp = unit_gp;
+    for j in 0..gp.cols {
+        let mut norm2 = g.zero();
+        for i in 0..gp.rows {
+            let sq = g.powi(gp.at(i, j), 2);
+            norm2 = g.add(norm2, sq);
+        }
+        let norm = g.call(Func::Sqrt, norm2);
+        for i in 0..gp.rows {
+            unit_gp.data[i * gp.cols + j] = g.div(gp.at(i, j), norm);
+        }
+    }
+    let jp_unit = product(g, &jp, &unit_gp);
+    let jbar_unit = hcat(&[&jm, &jp_unit]);
+    let (h_bounded, grad_h_bounded) = manipulability(g, &jbar_unit, &syms);
 
     let (wheel_angles, wheel_speeds) = robot.wheels.iter().map(|w| wheel_commands(g, w, &u_p)).unzip();
 
-    Objects { f, jm, jp, gp, jpgp, jbar, dgp_dphi, a_phi, a, b, h, grad_h, wheel_angles, wheel_speeds }
+    Objects {
+        f,
+        jm,
+        jp,
+        gp,
+        jpgp,
+        jbar,
+        dgp_dphi,
+        a_phi,
+        a,
+        b,
+        h,
+        grad_h,
+        h_bounded,
+        grad_h_bounded,
+        wheel_angles,
+        wheel_speeds,
+    }
+}
+
+/// sqrt(|det M Mᵀ|) and its gradient over `syms`.
+fn manipulability(g: &mut Graph, m: &Mat, syms: &[Sym]) -> (Id, Vec<Id>) {
+    let m_t = Mat::from_fn(m.cols, m.rows, |i, j| m.at(j, i));
+    let gram = product(g, m, &m_t);
+    let det = determinant(g, &gram);
+    // det M Mᵀ ≥ 0 in exact arithmetic; near singularities rounding can make it slightly
+    // negative, and |det| keeps H finite (≈ sqrt of the rounding error) instead of NaN.
+    let det = g.call(Func::Abs, det);
+    let h = g.call(Func::Sqrt, det);
+    // ∇H both ways: forward mode (one pass per variable) shares most with M for small arms,
+    // reverse mode (one pass) is linear in the arm's length. Keep the smaller.
+    let forward: Vec<Id> = syms.iter().map(|&s| partial(g, &[h], s)[0]).collect();
+    let reverse = gradient(g, h, syms);
+    let size = |g: &Graph, roots: &[Id]| {
+        let mut all = roots.to_vec();
+        all.extend(&m.data);
+        g.cone(&all).len()
+    };
+    let grad = if size(g, &reverse) < size(g, &forward) { reverse } else { forward };
+    (h, grad)
 }
 
 /// Σ_j u_j x_j.

@@ -90,6 +90,8 @@ pub trait Kinematics<
     fn velocity_terms(&self, q: &SVector<T, NQ>) -> VelocityTerms<T, NT, NM, MP>;
     /// What law (8) needs at q, in one pass.
     fn gradient_terms(&self, q: &SVector<T, NQ>) -> GradientTerms<T, NT, NM, NP, NPHI, MP>;
+    /// What law (8) needs with the bounded manipulability H̃ in place of H (`h`, `grad_*`).
+    fn bounded_gradient_terms(&self, q: &SVector<T, NQ>) -> GradientTerms<T, NT, NM, NP, NPHI, MP>;
     /// What law (10) needs at (q, u_m, u_p), in one pass.
     fn acceleration_terms(
         &self,
@@ -97,6 +99,11 @@ pub trait Kinematics<
         u_m: &SVector<T, NM>,
         u_p: &SVector<T, MP>,
     ) -> AccelerationTerms<T, NT, NM, NPHI, MP>;
+
+    /// The robot's ranges and speed and acceleration bounds; unlimited unless the model says.
+    fn limits(&self) -> crate::limits::Limits<T, NM, MP, NPHI> {
+        crate::limits::Limits::unlimited()
+    }
 
     /// q̇ = (u_m, G_p u_p, u_φ): the kinematic model (1)–(2).
     fn configuration_rate(

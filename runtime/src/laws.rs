@@ -7,7 +7,8 @@
 
 use nalgebra::{RealField, SMatrix, SVector};
 
-use crate::kinematics::Kinematics;
+use crate::kinematics::{GradientTerms, Kinematics};
+use crate::limits::{saturate, Inputs, Limits, Saturation, TaskMap};
 use crate::pinv::{GramInverse, InversionReport, Regularization};
 use crate::trajectory::Desired;
 
@@ -35,6 +36,9 @@ pub struct Command<T: RealField + Copy, const NT: usize, const NM: usize, const 
     pub error: SVector<T, NT>,
     /// The inversion of J̄ (laws (5), (8)) or A (law (10)): σ_min, sqrt(det), filtering.
     pub inversion: InversionReport<T>,
+    /// What the limits did (`step_limited`): the task scale and the inputs held at a bound.
+    /// The paper's laws (`step`) report scale 1 and nothing held.
+    pub saturation: Saturation<T>,
 }
 
 impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize>
@@ -49,6 +53,7 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, con
             task: SVector::zeros(),
             error: SVector::zeros(),
             inversion: InversionReport::none(),
+            saturation: Saturation::none(),
         }
     }
 
@@ -130,6 +135,50 @@ impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
             task: v.f,
             error: tv.error,
             inversion: tv.inverse.report,
+            saturation: Saturation::none(),
+        };
+        if cmd.finite() {
+            Ok(cmd)
+        } else {
+            Err(ControlError::NonFiniteCommand)
+        }
+    }
+}
+
+impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
+    /// Law (5) within `limits` for a control period `period` (SNS, see [`crate::limits`]):
+    /// an input that would exceed its bound is held there and the task redistributed over the
+    /// others; when the task velocity cannot be met the step scales it down, reporting the
+    /// scale. No input of the result leaves its box; u_φ stays 0 unless a steering angle is
+    /// outside its range.
+    pub fn step_limited<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+        &self,
+        model: &M,
+        q: &SVector<T, NQ>,
+        desired: &Desired<T, NT>,
+        limits: &Limits<T, NM, MP, NPHI>,
+        period: T,
+    ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
+    where
+        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    {
+        if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) || !period.is_finite() {
+            return Err(ControlError::NonFiniteInput);
+        }
+        let v = model.velocity_terms(q);
+        let error = desired.t - v.f;
+        let y = desired.t_dot + self.gain.component_mul(&error);
+        let map = TaskMap { m: v.jm, p: v.jpgp, phi: SMatrix::zeros() };
+        let (lo, hi) = limits.velocity_box(&arm_of::<T, NQ, NM>(q), &steering_of::<T, NQ, NPHI>(q, NM + NP), period);
+        let s = saturate(&map, &y, &Inputs::zeros(), &lo, &hi, self.regularization);
+        let cmd = Command {
+            u_m: s.command.m,
+            u_p: s.command.p,
+            u_phi: s.command.phi,
+            task: v.f,
+            error,
+            inversion: s.inversion,
+            saturation: s.saturation,
         };
         if cmd.finite() {
             Ok(cmd)
@@ -159,6 +208,17 @@ pub enum StepSize<T> {
     },
 }
 
+/// The measure law (8) ascends in the null space.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Measure {
+    /// The paper's manipulability H = sqrt(det J̄ J̄ᵀ); unbounded where G_p has a pole.
+    #[default]
+    Manipulability,
+    /// H̃, the manipulability with G_p's columns scaled to unit length: bounded on every base
+    /// of the class (docs/limits.md).
+    Bounded,
+}
+
 /// Law (8): u = (J̄†(ṫ_d + F e) + α P̄ (∇_{q_m}H, G_pᵀ ∇_p H),  α ∇_φ H).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Gradient<T: RealField + Copy, const NT: usize> {
@@ -168,6 +228,8 @@ pub struct Gradient<T: RealField + Copy, const NT: usize> {
     pub step: StepSize<T>,
     /// How J̄† is regularised near singularities.
     pub regularization: Regularization<T>,
+    /// H (the paper) or the bounded H̃.
+    pub measure: Measure,
 }
 
 impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
@@ -184,7 +246,7 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
         if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) {
             return Err(ControlError::NonFiniteInput);
         }
-        let g = model.gradient_terms(q);
+        let g = self.terms(model, q);
         let TaskVelocity { error, inverse: inv, u_m: task_m, u_p: task_p } =
             task_velocity(&g.f, &g.jm, &g.jpgp, desired, &self.gain, self.regularization);
         // ∇H is unbounded where H = 0; there the null-space term is dropped.
@@ -204,6 +266,7 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
             task: g.f,
             error,
             inversion: inv.report,
+            saturation: Saturation::none(),
         };
         let cmd = match self.step {
             StepSize::Constant(alpha) => command(alpha),
@@ -212,7 +275,7 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
                 for _ in 0..tries.max(1) {
                     let c = command(alpha);
                     let next = q + model.configuration_rate(q, &c.u_m, &c.u_p, &c.u_phi) * dt;
-                    let h = model.h(&next);
+                    let h = self.measure_at(model, &next);
                     if h.is_finite() && h > best_h {
                         (best, best_h) = (alpha, h);
                     }
@@ -227,6 +290,119 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
             Err(ControlError::NonFiniteCommand)
         }
     }
+
+    fn terms<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+        &self,
+        model: &M,
+        q: &SVector<T, NQ>,
+    ) -> GradientTerms<T, NT, NM, NP, NPHI, MP>
+    where
+        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    {
+        match self.measure {
+            Measure::Manipulability => model.gradient_terms(q),
+            Measure::Bounded => model.bounded_gradient_terms(q),
+        }
+    }
+
+    fn measure_at<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+        &self,
+        model: &M,
+        q: &SVector<T, NQ>,
+    ) -> T
+    where
+        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    {
+        match self.measure {
+            Measure::Manipulability => model.h(q),
+            Measure::Bounded => model.bounded_gradient_terms(q).h,
+        }
+    }
+
+    /// Law (8) within `limits` for a control period `period` (SNS, see [`crate::limits`]):
+    /// the gradient term is kept in the null space of the free inputs, an input that would
+    /// exceed its bound is held there, and when the task velocity cannot be met the step
+    /// scales it down, reporting the scale. With a line search each α is tried with the
+    /// limits applied. No input of the result leaves its box.
+    pub fn step_limited<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+        &self,
+        model: &M,
+        q: &SVector<T, NQ>,
+        desired: &Desired<T, NT>,
+        limits: &Limits<T, NM, MP, NPHI>,
+        period: T,
+    ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
+    where
+        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    {
+        if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) || !period.is_finite() {
+            return Err(ControlError::NonFiniteInput);
+        }
+        let g = self.terms(model, q);
+        let error = desired.t - g.f;
+        let y = desired.t_dot + self.gain.component_mul(&error);
+        let gradient_ok = all_finite(&g.grad_m) && all_finite(&g.grad_p) && all_finite(&g.grad_phi);
+        let w = if gradient_ok {
+            Inputs { m: g.grad_m, p: g.gp.transpose() * g.grad_p, phi: g.grad_phi }
+        } else {
+            Inputs::zeros()
+        };
+        let map = TaskMap { m: g.jm, p: g.jpgp, phi: SMatrix::zeros() };
+        let (lo, hi) = limits.velocity_box(&arm_of::<T, NQ, NM>(q), &steering_of::<T, NQ, NPHI>(q, NM + NP), period);
+        let command = |alpha: T| {
+            let s = saturate(
+                &map,
+                &y,
+                &Inputs { m: w.m * alpha, p: w.p * alpha, phi: w.phi * alpha },
+                &lo,
+                &hi,
+                self.regularization,
+            );
+            Command {
+                u_m: s.command.m,
+                u_p: s.command.p,
+                u_phi: s.command.phi,
+                task: g.f,
+                error,
+                inversion: s.inversion,
+                saturation: s.saturation,
+            }
+        };
+        let cmd = match self.step {
+            StepSize::Constant(alpha) => command(alpha),
+            StepSize::LineSearch { max, shrink, tries, dt } => {
+                let (mut alpha, mut best, mut best_h) = (max, command(max), -T::one());
+                for _ in 0..tries.max(1) {
+                    let c = command(alpha);
+                    let next = q + model.configuration_rate(q, &c.u_m, &c.u_p, &c.u_phi) * dt;
+                    let h = self.measure_at(model, &next);
+                    if h.is_finite() && h > best_h {
+                        (best, best_h) = (c, h);
+                    }
+                    alpha *= shrink;
+                }
+                best
+            }
+        };
+        if cmd.finite() {
+            Ok(cmd)
+        } else {
+            Err(ControlError::NonFiniteCommand)
+        }
+    }
+}
+
+/// q_m, the first NM entries of q.
+fn arm_of<T: RealField + Copy, const NQ: usize, const NM: usize>(q: &SVector<T, NQ>) -> SVector<T, NM> {
+    SVector::from_fn(|i, _| q[i])
+}
+
+/// φ, the NPHI entries of q from `start`.
+fn steering_of<T: RealField + Copy, const NQ: usize, const NPHI: usize>(
+    q: &SVector<T, NQ>,
+    start: usize,
+) -> SVector<T, NPHI> {
+    SVector::from_fn(|i, _| q[start + i])
 }
 
 /// Law (10)+(11): dynamic feedback linearisation with controller state (u_m, u_p).
@@ -303,8 +479,77 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
         let s = inv.solve(&(r - (k.jm * z_m + k.jpgp * z_p)));
         let (du_m, du_p) = (k.jm.transpose() * s + z_m, k.jpgp.transpose() * s + z_p);
         let u_phi = k.a_phi.transpose() * s;
-        let cmd = Command { u_m: self.u_m, u_p: self.u_p, u_phi, task: k.f, error, inversion: inv.report };
+        let cmd = Command {
+            u_m: self.u_m,
+            u_p: self.u_p,
+            u_phi,
+            task: k.f,
+            error,
+            inversion: inv.report,
+            saturation: Saturation::none(),
+        };
         let (next_m, next_p) = (self.u_m + du_m * dt, self.u_p + du_p * dt);
+        if !(cmd.finite() & all_finite(&next_m) & all_finite(&next_p)) {
+            return Err(ControlError::NonFiniteCommand);
+        }
+        (self.u_m, self.u_p) = (next_m, next_p);
+        Ok(cmd)
+    }
+
+    /// Law (10)+(11) within `limits` (SNS at acceleration level, see [`crate::limits`]): the
+    /// accelerations u̇_m, u̇_p within their bounds and such that the state u + u̇ dt respects
+    /// the speed bounds and can still brake before each joint's range ends; u_φ within its
+    /// rate bound and range. An input that would exceed its box is held at the bound and the
+    /// task redistributed; when the task acceleration cannot be met it is scaled down, and
+    /// the step reports the scale. The command applied now (the current state) was within
+    /// bounds when it was chosen. On error the state is left unchanged.
+    pub fn step_limited<M, const NQ: usize, const NP: usize, const NPHI: usize>(
+        &mut self,
+        model: &M,
+        q: &SVector<T, NQ>,
+        desired: &Desired<T, NT>,
+        dt: T,
+        limits: &Limits<T, NM, MP, NPHI>,
+    ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
+    where
+        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    {
+        let gains_ok = all_finite(&self.kp) & all_finite(&self.kd) & all_finite(&self.dm) & all_finite(&self.dp);
+        if !(all_finite(q) & desired_finite(desired) & gains_ok & dt.is_finite()) {
+            return Err(ControlError::NonFiniteInput);
+        }
+        // A state from `initialize` (or set by hand) may exceed the speed bounds: it is applied
+        // clamped to them.
+        self.u_m = self.u_m.zip_zip_map(&limits.arm_velocity, &limits.arm_velocity, |u, v, _| u.max(-v).min(v));
+        self.u_p = self.u_p.zip_zip_map(&limits.drive_velocity, &limits.drive_velocity, |u, v, _| u.max(-v).min(v));
+        let k = model.acceleration_terms(q, &self.u_m, &self.u_p);
+        let error = desired.t - k.f;
+        let error_dot = desired.t_dot - (k.jm * self.u_m + k.jpgp * self.u_p);
+        let r = desired.t_ddot + self.kd.component_mul(&error_dot) + self.kp.component_mul(&error) - k.b;
+        let z = Inputs {
+            m: -self.dm.component_mul(&self.u_m),
+            p: -self.dp.component_mul(&self.u_p),
+            phi: SVector::zeros(),
+        };
+        let map = TaskMap { m: k.jm, p: k.jpgp, phi: k.a_phi };
+        let (lo, hi) = limits.acceleration_box(
+            &arm_of::<T, NQ, NM>(q),
+            &steering_of::<T, NQ, NPHI>(q, NM + NP),
+            &self.u_m,
+            &self.u_p,
+            dt,
+        );
+        let s = saturate(&map, &r, &z, &lo, &hi, self.regularization);
+        let cmd = Command {
+            u_m: self.u_m,
+            u_p: self.u_p,
+            u_phi: s.command.phi,
+            task: k.f,
+            error,
+            inversion: s.inversion,
+            saturation: s.saturation,
+        };
+        let (next_m, next_p) = (self.u_m + s.command.m * dt, self.u_p + s.command.p * dt);
         if !(cmd.finite() & all_finite(&next_m) & all_finite(&next_p)) {
             return Err(ControlError::NonFiniteCommand);
         }

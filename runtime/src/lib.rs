@@ -13,10 +13,12 @@ pub use nalgebra;
 
 mod kinematics;
 pub mod laws;
+pub mod limits;
 pub mod pinv;
 pub mod trajectory;
 
 pub use kinematics::{matrix, AccelerationTerms, GradientTerms, Kinematics, VelocityTerms};
-pub use laws::{Command, ControlError, Dynamic, Gradient, Pseudoinverse, StepSize};
+pub use laws::{Command, ControlError, Dynamic, Gradient, Measure, Pseudoinverse, StepSize};
+pub use limits::{saturate, Inputs, Limits, Saturated, Saturation, TaskMap};
 pub use pinv::{InversionReport, Regularization};
 pub use trajectory::{trapezoid_phases, Circle, Desired, Fixed, Line, Trajectory};

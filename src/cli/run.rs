@@ -51,9 +51,14 @@ fn load(file: &Path) -> Result<ScenarioRun, String> {
     let loaded = std::cell::RefCell::new(None);
     let scenario = parse_with(&shown, &text, &|name| {
         let m = resolve(name)?;
-        let dims = m.get().dims();
+        let model = m.get();
+        let info = nmm::scenario::ModelInfo {
+            dims: model.dims(),
+            configuration: model.configuration().iter().map(|s| s.to_string()).collect(),
+            inputs: model.inputs().iter().map(|s| s.to_string()).collect(),
+        };
         *loaded.borrow_mut() = Some(m);
-        Ok(dims)
+        Ok(info)
     })
     .map_err(|e| e.to_string())?;
     let model = loaded.into_inner().ok_or_else(|| format!("{shown}: no model"))?;
@@ -174,18 +179,29 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
     let mut table = String::new();
     let _ = writeln!(
         table,
-        "{:<24} {:>4} {:>8} {:>8} {:>9} {:>7} {:>9} {:>9} {:>7} {:>7}  max |input|",
-        "scenario", "law", "rms e", "final e", "min H", "at t", "lost at", "filtered", "min √AAᵀ", "failed"
+        "{:<24} {:>4} {:>8} {:>8} {:>9} {:>7} {:>9} {:>9} {:>7} {:>7} {:>9} {:>6} {:>6}  max |input|",
+        "scenario",
+        "law",
+        "rms e",
+        "final e",
+        "min H",
+        "at t",
+        "lost at",
+        "filtered",
+        "min √AAᵀ",
+        "failed",
+        "max |u_φ|",
+        "sat %",
+        "min s"
     );
     let mut unexpected = Vec::new();
     for r in &runs {
         let (s, m) = (&r.scenario, r.model.get());
         let d = m.dims();
         let inputs = m.inputs();
-        let drive = &inputs[d.nm..d.nm + d.mp];
         let dir: PathBuf = out.join(&s.name);
         std::fs::create_dir_all(&dir).map_err(|err| format!("cannot create {}: {err}", dir.display()))?;
-        let mut summarizer = Summarizer::new(&inputs, drive);
+        let mut summarizer = Summarizer::new(&inputs, d.nm, d.mp);
         let mut csv = match output {
             Output::Everything => Some(Csv::create(dir.join("log.csv"), options.log_every)?),
             Output::Figures => None,
@@ -225,7 +241,7 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
         let inputs: Vec<String> = summary.max_input.iter().map(|(n, v)| format!("{n} {v:.3}")).collect();
         let _ = writeln!(
             table,
-            "{:<24} {:>4} {:>8.4} {:>8.4} {:>9.2e} {:>7.2} {:>9} {:>9} {:>7} {:>7}  {}",
+            "{:<24} {:>4} {:>8.4} {:>8.4} {:>9.2e} {:>7.2} {:>9} {:>9} {:>7} {:>7} {:>9.3} {:>6.1} {:>6.3}  {}",
             s.name,
             s.law.name(),
             summary.rms_error,
@@ -236,6 +252,9 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
             fmt_time(summary.first_filtered),
             summary.min_sqrt_det_aat.map_or("-".to_string(), |d| format!("{d:.3}")),
             summary.failed_steps,
+            summary.max_steering_rate,
+            100.0 * summary.saturated_fraction,
+            summary.min_scale,
             inputs.join(", ")
         );
     }

@@ -74,15 +74,85 @@ pub mod car_2r {
             }
         }
     }
-    /// `car_2r` with its parameters; implements [`nmm_runtime::Kinematics`].
+    /// The model file's limits (SI units; — is unlimited), the default of [`Model::limits`].
+    ///
+    /// | variable | range | speed | acceleration |
+    /// |---|---|---|---|
+    /// | theta1 | [-2.9, 2.9] | 1.5 | 3 |
+    /// | theta2 | [-2.9, 2.9] | 1.5 | 3 |
+    /// | v | — | 1 | 1 |
+    /// | phi | [-1.37, 1.37] | 2 | — |
+    pub fn limits<T: ::nmm_runtime::nalgebra::RealField + Copy>() -> ::nmm_runtime::Limits<
+        T,
+        NM,
+        MP,
+        NPHI,
+    > {
+        ::nmm_runtime::Limits {
+            arm_min: ::nmm_runtime::nalgebra::SVector::<
+                T,
+                NM,
+            >::from([
+                ::nmm_runtime::nalgebra::convert::<f64, T>(-2.9),
+                ::nmm_runtime::nalgebra::convert::<f64, T>(-2.9),
+            ]),
+            arm_max: ::nmm_runtime::nalgebra::SVector::<
+                T,
+                NM,
+            >::from([
+                ::nmm_runtime::nalgebra::convert::<f64, T>(2.9),
+                ::nmm_runtime::nalgebra::convert::<f64, T>(2.9),
+            ]),
+            arm_velocity: ::nmm_runtime::nalgebra::SVector::<
+                T,
+                NM,
+            >::from([
+                ::nmm_runtime::nalgebra::convert::<f64, T>(1.5),
+                ::nmm_runtime::nalgebra::convert::<f64, T>(1.5),
+            ]),
+            arm_acceleration: ::nmm_runtime::nalgebra::SVector::<
+                T,
+                NM,
+            >::from([
+                ::nmm_runtime::nalgebra::convert::<f64, T>(3.0),
+                ::nmm_runtime::nalgebra::convert::<f64, T>(3.0),
+            ]),
+            drive_velocity: ::nmm_runtime::nalgebra::SVector::<
+                T,
+                MP,
+            >::from([::nmm_runtime::nalgebra::convert::<f64, T>(1.0)]),
+            drive_acceleration: ::nmm_runtime::nalgebra::SVector::<
+                T,
+                MP,
+            >::from([::nmm_runtime::nalgebra::convert::<f64, T>(1.0)]),
+            steering_min: ::nmm_runtime::nalgebra::SVector::<
+                T,
+                NPHI,
+            >::from([::nmm_runtime::nalgebra::convert::<f64, T>(-1.37)]),
+            steering_max: ::nmm_runtime::nalgebra::SVector::<
+                T,
+                NPHI,
+            >::from([::nmm_runtime::nalgebra::convert::<f64, T>(1.37)]),
+            steering_rate: ::nmm_runtime::nalgebra::SVector::<
+                T,
+                NPHI,
+            >::from([::nmm_runtime::nalgebra::convert::<f64, T>(2.0)]),
+        }
+    }
+    /// `car_2r` with its parameters and limits; implements [`nmm_runtime::Kinematics`].
     #[derive(Clone, Copy, Debug, PartialEq)]
-    pub struct Model<T> {
+    pub struct Model<T: ::nmm_runtime::nalgebra::RealField + Copy> {
         /// The parameter values the model is evaluated with.
         pub params: Params<T>,
+        /// The ranges and bounds the limited laws and a limited simulation respect.
+        pub limits: ::nmm_runtime::Limits<T, NM, MP, NPHI>,
     }
     impl<T: ::nmm_runtime::nalgebra::RealField + Copy> Default for Model<T> {
         fn default() -> Self {
-            Model { params: Params::default() }
+            Model {
+                params: Params::default(),
+                limits: limits(),
+            }
         }
     }
     /// Task map t = f(q_m, p) of eq. (3): (x_ee, y_ee), 2×1.
@@ -439,6 +509,148 @@ pub mod car_2r {
                         - c_2 * (t36 * (t24 * t28 - t25 * t27)))),
         ])
     }
+    /// Bounded manipulability H̃ = sqrt(det J̃ J̃ᵀ), J̃ = (J_m  J_p G̃_p) with the columns of G_p scaled to unit length: finite where G_p has a pole; a scalar.
+    ///
+    /// Operation count after CSE: 64 ops: 21 add, 32 mul, 4 div, 0 neg, 1 abs, 4 sin_cos, 2 sqrt.
+    #[inline]
+    pub fn h_bounded<T: ::nmm_runtime::nalgebra::RealField + Copy>(
+        q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        params: &Params<T>,
+    ) -> T {
+        let [theta1, theta2, _, _, theta, phi] = q.data.0[0];
+        let l = params.l;
+        let d = params.d;
+        let l1 = params.l1;
+        let l2 = params.l2;
+        let (t0, t1) = phi.sin_cos();
+        let t2 = t0 / l;
+        let (t3, t4) = theta.sin_cos();
+        let t5 = t1 * t4;
+        let t6 = t1 * t3;
+        let (t7, t8) = theta1.sin_cos();
+        let t9 = theta1 + theta2;
+        let (t10, t11) = t9.sin_cos();
+        let t12 = l2 * t11;
+        let t13 = l2 * t10;
+        let t14 = l1 * t7 + t13;
+        let t15 = t3 * t14;
+        let t16 = t4 * t14;
+        let t17 = l1 * t8 + t12;
+        let t18 = d + t17;
+        let t19 = t16 + t3 * t17;
+        let t20 = t4 * t17 - t15;
+        let t21 = t3 * t12 + t4 * t13;
+        let t22 = t4 * t12 - t3 * t13;
+        let t23 = (t5 * t5 + t6 * t6 + t2 * t2).sqrt();
+        let t24 = t2 / t23;
+        let t25 = t5 / t23 - (t16 + t3 * t18) * t24;
+        let t26 = t6 / t23 + (t4 * t18 - t15) * t24;
+        let t27 = t25 * t26 - (t19 * t20 + t21 * t22);
+        ((t19 * t19 + t21 * t21 + t25 * t25) * (t20 * t20 + t22 * t22 + t26 * t26)
+            - t27 * t27)
+            .abs()
+            .sqrt()
+    }
+    /// Gradient ∇_q H̃ of the bounded manipulability over (theta1, theta2, x, y, theta, phi), 6×1.
+    ///
+    /// Operation count after CSE: 177 ops: 57 add, 103 mul, 10 div, 0 neg, 1 abs, 4 sin_cos, 2 sqrt.
+    #[inline]
+    pub fn grad_h_bounded<T: ::nmm_runtime::nalgebra::RealField + Copy>(
+        q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        params: &Params<T>,
+    ) -> ::nmm_runtime::nalgebra::SVector<T, NQ> {
+        let [theta1, theta2, _, _, theta, phi] = q.data.0[0];
+        let l = params.l;
+        let d = params.d;
+        let l1 = params.l1;
+        let l2 = params.l2;
+        let zero = T::zero();
+        let c_0_5: T = ::nmm_runtime::nalgebra::convert(0.5);
+        let c_2: T = ::nmm_runtime::nalgebra::convert(2.0);
+        let (t0, t1) = phi.sin_cos();
+        let t2 = T::one() / l;
+        let t3 = t0 * t2;
+        let (t4, t5) = theta.sin_cos();
+        let t6 = t1 * t5;
+        let t7 = t1 * t4;
+        let (t8, t9) = theta1.sin_cos();
+        let t10 = theta1 + theta2;
+        let (t11, t12) = t10.sin_cos();
+        let t13 = l2 * t12;
+        let t14 = l2 * t11;
+        let t15 = l1 * t8 + t14;
+        let t16 = t4 * t15;
+        let t17 = t5 * t15;
+        let t18 = l1 * t9 + t13;
+        let t19 = d + t18;
+        let t20 = t5 * t19 - t16;
+        let t21 = t17 + t4 * t19;
+        let t22 = t17 + t4 * t18;
+        let t23 = t5 * t18 - t16;
+        let t24 = t4 * t13 + t5 * t14;
+        let t25 = t5 * t13 - t4 * t14;
+        let t26 = t1 * t2;
+        let t27 = t0 * t5;
+        let t28 = t0 * t4;
+        let t29 = t22 * t22;
+        let t30 = t24 * t24;
+        let t31 = t22 * t23;
+        let t32 = t24 * t25;
+        let t33 = t23 * t23;
+        let t34 = t25 * t25;
+        let t35 = c_2 * t32;
+        let t36 = c_2 * t31 + t35;
+        let t37 = t34 - t30;
+        let t38 = t33 - t29 + t37;
+        let t39 = (t6 * t6 + t7 * t7 + t3 * t3).sqrt();
+        let t40 = t6 / t39;
+        let t41 = t7 / t39;
+        let t42 = t3 / t39;
+        let t43 = t40 - t21 * t42;
+        let t44 = t41 + t20 * t42;
+        let t45 = t43 * t43;
+        let t46 = t29 + t30 + t45;
+        let t47 = t43 * t44;
+        let t48 = t47 - (t31 + t32);
+        let t49 = t44 * t44;
+        let t50 = t33 + t34 + t49;
+        let t51 = t46 * t50 - t48 * t48;
+        let t52 = t51.abs();
+        let t53 = t23 * t42;
+        let t54 = t22 * t42;
+        let t55 = t51 / t52;
+        let t56 = c_0_5 / t52.sqrt();
+        let t57 = t25 * t42;
+        let t58 = t24 * t42;
+        let t59 = c_2 * t47;
+        let t60 = c_0_5 / t39
+            * (c_2 * (t3 * t26) - (c_2 * (t6 * t27) + c_2 * (t7 * t28)));
+        let t61 = (t26 - t42 * t60) / t39;
+        let t62 = (t27 + t40 * t60) / t39 + t21 * t61;
+        let t63 = t20 * t61 - (t28 + t41 * t60) / t39;
+        ::nmm_runtime::nalgebra::SVector::from([
+            (t50 * (t36 - c_2 * (t43 * t53)) - t46 * (t36 + c_2 * (t44 * t54))
+                + c_2 * (t48 * (t38 + (t44 * t53 + t43 * t54)))) * t55 * t56,
+            t56
+                * (t55
+                    * (t50 * (t35 + c_2 * (t22 * t25) - c_2 * (t43 * t57))
+                        - t46 * (t35 + c_2 * (t23 * t24) + c_2 * (t44 * t58))
+                        + c_2
+                            * (t48
+                                * (t37 + (t23 * t25 - t22 * t24)
+                                    + (t44 * t57 + t43 * t58))))),
+            zero,
+            zero,
+            t56
+                * (t55
+                    * (t50 * (t36 - t59) + t46 * (t59 - t36)
+                        - c_2 * (t48 * (t45 - t49 - t38)))),
+            t56
+                * (t55
+                    * (c_2 * (t46 * (t44 * t63)) - c_2 * (t50 * (t43 * t62))
+                        - c_2 * (t48 * (t43 * t63 - t44 * t62)))),
+        ])
+    }
     /// Drawing geometry in the world plane: body (x, y, heading, length) if the base has one, each wheel's centre and heading (x, y, ψ), then the arm's joints and end effector (x, y).
     ///
     /// Operation count after CSE: 36 ops: 17 add, 16 mul, 0 div, 0 neg, 3 sin_cos.
@@ -650,6 +862,118 @@ pub mod car_2r {
             ]),
         }
     }
+    /// Fused: f, J_m, J_p G_p, G_p, H̃ and ∇_q H̃ (the bounded manipulability, split as q_m, p, φ) in one pass, for law (8) with the bounded measure.
+    ///
+    /// Operation count after CSE: 185 ops: 61 add, 105 mul, 10 div, 2 neg, 1 abs, 4 sin_cos, 2 sqrt.
+    #[inline(always)]
+    pub fn bounded_gradient_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
+        q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        params: &Params<T>,
+    ) -> ::nmm_runtime::GradientTerms<T, NT, NM, NP, NPHI, MP> {
+        let [theta1, theta2, x, y, theta, phi] = q.data.0[0];
+        let l = params.l;
+        let d = params.d;
+        let l1 = params.l1;
+        let l2 = params.l2;
+        let zero = T::zero();
+        let c_0_5: T = ::nmm_runtime::nalgebra::convert(0.5);
+        let c_2: T = ::nmm_runtime::nalgebra::convert(2.0);
+        let (t0, t1) = phi.sin_cos();
+        let t2 = T::one() / l;
+        let t3 = t0 * t2;
+        let (t4, t5) = theta.sin_cos();
+        let t6 = t1 * t5;
+        let t7 = t1 * t4;
+        let (t8, t9) = theta1.sin_cos();
+        let t10 = theta1 + theta2;
+        let (t11, t12) = t10.sin_cos();
+        let t13 = l2 * t12;
+        let t14 = l2 * t11;
+        let t15 = l1 * t8 + t14;
+        let t16 = t4 * t15;
+        let t17 = t5 * t15;
+        let t18 = l1 * t9 + t13;
+        let t19 = d + t18;
+        let t20 = t5 * t19 - t16;
+        let t21 = t17 + t4 * t19;
+        let t22 = t17 + t4 * t18;
+        let t23 = t5 * t18 - t16;
+        let t24 = t4 * t13 + t5 * t14;
+        let t25 = t5 * t13 - t4 * t14;
+        let t26 = t1 * t2;
+        let t27 = t0 * t5;
+        let t28 = t0 * t4;
+        let t29 = t22 * t22;
+        let t30 = t24 * t24;
+        let t31 = t22 * t23;
+        let t32 = t24 * t25;
+        let t33 = t23 * t23;
+        let t34 = t25 * t25;
+        let t35 = c_2 * t32;
+        let t36 = c_2 * t31 + t35;
+        let t37 = t34 - t30;
+        let t38 = t33 - t29 + t37;
+        let t39 = (t6 * t6 + t7 * t7 + t3 * t3).sqrt();
+        let t40 = t6 / t39;
+        let t41 = t7 / t39;
+        let t42 = t3 / t39;
+        let t43 = t40 - t21 * t42;
+        let t44 = t41 + t20 * t42;
+        let t45 = t43 * t43;
+        let t46 = t29 + t30 + t45;
+        let t47 = t43 * t44;
+        let t48 = t47 - (t31 + t32);
+        let t49 = t44 * t44;
+        let t50 = t33 + t34 + t49;
+        let t51 = t46 * t50 - t48 * t48;
+        let t52 = t51.abs();
+        let t53 = t52.sqrt();
+        let t54 = t23 * t42;
+        let t55 = t22 * t42;
+        let t56 = t51 / t52;
+        let t57 = c_0_5 / t53;
+        let t58 = t25 * t42;
+        let t59 = t24 * t42;
+        let t60 = c_2 * t47;
+        let t61 = c_0_5 / t39
+            * (c_2 * (t3 * t26) - (c_2 * (t6 * t27) + c_2 * (t7 * t28)));
+        let t62 = (t26 - t42 * t61) / t39;
+        let t63 = (t27 + t40 * t61) / t39 + t21 * t62;
+        let t64 = t20 * t62 - (t28 + t41 * t61) / t39;
+        ::nmm_runtime::GradientTerms {
+            f: ::nmm_runtime::nalgebra::SVector::from([x + t20, y + t21]),
+            jm: ::nmm_runtime::matrix([[-t22, -t24], [t23, t25]]),
+            jpgp: ::nmm_runtime::matrix([[t6 - t3 * t21], [t7 + t3 * t20]]),
+            gp: ::nmm_runtime::matrix([[t6], [t7], [t3]]),
+            h: t53,
+            grad_m: ::nmm_runtime::nalgebra::SVector::from([
+                (t50 * (t36 - c_2 * (t43 * t54)) - t46 * (t36 + c_2 * (t44 * t55))
+                    + c_2 * (t48 * (t38 + (t44 * t54 + t43 * t55)))) * t56 * t57,
+                t57
+                    * (t56
+                        * (t50 * (t35 + c_2 * (t22 * t25) - c_2 * (t43 * t58))
+                            - t46 * (t35 + c_2 * (t23 * t24) + c_2 * (t44 * t59))
+                            + c_2
+                                * (t48
+                                    * (t37 + (t23 * t25 - t22 * t24)
+                                        + (t44 * t58 + t43 * t59))))),
+            ]),
+            grad_p: ::nmm_runtime::nalgebra::SVector::from([
+                zero,
+                zero,
+                t57
+                    * (t56
+                        * (t50 * (t36 - t60) + t46 * (t60 - t36)
+                            - c_2 * (t48 * (t45 - t49 - t38)))),
+            ]),
+            grad_phi: ::nmm_runtime::nalgebra::SVector::from([
+                t57
+                    * (t56
+                        * (c_2 * (t46 * (t44 * t64)) - c_2 * (t50 * (t43 * t63))
+                            - c_2 * (t48 * (t43 * t64 - t44 * t63)))),
+            ]),
+        }
+    }
     /// Fused: f, J_m, J_p G_p, the steering block of A and b in one pass, for law (10).
     ///
     /// Operation count after CSE: 115 ops: 41 add, 65 mul, 1 div, 4 neg, 4 sin_cos.
@@ -738,6 +1062,9 @@ pub mod car_2r {
         fn h(&self, q: &::nmm_runtime::nalgebra::SVector<T, NQ>) -> T {
             h(q, &self.params)
         }
+        fn limits(&self) -> ::nmm_runtime::Limits<T, NM, MP, NPHI> {
+            self.limits
+        }
         #[inline(always)]
         fn velocity_terms(
             &self,
@@ -751,6 +1078,13 @@ pub mod car_2r {
             q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         ) -> ::nmm_runtime::GradientTerms<T, NT, NM, NP, NPHI, MP> {
             gradient_terms(q, &self.params)
+        }
+        #[inline(always)]
+        fn bounded_gradient_terms(
+            &self,
+            q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        ) -> ::nmm_runtime::GradientTerms<T, NT, NM, NP, NPHI, MP> {
+            bounded_gradient_terms(q, &self.params)
         }
         #[inline(always)]
         fn acceleration_terms(

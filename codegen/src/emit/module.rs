@@ -17,6 +17,7 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
     let config = names(&mut robot.configuration().map(|t| t.name.as_str()));
     let (nm, np, nphi) = (d.nm, d.np, d.nphi);
     let grad = |range: std::ops::Range<usize>| Value::Vector(o.grad_h[range].to_vec());
+    let grad_bounded = |range: std::ops::Range<usize>| Value::Vector(o.grad_h_bounded[range].to_vec());
     let rt = quote!(::nmm_runtime);
     let (q, um, up) = (Arg::Q, Arg::ArmInputs, Arg::DriveInputs);
     let velocity_fields = || {
@@ -33,6 +34,14 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
         ("grad_m", grad(0..nm)),
         ("grad_p", grad(nm..nm + np)),
         ("grad_phi", grad(nm + np..nm + np + nphi)),
+    ]);
+    let mut bounded_fields = velocity_fields();
+    bounded_fields.extend([
+        ("gp", Value::Matrix(o.gp.clone())),
+        ("h", Value::Scalar(o.h_bounded)),
+        ("grad_m", grad_bounded(0..nm)),
+        ("grad_p", grad_bounded(nm..nm + np)),
+        ("grad_phi", grad_bounded(nm + np..nm + np + nphi)),
     ]);
     let mut acceleration_fields = velocity_fields();
     acceleration_fields.extend([("a_phi", Value::Matrix(o.a_phi.clone())), ("b", Value::Vector(o.b.clone()))]);
@@ -103,6 +112,20 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
             Value::Vector(o.grad_h.clone()),
         ),
         f(
+            "h_bounded",
+            "Bounded manipulability H̃ = sqrt(det J̃ J̃ᵀ), J̃ = (J_m  J_p G̃_p) with the columns of G_p scaled to unit length: finite where G_p has a pole; a scalar.".to_string(),
+            vec![q],
+            quote!(T),
+            Value::Scalar(o.h_bounded),
+        ),
+        f(
+            "grad_h_bounded",
+            format!("Gradient ∇_q H̃ of the bounded manipulability over ({config}), {}×1.", d.nq),
+            vec![q],
+            quote!(::nmm_runtime::nalgebra::SVector<T, NQ>),
+            Value::Vector(o.grad_h_bounded.clone()),
+        ),
+        f(
             "sketch",
             "Drawing geometry in the world plane: body (x, y, heading, length) if the base has one, each wheel's centre and heading (x, y, ψ), then the arm's joints and end effector (x, y).".to_string(),
             vec![q],
@@ -138,6 +161,13 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
             Value::Struct(quote!(#rt::GradientTerms), gradient_fields),
         ),
         f(
+            "bounded_gradient_terms",
+            "Fused: f, J_m, J_p G_p, G_p, H̃ and ∇_q H̃ (the bounded manipulability, split as q_m, p, φ) in one pass, for law (8) with the bounded measure.".to_string(),
+            vec![q],
+            quote!(#rt::GradientTerms<T, NT, NM, NP, NPHI, MP>),
+            Value::Struct(quote!(#rt::GradientTerms), bounded_fields),
+        ),
+        f(
             "acceleration_terms",
             "Fused: f, J_m, J_p G_p, the steering block of A and b in one pass, for law (10).".to_string(),
             vec![q, um, up],
@@ -145,6 +175,81 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
             Value::Struct(quote!(#rt::AccelerationTerms), acceleration_fields),
         ),
     ]
+}
+
+/// `f64` literal code for a limit, ±∞ where it is absent.
+fn bound(v: Option<f64>, negative: bool) -> TokenStream {
+    match v {
+        Some(x) => {
+            let lit = proc_macro2::Literal::f64_unsuffixed(x.abs());
+            if x < 0.0 {
+                quote!(-#lit)
+            } else {
+                quote!(#lit)
+            }
+        }
+        None if negative => quote!(::core::f64::NEG_INFINITY),
+        None => quote!(::core::f64::INFINITY),
+    }
+}
+
+/// The body of the generated `limits()`: the model file's limits, ±∞ where absent.
+fn limits_value(robot: &Robot) -> TokenStream {
+    use crate::model::limits::VarLimits;
+    let l = &robot.limits;
+    let vector = |items: &[VarLimits], len: TokenStream, pick: &dyn Fn(&VarLimits) -> TokenStream| {
+        let entries: Vec<TokenStream> = items
+            .iter()
+            .map(|v| {
+                let b = pick(v);
+                quote!(::nmm_runtime::nalgebra::convert::<f64, T>(#b))
+            })
+            .collect();
+        quote!(::nmm_runtime::nalgebra::SVector::<T, #len>::from([#(#entries),*]))
+    };
+    let (nm, mp, nphi) = (quote!(NM), quote!(MP), quote!(NPHI));
+    let fields = [
+        ("arm_min", vector(&l.arm, nm.clone(), &|v| bound(v.min, true))),
+        ("arm_max", vector(&l.arm, nm.clone(), &|v| bound(v.max, false))),
+        ("arm_velocity", vector(&l.arm, nm.clone(), &|v| bound(v.velocity, false))),
+        ("arm_acceleration", vector(&l.arm, nm, &|v| bound(v.acceleration, false))),
+        ("drive_velocity", vector(&l.drive, mp.clone(), &|v| bound(v.velocity, false))),
+        ("drive_acceleration", vector(&l.drive, mp, &|v| bound(v.acceleration, false))),
+        ("steering_min", vector(&l.steering, nphi.clone(), &|v| bound(v.min, true))),
+        ("steering_max", vector(&l.steering, nphi.clone(), &|v| bound(v.max, false))),
+        ("steering_rate", vector(&l.steering, nphi, &|v| bound(v.velocity, false))),
+    ];
+    let fields = fields.iter().map(|(n, v)| {
+        let n = ident(n);
+        quote!(#n: #v)
+    });
+    quote!(::nmm_runtime::Limits { #(#fields),* })
+}
+
+/// Doc lines of `limits()`: a table of the model file's limits.
+fn limits_doc(robot: &Robot) -> Vec<String> {
+    let fmt = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x}"));
+    let range = |v: &crate::model::limits::VarLimits| match (v.min, v.max) {
+        (Some(a), Some(b)) => format!("[{a}, {b}]"),
+        _ => "—".to_string(),
+    };
+    let mut out = vec![
+        " The model file's limits (SI units; — is unlimited), the default of [`Model::limits`].".to_string(),
+        String::new(),
+        " | variable | range | speed | acceleration |".to_string(),
+        " |---|---|---|---|".to_string(),
+    ];
+    let l = &robot.limits;
+    for (v, lim) in robot.arm.iter().zip(&l.arm) {
+        out.push(format!(" | {} | {} | {} | {} |", v.name, range(lim), fmt(lim.velocity), fmt(lim.acceleration)));
+    }
+    for (v, lim) in robot.drive_inputs.iter().zip(&l.drive) {
+        out.push(format!(" | {} | — | {} | {} |", v.name, fmt(lim.velocity), fmt(lim.acceleration)));
+    }
+    for (v, lim) in robot.steering.iter().zip(&l.steering) {
+        out.push(format!(" | {} | {} | {} | — |", v.name, range(lim), fmt(lim.velocity)));
+    }
+    out
 }
 
 /// Generated module of one model, and the operation count of each function.
@@ -222,7 +327,10 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
         robot.task_kind,
         robot.file,
     );
-    let model_doc = format!(" `{}` with its parameters; implements [`nmm_runtime::Kinematics`].", robot.name);
+    let model_doc =
+        format!(" `{}` with its parameters and limits; implements [`nmm_runtime::Kinematics`].", robot.name);
+    let limits_body = limits_value(robot);
+    let limits_doc = limits_doc(robot);
     let rt = quote!(::nmm_runtime);
     let na = quote!(::nmm_runtime::nalgebra);
 
@@ -283,16 +391,23 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
                 }
             }
 
+            #(#[doc = #limits_doc])*
+            pub fn limits<T: #na::RealField + Copy>() -> #rt::Limits<T, NM, MP, NPHI> {
+                #limits_body
+            }
+
             #[doc = #model_doc]
             #[derive(Clone, Copy, Debug, PartialEq)]
-            pub struct Model<T> {
+            pub struct Model<T: #na::RealField + Copy> {
                 /// The parameter values the model is evaluated with.
                 pub params: Params<T>,
+                /// The ranges and bounds the limited laws and a limited simulation respect.
+                pub limits: #rt::Limits<T, NM, MP, NPHI>,
             }
 
             impl<T: #na::RealField + Copy> Default for Model<T> {
                 fn default() -> Self {
-                    Model { params: Params::default() }
+                    Model { params: Params::default(), limits: limits() }
                 }
             }
 
@@ -311,6 +426,9 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
                 fn h(&self, q: &#na::SVector<T, NQ>) -> T {
                     h(q, &self.params)
                 }
+                fn limits(&self) -> #rt::Limits<T, NM, MP, NPHI> {
+                    self.limits
+                }
                 #[inline(always)]
                 fn velocity_terms(&self, q: &#na::SVector<T, NQ>) -> #rt::VelocityTerms<T, NT, NM, MP> {
                     velocity_terms(q, &self.params)
@@ -318,6 +436,10 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
                 #[inline(always)]
                 fn gradient_terms(&self, q: &#na::SVector<T, NQ>) -> #rt::GradientTerms<T, NT, NM, NP, NPHI, MP> {
                     gradient_terms(q, &self.params)
+                }
+                #[inline(always)]
+                fn bounded_gradient_terms(&self, q: &#na::SVector<T, NQ>) -> #rt::GradientTerms<T, NT, NM, NP, NPHI, MP> {
+                    bounded_gradient_terms(q, &self.params)
                 }
                 #[inline(always)]
                 fn acceleration_terms(

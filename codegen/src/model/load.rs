@@ -46,7 +46,7 @@ pub(super) struct Frame {
     pub heading: Id,
 }
 
-pub(super) struct Loader<'a> {
+pub(crate) struct Loader<'a> {
     pub file: &'a str,
     pub graph: Graph,
     names: HashMap<String, (Id, Role)>,
@@ -67,7 +67,7 @@ pub(super) struct Loader<'a> {
 pub fn load(file: &str, text: &str) -> Result<Robot> {
     let doc: Value = super::json::parse_document(file, text)?;
     let root = Cursor::root(file, &doc);
-    root.only(&["name", "description", "parameters", "base", "arm", "task"])?;
+    root.only(&["name", "description", "parameters", "base", "arm", "task", "limits"])?;
     let name = root.field("name", identifier)?;
     let description = root.optional("description", |c| c.str().map(str::to_string))?.unwrap_or_default();
 
@@ -91,6 +91,10 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
     let (base_kind, frame, gp_columns) = root.field("base", |c| l.base(c))?;
     let end_effector = root.field("arm", |c| l.arm_geometry(c, frame.as_ref()))?;
     let (task_kind, task) = root.field("task", |c| l.task(c, end_effector.as_ref()))?;
+    let limits = match root.optional("limits", |c| l.limits(c))? {
+        Some(limits) => limits,
+        None => l.limits_none(),
+    };
 
     Ok(Robot {
         name,
@@ -111,6 +115,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         task,
         sketch: l.sketch,
         wheels: l.wheels,
+        limits,
     })
 }
 

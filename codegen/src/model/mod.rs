@@ -3,6 +3,7 @@
 mod arm;
 mod base;
 pub mod json;
+pub mod limits;
 pub mod load;
 pub mod robot;
 mod task;

@@ -116,6 +116,8 @@ pub struct Robot {
     pub sketch: Sketch,
     /// The wheels of a built-in base (empty for custom bases).
     pub wheels: Vec<Wheel>,
+    /// Ranges and bounds of the inputs (`limits` in the model file).
+    pub limits: super::limits::Limits,
 }
 
 impl Robot {
