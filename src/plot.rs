@@ -53,13 +53,61 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// One panel of time series: `(label, values)` against `t`.
+/// A time interval to shade, and why: the pseudoinverse filter engaged, or an input was held
+/// at its bound (by the law or the actuators).
+#[derive(Clone, Copy)]
+struct Event {
+    from: f64,
+    to: f64,
+    color: RGBColor,
+}
+
+const FILTERED: RGBColor = RGBColor(255, 200, 120);
+const SATURATED: RGBColor = RGBColor(190, 170, 230);
+
+/// Intervals where `active(row)` holds, as shaded events.
+fn intervals(t: &[f64], active: &[bool], color: RGBColor) -> Vec<Event> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (k, &on) in active.iter().enumerate() {
+        match (on, start) {
+            (true, None) => start = Some(t[k]),
+            (false, Some(s)) => {
+                out.push(Event { from: s, to: t[k], color });
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let (Some(s), Some(&end)) = (start, t.last()) {
+        out.push(Event { from: s, to: end, color });
+    }
+    out
+}
+
+/// The filter and saturation events of a log.
+fn events(log: &Log) -> Vec<Event> {
+    let t = log.column("t").unwrap_or_default();
+    let flag = |name: &str| log.column(name).map(|v| v.iter().map(|x| *x > 0.5).collect::<Vec<_>>());
+    let mut out = Vec::new();
+    if let Some(f) = flag("filtered") {
+        out.extend(intervals(&t, &f, FILTERED));
+    }
+    let sat = flag("saturated").unwrap_or_else(|| vec![false; t.len()]);
+    let clamped = flag("clamped").unwrap_or_else(|| vec![false; t.len()]);
+    let either: Vec<bool> = sat.iter().zip(&clamped).map(|(a, b)| *a || *b).collect();
+    out.extend(intervals(&t, &either, SATURATED));
+    out
+}
+
+/// One panel of time series: `(label, values)` against `t`, with `events` shaded behind.
 fn time_panel(
     area: &DrawingArea<BitMapBackend<'_>, Shift>,
     title: &str,
     y_label: &str,
     t: &[f64],
     series: &[(String, Vec<f64>)],
+    events: &[Event],
 ) -> Result<(), String> {
     let (y0, y1) = range(series.iter().flat_map(|(_, v)| v.iter().copied()));
     let t_end = t.last().copied().unwrap_or(1.0);
@@ -71,6 +119,21 @@ fn time_panel(
         .build_cartesian_2d(0.0..t_end, y0..y1)
         .map_err(err)?;
     chart.configure_mesh().x_desc("t [s]").y_desc(y_label).label_style(("sans-serif", 14)).draw().map_err(err)?;
+    for e in events {
+        chart
+            .draw_series(std::iter::once(Rectangle::new([(e.from, y0), (e.to, y1)], e.color.mix(0.35).filled())))
+            .map_err(err)?;
+    }
+    let shown = |c: RGBColor| events.iter().any(|e| e.color == c);
+    for (c, label) in [(FILTERED, "filter active"), (SATURATED, "input at a bound")] {
+        if shown(c) {
+            chart
+                .draw_series(std::iter::once(Rectangle::new([(0.0, y0), (0.0, y0)], c.mix(0.35).filled())))
+                .map_err(err)?
+                .label(label)
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], c.mix(0.6).filled()));
+        }
+    }
     for (i, (label, values)) in series.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];
         // Every 10th sample is plenty for a 30 s run at 1 kHz and keeps the files small.
@@ -107,10 +170,11 @@ fn errors(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), 
     // Built-in orientation coordinates are angles; custom tasks are labelled by the user.
     let angles = entry.task().iter().any(|n| ["heading_ee", "yaw_ee", "pitch_ee", "roll_ee"].contains(n));
     let unit = if angles { "[m], [rad]" } else { "[m]" };
-    time_panel(&left, &format!("{title}: task errors"), unit, &t, &columns(log, &names))?;
+    let ev = events(log);
+    time_panel(&left, &format!("{title}: task errors"), unit, &t, &columns(log, &names), &ev)?;
     let measure = if log.column("sqrt_det_aat").is_some() { "sqrt_det_aat" } else { "H" };
     let label = if measure == "H" { "manipulability H" } else { "sqrt(det A Aᵀ)" };
-    time_panel(&right, &format!("{title}: {label}"), "", &t, &columns(log, &[measure.to_string()]))?;
+    time_panel(&right, &format!("{title}: {label}"), "", &t, &columns(log, &[measure.to_string()]), &ev)?;
     root.present().map_err(err)
 }
 
@@ -123,8 +187,9 @@ fn inputs(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), 
     let inputs = entry.inputs();
     let (arm, base) = inputs.split_at(entry.dims().nm);
     let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
-    time_panel(&top, &format!("{title}: arm inputs"), "[rad/s]", &t, &columns(log, &names(arm)))?;
-    time_panel(&bottom, &format!("{title}: base inputs"), "[m/s], [rad/s]", &t, &columns(log, &names(base)))?;
+    let ev = events(log);
+    time_panel(&top, &format!("{title}: arm inputs"), "[rad/s]", &t, &columns(log, &names(arm)), &ev)?;
+    time_panel(&bottom, &format!("{title}: base inputs"), "[m/s], [rad/s]", &t, &columns(log, &names(base)), &ev)?;
     root.present().map_err(err)
 }
 
