@@ -128,7 +128,12 @@ fn random_model(rng: &mut Rng, index: usize) -> (String, String) {
             .map(|s| s.to_string())
             .collect();
     taken.extend(["omega_1", "omega_2", "omega_phi", "v_l", "v_r"].map(String::from));
-    let model_name = format!("{}_{index}", pick(rng, NAMES)).replace("__", "_").replace("c_", "cc_");
+    // The first two take names that once collided with the include file and its folder.
+    let model_name = match index {
+        0 => "models".to_string(),
+        1 => "nmm_models".to_string(),
+        _ => format!("{}_{index}", pick(rng, NAMES)).replace("__", "_").replace("c_", "cc_"),
+    };
     let params: Vec<(String, f64)> =
         names(rng, 4, &mut taken).into_iter().map(|n| (n, (rng.uniform(0.2, 0.9) * 1000.0).round() / 1000.0)).collect();
     let spatial_arm = rng.uniform(0.0, 1.0) < 0.5;
@@ -325,7 +330,7 @@ fn random_models_compile_warning_free_and_compute_what_the_interpreter_computes(
     std::fs::write(
         scratch.join("Cargo.toml"),
         format!(
-            "[package]\nname = \"nmm_scratch\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n[dependencies]\nnmm-runtime = {{ path = {:?}, features = [\"std\"] }}\n\n[workspace]\n",
+            "[package]\nname = \"nmm_scratch\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n[dependencies]\nnmm-runtime = {{ path = {:?}, features = [\"std\"] }}\n\n# A feature of its own called `std`, which once broke the generated registry.\n[features]\ndefault = [\"std\"]\nstd = []\n\n[workspace]\n",
             runtime.display()
         ),
     )
@@ -343,6 +348,15 @@ fn random_models_compile_warning_free_and_compute_what_the_interpreter_computes(
     std::fs::write(scratch.join("src/bin/eval.rs"), main_rs(&models)).unwrap();
 
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
+    // Users run clippy on their crates: the generated code must pass it, warnings denied.
+    let lint = Command::new(&cargo)
+        .args(["clippy", "--quiet", "--lib", "--", "-D", "warnings"])
+        .current_dir(&scratch)
+        .env("CARGO_TARGET_DIR", root.join("target/scratch/target"))
+        .env_remove("CARGO_ENCODED_RUSTFLAGS")
+        .output()
+        .unwrap();
+    assert!(lint.status.success(), "clippy refuses the generated code:\n{}", String::from_utf8_lossy(&lint.stderr));
     let output = Command::new(&cargo)
         .args(["run", "--quiet", "--bin", "eval"])
         .current_dir(&scratch)

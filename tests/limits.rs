@@ -146,3 +146,14 @@ fn the_bounded_measure_is_finite_at_the_pole_of_a_rear_drive_car() {
         }
     }
 }
+
+#[test]
+fn in_f32_the_limited_runs_reach_the_same_conclusions() {
+    for name in ["car_2r_rear", "cycab_3r", "justin_7dof"] {
+        let s = scenario(&format!("scenarios/{name}_law8_bounded.json"));
+        let e = find(name).unwrap();
+        let b = summarize(&nmm::sim::run(e, &s, Scalar::F32).unwrap(), e.inputs, e.dims.nm, e.dims.mp);
+        assert!(b.tracking_lost.is_none() && b.final_error < 1e-3 && b.failed_steps == 0, "{name} in f32: {b:?}");
+        assert!(b.max_steering_rate <= 2.0 * (1.0 + 1e-6), "{name} in f32: steering rate {}", b.max_steering_rate);
+    }
+}

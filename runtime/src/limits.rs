@@ -73,6 +73,12 @@ impl<T: RealField + Copy> Saturation<T> {
     }
 }
 
+/// max(`absolute`, `relative` × the scalar's machine epsilon).
+fn precision<T: RealField + Copy>(absolute: f64, relative: f64) -> T {
+    let e: T = nalgebra::convert(relative);
+    (T::default_epsilon() * e).max(nalgebra::convert(absolute))
+}
+
 fn inf<T: RealField + Copy>() -> T {
     nalgebra::convert(f64::INFINITY)
 }
@@ -374,8 +380,9 @@ fn sns<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, c
     optimal: bool,
 ) -> Saturated<T, NM, MP, NPHI> {
     let n = NM + MP + NPHI;
-    let eps: T = nalgebra::convert(1e-12);
-    let tol: T = nalgebra::convert(1e-9);
+    // Thresholds relative to the scalar's precision: f64's, or f32's on a microcontroller.
+    let eps: T = precision::<T>(1e-12, 10.0);
+    let tol: T = precision::<T>(1e-9, 1e3);
     // The command for a set of held inputs (mask, values) and scale s, as b + s a.
     let solve = |mask: u64, held: &Inputs<T, NM, MP, NPHI>| {
         let free = map.without(mask);
@@ -495,7 +502,7 @@ pub fn largest_scale<T: RealField + Copy, const NT: usize, const NM: usize, cons
     if NT > LP_MAX_ROWS || n > LP_MAX_INPUTS {
         return None;
     }
-    let eps: T = nalgebra::convert(1e-11);
+    let eps: T = precision::<T>(1e-11, 100.0);
     let cols = n + 1 + NT;
     let column = |j: usize, i: usize| -> T {
         if j < NM {

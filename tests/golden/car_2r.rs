@@ -8,7 +8,9 @@
     clippy::approx_constant,
     clippy::excessive_precision,
     clippy::too_many_arguments,
-    clippy::many_single_char_names
+    clippy::many_single_char_names,
+    clippy::module_inception,
+    clippy::let_and_return
 )]
 pub mod car_2r {
     /// Model name.

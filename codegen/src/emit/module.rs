@@ -188,8 +188,8 @@ fn bound(v: Option<f64>, negative: bool) -> TokenStream {
                 quote!(#lit)
             }
         }
-        None if negative => quote!(::core::f64::NEG_INFINITY),
-        None => quote!(::core::f64::INFINITY),
+        None if negative => quote!(f64::NEG_INFINITY),
+        None => quote!(f64::INFINITY),
     }
 }
 
@@ -339,7 +339,7 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
         #[doc = ""]
         #[doc = #layout]
         #[deny(warnings, missing_docs)]
-        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::too_many_arguments, clippy::many_single_char_names)]
+        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::too_many_arguments, clippy::many_single_char_names, clippy::module_inception, clippy::let_and_return)]
         pub mod #name {
             /// Model name.
             pub const NAME: &str = #name_str;
