@@ -572,7 +572,14 @@ impl Ctx<'_> {
                             "bounded_gradient_terms" => "bounded_gradient_terms",
                             _ => "acceleration_terms",
                         };
-                        self.compare(object, got, &want, &p, 1e-12)?;
+                        // H and ∇H may be built at the pose in the fused function and at p = 0
+                        // in the standalone one (the same values, rounded differently).
+                        let tol = if matches!(*field, "h" | "grad_h" | "h_bounded" | "grad_h_bounded") {
+                            1e-9
+                        } else {
+                            1e-12
+                        };
+                        self.compare(object, got, &want, &p, tol)?;
                     }
                 }
                 Check::Rolling => self.rolling(&p)?,

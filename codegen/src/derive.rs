@@ -9,6 +9,8 @@
 use std::collections::HashMap;
 
 use crate::expr::diff::{directional, gradient, partial};
+use crate::expr::eval::eval;
+use crate::expr::subst::substitute;
 use crate::expr::{Func, Graph, Id, Node, Sym};
 use crate::model::{Robot, WheelAngle};
 
@@ -69,6 +71,11 @@ pub struct Objects {
     pub h_bounded: Id,
     /// ∇_q H̃, ν_q.
     pub grad_h_bounded: Vec<Id>,
+    /// H and ∇H as the fused `gradient_terms` computes them: at the pose or at p = 0,
+    /// whichever shares more with f, J_m, J_p G_p and G_p there (the same values).
+    pub fused_h: (Id, Vec<Id>),
+    /// H̃ and ∇H̃ as the fused `bounded_gradient_terms` computes them.
+    pub fused_h_bounded: (Id, Vec<Id>),
     /// Each wheel's orientation w.r.t. the body axis, over q and u_p (built-in bases).
     pub wheel_angles: Vec<Id>,
     /// Each wheel's rolling speed along its orientation, over q and u_p.
@@ -189,7 +196,43 @@ pub fn derive(robot: &mut Robot) -> Objects {
     let b = directional(g, &v, &seeds);
 
     let syms: Vec<Sym> = config.iter().map(|&q| sym_of(g, q)).collect();
-    let (h, grad_h) = manipulability(g, &jbar, &syms);
+    // A rigid motion of the whole robot leaves the manipulability unchanged for the built-in
+    // tasks (J̄ turns with the base): then H is built at the pose p = 0, where the base's
+    // trigonometry folds away and ∂H/∂p is exactly zero. Whether it holds (a custom task
+    // may not) is checked numerically at random configurations.
+    let pose_syms: Vec<Sym> = pose.iter().map(|&p| sym_of(g, p)).collect();
+    let at_origin: HashMap<Sym, Id> = pose_syms.iter().map(|&s| (s, g.zero())).collect();
+    let params: Vec<f64> = robot.params.iter().map(|p| p.value).collect();
+    let pose_free = |g: &mut Graph, m: &Mat| {
+        let data = substitute(g, &m.data, &at_origin);
+        Mat { rows: m.rows, cols: m.cols, data }
+    };
+    // The fused function computes J̄ at the pose anyway: there H at the pose may share more.
+    let mut shared: Vec<Id> = f.iter().chain(&jm.data).chain(&jpgp.data).chain(&gp.data).copied().collect();
+    let smaller = |g: &Graph, shared: &[Id], a: (Id, Vec<Id>), b: (Id, Vec<Id>)| {
+        let size = |x: &(Id, Vec<Id>)| {
+            let mut all = shared.to_vec();
+            all.push(x.0);
+            all.extend(&x.1);
+            g.cone(&all).len()
+        };
+        if size(&b) < size(&a) {
+            b
+        } else {
+            a
+        }
+    };
+    let ((h, grad_h), fused_h) = {
+        let at_pose = manipulability(g, &jbar, &syms);
+        let jbar0 = pose_free(g, &jbar);
+        let origin = manipulability(g, &jbar0, &syms);
+        if invariant(g, at_pose.0, origin.0, &params) {
+            let fused = smaller(g, &shared, origin.clone(), at_pose);
+            (origin, fused)
+        } else {
+            (at_pose.clone(), at_pose)
+        }
+    };
     // G_p with unit columns: the base's motion per unit of its own speed, finite everywhere.
     let unit_gp = Mat::from_fn(gp.rows, gp.cols, |_, _| g.zero());
     let mut unit_gp = unit_gp;
@@ -206,7 +249,18 @@ pub fn derive(robot: &mut Robot) -> Objects {
     }
     let jp_unit = product(g, &jp, &unit_gp);
     let jbar_unit = hcat(&[&jm, &jp_unit]);
-    let (h_bounded, grad_h_bounded) = manipulability(g, &jbar_unit, &syms);
+    let ((h_bounded, grad_h_bounded), fused_h_bounded) = {
+        let at_pose = manipulability(g, &jbar_unit, &syms);
+        let unit0 = pose_free(g, &jbar_unit);
+        let origin = manipulability(g, &unit0, &syms);
+        if invariant(g, at_pose.0, origin.0, &params) {
+            shared.extend(&jp_unit.data);
+            let fused = smaller(g, &shared, origin.clone(), at_pose);
+            (origin, fused)
+        } else {
+            (at_pose.clone(), at_pose)
+        }
+    };
 
     let (wheel_angles, wheel_speeds) = robot.wheels.iter().map(|w| wheel_commands(g, w, &u_p)).unzip();
 
@@ -225,9 +279,34 @@ pub fn derive(robot: &mut Robot) -> Objects {
         grad_h,
         h_bounded,
         grad_h_bounded,
+        fused_h,
+        fused_h_bounded,
         wheel_angles,
         wheel_speeds,
     }
+}
+
+/// Whether `a` and `b` agree (to 1e-9 relative) at 32 pseudo-random configurations, inputs
+/// and the model's parameter values: the numerical test that the pose can be dropped from H.
+fn invariant(g: &Graph, a: Id, b: Id, params: &[f64]) -> bool {
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = move || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((state >> 11) as f64 / (1u64 << 53) as f64) * 6.0 - 3.0
+    };
+    (0..32).all(|_| {
+        let values: Vec<f64> = (0..64).map(|_| next()).collect();
+        let env = |s: Sym| match g.symbol(s).kind {
+            crate::expr::SymKind::Param(i) => params[i],
+            crate::expr::SymKind::Config(i)
+            | crate::expr::SymKind::ArmInput(i)
+            | crate::expr::SymKind::DriveInput(i)
+            | crate::expr::SymKind::SteerInput(i) => values[i % 64],
+        };
+        let v = eval(g, &[a, b], &env);
+        // NaN where the configuration leaves a model's domain: equal if both are.
+        (v[0] - v[1]).abs() <= 1e-9 * v[1].abs().max(1.0) || (v[0].is_nan() && v[1].is_nan())
+    })
 }
 
 /// sqrt(|det M Mᵀ|) and its gradient over `syms`.

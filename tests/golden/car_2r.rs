@@ -386,51 +386,43 @@ pub mod car_2r {
     }
     /// Manipulability H = sqrt(det J̄ J̄ᵀ), a scalar.
     ///
-    /// Operation count after CSE: 55 ops: 19 add, 29 mul, 1 div, 0 neg, 1 abs, 4 sin_cos, 1 sqrt.
+    /// Operation count after CSE: 35 ops: 12 add, 17 mul, 1 div, 0 neg, 1 abs, 3 sin_cos, 1 sqrt.
     #[inline]
     pub fn h<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
     ) -> T {
-        let [theta1, theta2, _, _, theta, phi] = q.data.0[0];
+        let [theta1, theta2, _, _, _, phi] = q.data.0[0];
         let l = params.l;
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
         let (t0, t1) = phi.sin_cos();
         let t2 = t0 / l;
-        let (t3, t4) = theta.sin_cos();
-        let (t5, t6) = theta1.sin_cos();
-        let t7 = theta1 + theta2;
-        let (t8, t9) = t7.sin_cos();
-        let t10 = l2 * t9;
-        let t11 = l2 * t8;
-        let t12 = l1 * t5 + t11;
-        let t13 = t3 * t12;
-        let t14 = t4 * t12;
-        let t15 = l1 * t6 + t10;
-        let t16 = d + t15;
-        let t17 = t14 + t3 * t15;
-        let t18 = t4 * t15 - t13;
-        let t19 = t3 * t10 + t4 * t11;
-        let t20 = t4 * t10 - t3 * t11;
-        let t21 = t1 * t4 - t2 * (t14 + t3 * t16);
-        let t22 = t1 * t3 + t2 * (t4 * t16 - t13);
-        let t23 = t21 * t22 - (t17 * t18 + t19 * t20);
-        ((t17 * t17 + t19 * t19 + t21 * t21) * (t18 * t18 + t20 * t20 + t22 * t22)
-            - t23 * t23)
+        let (t3, t4) = theta1.sin_cos();
+        let t5 = theta1 + theta2;
+        let (t6, t7) = t5.sin_cos();
+        let t8 = l2 * t7;
+        let t9 = l2 * t6;
+        let t10 = l1 * t3 + t9;
+        let t11 = l1 * t4 + t8;
+        let t12 = t1 - t2 * t10;
+        let t13 = t2 * (d + t11);
+        let t14 = t12 * t13 - (t10 * t11 + t8 * t9);
+        ((t10 * t10 + t9 * t9 + t12 * t12) * (t11 * t11 + t8 * t8 + t13 * t13)
+            - t14 * t14)
             .abs()
             .sqrt()
     }
     /// Gradient ∇_q H over (theta1, theta2, x, y, theta, phi), 6×1.
     ///
-    /// Operation count after CSE: 149 ops: 50 add, 90 mul, 3 div, 0 neg, 1 abs, 4 sin_cos, 1 sqrt.
+    /// Operation count after CSE: 96 ops: 27 add, 61 mul, 3 div, 0 neg, 1 abs, 3 sin_cos, 1 sqrt.
     #[inline]
     pub fn grad_h<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
     ) -> ::nmm_runtime::nalgebra::SVector<T, NQ> {
-        let [theta1, theta2, _, _, theta, phi] = q.data.0[0];
+        let [theta1, theta2, _, _, _, phi] = q.data.0[0];
         let l = params.l;
         let d = params.d;
         let l1 = params.l1;
@@ -441,127 +433,81 @@ pub mod car_2r {
         let (t0, t1) = phi.sin_cos();
         let t2 = T::one() / l;
         let t3 = t0 * t2;
-        let (t4, t5) = theta.sin_cos();
-        let (t6, t7) = theta1.sin_cos();
-        let t8 = theta1 + theta2;
-        let (t9, t10) = t8.sin_cos();
-        let t11 = l2 * t10;
-        let t12 = l2 * t9;
-        let t13 = l1 * t6 + t12;
-        let t14 = t4 * t13;
-        let t15 = t5 * t13;
-        let t16 = l1 * t7 + t11;
-        let t17 = d + t16;
-        let t18 = t5 * t17 - t14;
-        let t19 = t15 + t4 * t17;
-        let t20 = t15 + t4 * t16;
-        let t21 = t5 * t16 - t14;
-        let t22 = t4 * t11 + t5 * t12;
-        let t23 = t5 * t11 - t4 * t12;
-        let t24 = t1 * t5 - t3 * t19;
-        let t25 = t1 * t4 + t3 * t18;
-        let t26 = t1 * t2;
-        let t27 = t0 * t5 + t19 * t26;
-        let t28 = t18 * t26 - t0 * t4;
-        let t29 = t20 * t20;
-        let t30 = t22 * t22;
-        let t31 = t24 * t24;
-        let t32 = t29 + t30 + t31;
-        let t33 = t20 * t21;
-        let t34 = t22 * t23;
-        let t35 = t24 * t25;
-        let t36 = t35 - (t33 + t34);
-        let t37 = t21 * t21;
-        let t38 = t23 * t23;
-        let t39 = t25 * t25;
-        let t40 = t37 + t38 + t39;
-        let t41 = t32 * t40 - t36 * t36;
-        let t42 = t41.abs();
-        let t43 = t3 * t21;
-        let t44 = t3 * t20;
-        let t45 = c_2 * t34;
-        let t46 = c_2 * t33 + t45;
-        let t47 = t38 - t30;
-        let t48 = t37 - t29 + t47;
-        let t49 = t41 / t42;
-        let t50 = c_0_5 / t42.sqrt();
-        let t51 = t3 * t23;
-        let t52 = t3 * t22;
-        let t53 = c_2 * t35;
+        let (t4, t5) = theta1.sin_cos();
+        let t6 = theta1 + theta2;
+        let (t7, t8) = t6.sin_cos();
+        let t9 = l2 * t8;
+        let t10 = l2 * t7;
+        let t11 = l1 * t4 + t10;
+        let t12 = l1 * t5 + t9;
+        let t13 = d + t12;
+        let t14 = t1 - t3 * t11;
+        let t15 = t3 * t13;
+        let t16 = t11 * t11 + t10 * t10 + t14 * t14;
+        let t17 = t14 * t15 - (t11 * t12 + t9 * t10);
+        let t18 = t12 * t12 + t9 * t9 + t15 * t15;
+        let t19 = t16 * t18 - t17 * t17;
+        let t20 = t19.abs();
+        let t21 = t19 / t20 * (c_0_5 / t20.sqrt());
+        let t22 = t17 * t21;
+        let t23 = t18 * t21;
+        let t24 = t16 * t21;
+        let t25 = c_2 * (t15 * t24) - c_2 * (t14 * t22);
+        let t26 = c_2 * (t14 * t23) - c_2 * (t15 * t22);
+        let t27 = c_2 * (t12 * t22) + c_2 * (t11 * t23) - t3 * t26;
+        let t28 = c_2 * (t12 * t24) + c_2 * (t11 * t22) + t3 * t25;
+        let t29 = t8 * (l2 * (c_2 * (t9 * t22) + c_2 * (t10 * t23) + t27))
+            - t7 * (l2 * (c_2 * (t9 * t24) + c_2 * (t10 * t22) + t28));
         ::nmm_runtime::nalgebra::SVector::from([
-            (t40 * (t46 - c_2 * (t24 * t43)) - t32 * (t46 + c_2 * (t25 * t44))
-                + c_2 * (t36 * (t48 + (t25 * t43 + t24 * t44)))) * t49 * t50,
-            t50
-                * (t49
-                    * (t40 * (t45 + c_2 * (t20 * t23) - c_2 * (t24 * t51))
-                        - t32 * (t45 + c_2 * (t21 * t22) + c_2 * (t25 * t52))
-                        + c_2
-                            * (t36
-                                * (t47 + (t21 * t23 - t20 * t22)
-                                    + (t25 * t51 + t24 * t52))))),
+            t29 + t5 * (l1 * t27) - t4 * (l1 * t28),
+            t29,
             zero,
             zero,
-            t50
-                * (t49
-                    * (t40 * (t46 - t53) + t32 * (t53 - t46)
-                        - c_2 * (t36 * (t31 - t39 - t48)))),
-            t50
-                * (t49
-                    * (c_2 * (t32 * (t25 * t28)) - c_2 * (t40 * (t24 * t27))
-                        - c_2 * (t36 * (t24 * t28 - t25 * t27)))),
+            zero,
+            t1 * (t2 * (t13 * t25 - t11 * t26)) - t0 * t26,
         ])
     }
     /// Bounded manipulability H̃ = sqrt(det J̃ J̃ᵀ), J̃ = (J_m  J_p G̃_p) with the columns of G_p scaled to unit length: finite where G_p has a pole; a scalar.
     ///
-    /// Operation count after CSE: 64 ops: 21 add, 32 mul, 4 div, 0 neg, 1 abs, 4 sin_cos, 2 sqrt.
+    /// Operation count after CSE: 41 ops: 13 add, 19 mul, 3 div, 0 neg, 1 abs, 3 sin_cos, 2 sqrt.
     #[inline]
     pub fn h_bounded<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
     ) -> T {
-        let [theta1, theta2, _, _, theta, phi] = q.data.0[0];
+        let [theta1, theta2, _, _, _, phi] = q.data.0[0];
         let l = params.l;
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
         let (t0, t1) = phi.sin_cos();
         let t2 = t0 / l;
-        let (t3, t4) = theta.sin_cos();
-        let t5 = t1 * t4;
-        let t6 = t1 * t3;
-        let (t7, t8) = theta1.sin_cos();
-        let t9 = theta1 + theta2;
-        let (t10, t11) = t9.sin_cos();
-        let t12 = l2 * t11;
-        let t13 = l2 * t10;
-        let t14 = l1 * t7 + t13;
-        let t15 = t3 * t14;
-        let t16 = t4 * t14;
-        let t17 = l1 * t8 + t12;
-        let t18 = d + t17;
-        let t19 = t16 + t3 * t17;
-        let t20 = t4 * t17 - t15;
-        let t21 = t3 * t12 + t4 * t13;
-        let t22 = t4 * t12 - t3 * t13;
-        let t23 = (t5 * t5 + t6 * t6 + t2 * t2).sqrt();
-        let t24 = t2 / t23;
-        let t25 = t5 / t23 - (t16 + t3 * t18) * t24;
-        let t26 = t6 / t23 + (t4 * t18 - t15) * t24;
-        let t27 = t25 * t26 - (t19 * t20 + t21 * t22);
-        ((t19 * t19 + t21 * t21 + t25 * t25) * (t20 * t20 + t22 * t22 + t26 * t26)
-            - t27 * t27)
+        let (t3, t4) = theta1.sin_cos();
+        let t5 = theta1 + theta2;
+        let (t6, t7) = t5.sin_cos();
+        let t8 = l2 * t7;
+        let t9 = l2 * t6;
+        let t10 = l1 * t3 + t9;
+        let t11 = l1 * t4 + t8;
+        let t12 = (t1 * t1 + t2 * t2).sqrt();
+        let t13 = t2 / t12;
+        let t14 = t1 / t12 - t10 * t13;
+        let t15 = (d + t11) * t13;
+        let t16 = t14 * t15 - (t10 * t11 + t8 * t9);
+        ((t10 * t10 + t9 * t9 + t14 * t14) * (t11 * t11 + t8 * t8 + t15 * t15)
+            - t16 * t16)
             .abs()
             .sqrt()
     }
     /// Gradient ∇_q H̃ of the bounded manipulability over (theta1, theta2, x, y, theta, phi), 6×1.
     ///
-    /// Operation count after CSE: 177 ops: 57 add, 103 mul, 10 div, 0 neg, 1 abs, 4 sin_cos, 2 sqrt.
+    /// Operation count after CSE: 118 ops: 31 add, 72 mul, 9 div, 0 neg, 1 abs, 3 sin_cos, 2 sqrt.
     #[inline]
     pub fn grad_h_bounded<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
     ) -> ::nmm_runtime::nalgebra::SVector<T, NQ> {
-        let [theta1, theta2, _, _, theta, phi] = q.data.0[0];
+        let [theta1, theta2, _, _, _, phi] = q.data.0[0];
         let l = params.l;
         let d = params.d;
         let l1 = params.l1;
@@ -572,85 +518,45 @@ pub mod car_2r {
         let (t0, t1) = phi.sin_cos();
         let t2 = T::one() / l;
         let t3 = t0 * t2;
-        let (t4, t5) = theta.sin_cos();
-        let t6 = t1 * t5;
-        let t7 = t1 * t4;
-        let (t8, t9) = theta1.sin_cos();
-        let t10 = theta1 + theta2;
-        let (t11, t12) = t10.sin_cos();
-        let t13 = l2 * t12;
-        let t14 = l2 * t11;
-        let t15 = l1 * t8 + t14;
-        let t16 = t4 * t15;
-        let t17 = t5 * t15;
-        let t18 = l1 * t9 + t13;
-        let t19 = d + t18;
-        let t20 = t5 * t19 - t16;
-        let t21 = t17 + t4 * t19;
-        let t22 = t17 + t4 * t18;
-        let t23 = t5 * t18 - t16;
-        let t24 = t4 * t13 + t5 * t14;
-        let t25 = t5 * t13 - t4 * t14;
-        let t26 = t1 * t2;
-        let t27 = t0 * t5;
-        let t28 = t0 * t4;
-        let t29 = t22 * t22;
-        let t30 = t24 * t24;
-        let t31 = t22 * t23;
-        let t32 = t24 * t25;
-        let t33 = t23 * t23;
-        let t34 = t25 * t25;
-        let t35 = c_2 * t32;
-        let t36 = c_2 * t31 + t35;
-        let t37 = t34 - t30;
-        let t38 = t33 - t29 + t37;
-        let t39 = (t6 * t6 + t7 * t7 + t3 * t3).sqrt();
-        let t40 = t6 / t39;
-        let t41 = t7 / t39;
-        let t42 = t3 / t39;
-        let t43 = t40 - t21 * t42;
-        let t44 = t41 + t20 * t42;
-        let t45 = t43 * t43;
-        let t46 = t29 + t30 + t45;
-        let t47 = t43 * t44;
-        let t48 = t47 - (t31 + t32);
-        let t49 = t44 * t44;
-        let t50 = t33 + t34 + t49;
-        let t51 = t46 * t50 - t48 * t48;
-        let t52 = t51.abs();
-        let t53 = t23 * t42;
-        let t54 = t22 * t42;
-        let t55 = t51 / t52;
-        let t56 = c_0_5 / t52.sqrt();
-        let t57 = t25 * t42;
-        let t58 = t24 * t42;
-        let t59 = c_2 * t47;
-        let t60 = c_0_5 / t39
-            * (c_2 * (t3 * t26) - (c_2 * (t6 * t27) + c_2 * (t7 * t28)));
-        let t61 = (t26 - t42 * t60) / t39;
-        let t62 = (t27 + t40 * t60) / t39 + t21 * t61;
-        let t63 = t20 * t61 - (t28 + t41 * t60) / t39;
+        let (t4, t5) = theta1.sin_cos();
+        let t6 = theta1 + theta2;
+        let (t7, t8) = t6.sin_cos();
+        let t9 = l2 * t8;
+        let t10 = l2 * t7;
+        let t11 = l1 * t4 + t10;
+        let t12 = l1 * t5 + t9;
+        let t13 = d + t12;
+        let t14 = (t1 * t1 + t3 * t3).sqrt();
+        let t15 = t1 / t14;
+        let t16 = t3 / t14;
+        let t17 = t15 - t11 * t16;
+        let t18 = t13 * t16;
+        let t19 = t11 * t11 + t10 * t10 + t17 * t17;
+        let t20 = t17 * t18 - (t11 * t12 + t9 * t10);
+        let t21 = t12 * t12 + t9 * t9 + t18 * t18;
+        let t22 = t19 * t21 - t20 * t20;
+        let t23 = t22.abs();
+        let t24 = t22 / t23 * (c_0_5 / t23.sqrt());
+        let t25 = t20 * t24;
+        let t26 = t21 * t24;
+        let t27 = t19 * t24;
+        let t28 = c_2 * (t18 * t27) - c_2 * (t17 * t25);
+        let t29 = c_2 * (t17 * t26) - c_2 * (t18 * t25);
+        let t30 = t13 * t28 - t11 * t29;
+        let t31 = T::one() / t14;
+        let t32 = c_0_5 / t14 * (t30 * (t16 / t14) + t29 * (t15 / t14));
+        let t33 = c_2 * (t12 * t25) - t16 * t29 + c_2 * (t11 * t26);
+        let t34 = t16 * t28 + (c_2 * (t12 * t27) + c_2 * (t11 * t25));
+        let t35 = t8 * (l2 * (c_2 * (t9 * t25) + c_2 * (t10 * t26) + t33))
+            - t7 * (l2 * (c_2 * (t9 * t27) + c_2 * (t10 * t25) + t34));
         ::nmm_runtime::nalgebra::SVector::from([
-            (t50 * (t36 - c_2 * (t43 * t53)) - t46 * (t36 + c_2 * (t44 * t54))
-                + c_2 * (t48 * (t38 + (t44 * t53 + t43 * t54)))) * t55 * t56,
-            t56
-                * (t55
-                    * (t50 * (t35 + c_2 * (t22 * t25) - c_2 * (t43 * t57))
-                        - t46 * (t35 + c_2 * (t23 * t24) + c_2 * (t44 * t58))
-                        + c_2
-                            * (t48
-                                * (t37 + (t23 * t25 - t22 * t24)
-                                    + (t44 * t57 + t43 * t58))))),
+            t35 + t5 * (l1 * t33) - t4 * (l1 * t34),
+            t35,
             zero,
             zero,
-            t56
-                * (t55
-                    * (t50 * (t36 - t59) + t46 * (t59 - t36)
-                        - c_2 * (t48 * (t45 - t49 - t38)))),
-            t56
-                * (t55
-                    * (c_2 * (t46 * (t44 * t63)) - c_2 * (t50 * (t43 * t62))
-                        - c_2 * (t48 * (t43 * t63 - t44 * t62)))),
+            zero,
+            t1 * (t2 * (t30 * t31 - c_2 * (t3 * t32)))
+                - t0 * (t29 * t31 - c_2 * (t1 * t32)),
         ])
     }
     /// Drawing geometry in the world plane: body (x, y, heading, length) if the base has one, each wheel's centre and heading (x, y, ψ), then the arm's joints and end effector (x, y).
@@ -763,7 +669,7 @@ pub mod car_2r {
     }
     /// Fused: f, J_m, J_p G_p, G_p, H and ∇_q H (split as q_m, p, φ) in one pass, for law (8).
     ///
-    /// Operation count after CSE: 153 ops: 52 add, 90 mul, 3 div, 2 neg, 1 abs, 4 sin_cos, 1 sqrt.
+    /// Operation count after CSE: 123 ops: 37 add, 75 mul, 3 div, 2 neg, 1 abs, 4 sin_cos, 1 sqrt.
     #[inline(always)]
     pub fn gradient_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
@@ -795,78 +701,46 @@ pub mod car_2r {
         let t19 = d + t18;
         let t20 = t5 * t19 - t16;
         let t21 = t17 + t4 * t19;
-        let t22 = t17 + t4 * t18;
-        let t23 = t5 * t18 - t16;
-        let t24 = t4 * t13 + t5 * t14;
-        let t25 = t5 * t13 - t4 * t14;
-        let t26 = t6 - t3 * t21;
-        let t27 = t7 + t3 * t20;
-        let t28 = t1 * t2;
-        let t29 = t0 * t5 + t21 * t28;
-        let t30 = t20 * t28 - t0 * t4;
-        let t31 = t22 * t22;
-        let t32 = t24 * t24;
-        let t33 = t26 * t26;
-        let t34 = t31 + t32 + t33;
-        let t35 = t22 * t23;
-        let t36 = t24 * t25;
-        let t37 = t26 * t27;
-        let t38 = t37 - (t35 + t36);
-        let t39 = t23 * t23;
-        let t40 = t25 * t25;
-        let t41 = t27 * t27;
-        let t42 = t39 + t40 + t41;
-        let t43 = t34 * t42 - t38 * t38;
-        let t44 = t43.abs();
-        let t45 = t44.sqrt();
-        let t46 = t3 * t23;
-        let t47 = t3 * t22;
-        let t48 = c_2 * t36;
-        let t49 = c_2 * t35 + t48;
-        let t50 = t40 - t32;
-        let t51 = t39 - t31 + t50;
-        let t52 = t43 / t44;
-        let t53 = c_0_5 / t45;
-        let t54 = t3 * t25;
-        let t55 = t3 * t24;
-        let t56 = c_2 * t37;
+        let t22 = t1 - t3 * t15;
+        let t23 = t3 * t19;
+        let t24 = t15 * t15 + t14 * t14 + t22 * t22;
+        let t25 = t22 * t23 - (t15 * t18 + t13 * t14);
+        let t26 = t18 * t18 + t13 * t13 + t23 * t23;
+        let t27 = t24 * t26 - t25 * t25;
+        let t28 = t27.abs();
+        let t29 = t28.sqrt();
+        let t30 = t27 / t28 * (c_0_5 / t29);
+        let t31 = t25 * t30;
+        let t32 = t26 * t30;
+        let t33 = t24 * t30;
+        let t34 = c_2 * (t23 * t33) - c_2 * (t22 * t31);
+        let t35 = c_2 * (t22 * t32) - c_2 * (t23 * t31);
+        let t36 = c_2 * (t18 * t31) + c_2 * (t15 * t32) - t3 * t35;
+        let t37 = c_2 * (t18 * t33) + c_2 * (t15 * t31) + t3 * t34;
+        let t38 = t12 * (l2 * (c_2 * (t13 * t31) + c_2 * (t14 * t32) + t36))
+            - t11 * (l2 * (c_2 * (t13 * t33) + c_2 * (t14 * t31) + t37));
         ::nmm_runtime::GradientTerms {
             f: ::nmm_runtime::nalgebra::SVector::from([x + t20, y + t21]),
-            jm: ::nmm_runtime::matrix([[-t22, -t24], [t23, t25]]),
-            jpgp: ::nmm_runtime::matrix([[t26], [t27]]),
+            jm: ::nmm_runtime::matrix([
+                [-(t17 + t4 * t18), -(t4 * t13 + t5 * t14)],
+                [t5 * t18 - t16, t5 * t13 - t4 * t14],
+            ]),
+            jpgp: ::nmm_runtime::matrix([[t6 - t3 * t21], [t7 + t3 * t20]]),
             gp: ::nmm_runtime::matrix([[t6], [t7], [t3]]),
-            h: t45,
+            h: t29,
             grad_m: ::nmm_runtime::nalgebra::SVector::from([
-                (t42 * (t49 - c_2 * (t26 * t46)) - t34 * (t49 + c_2 * (t27 * t47))
-                    + c_2 * (t38 * (t51 + (t27 * t46 + t26 * t47)))) * t52 * t53,
-                t53
-                    * (t52
-                        * (t42 * (t48 + c_2 * (t22 * t25) - c_2 * (t26 * t54))
-                            - t34 * (t48 + c_2 * (t23 * t24) + c_2 * (t27 * t55))
-                            + c_2
-                                * (t38
-                                    * (t50 + (t23 * t25 - t22 * t24)
-                                        + (t27 * t54 + t26 * t55))))),
+                t38 + t9 * (l1 * t36) - t8 * (l1 * t37),
+                t38,
             ]),
-            grad_p: ::nmm_runtime::nalgebra::SVector::from([
-                zero,
-                zero,
-                t53
-                    * (t52
-                        * (t42 * (t49 - t56) + t34 * (t56 - t49)
-                            - c_2 * (t38 * (t33 - t41 - t51)))),
-            ]),
+            grad_p: ::nmm_runtime::nalgebra::SVector::from([zero, zero, zero]),
             grad_phi: ::nmm_runtime::nalgebra::SVector::from([
-                t53
-                    * (t52
-                        * (c_2 * (t34 * (t27 * t30)) - c_2 * (t42 * (t26 * t29))
-                            - c_2 * (t38 * (t26 * t30 - t27 * t29)))),
+                t1 * (t2 * (t19 * t34 - t15 * t35)) - t0 * t35,
             ]),
         }
     }
     /// Fused: f, J_m, J_p G_p, G_p, H̃ and ∇_q H̃ (the bounded manipulability, split as q_m, p, φ) in one pass, for law (8) with the bounded measure.
     ///
-    /// Operation count after CSE: 185 ops: 61 add, 105 mul, 10 div, 2 neg, 1 abs, 4 sin_cos, 2 sqrt.
+    /// Operation count after CSE: 145 ops: 41 add, 86 mul, 9 div, 2 neg, 1 abs, 4 sin_cos, 2 sqrt.
     #[inline(always)]
     pub fn bounded_gradient_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
@@ -898,81 +772,47 @@ pub mod car_2r {
         let t19 = d + t18;
         let t20 = t5 * t19 - t16;
         let t21 = t17 + t4 * t19;
-        let t22 = t17 + t4 * t18;
-        let t23 = t5 * t18 - t16;
-        let t24 = t4 * t13 + t5 * t14;
-        let t25 = t5 * t13 - t4 * t14;
-        let t26 = t1 * t2;
-        let t27 = t0 * t5;
-        let t28 = t0 * t4;
-        let t29 = t22 * t22;
-        let t30 = t24 * t24;
-        let t31 = t22 * t23;
-        let t32 = t24 * t25;
-        let t33 = t23 * t23;
-        let t34 = t25 * t25;
-        let t35 = c_2 * t32;
-        let t36 = c_2 * t31 + t35;
-        let t37 = t34 - t30;
-        let t38 = t33 - t29 + t37;
-        let t39 = (t6 * t6 + t7 * t7 + t3 * t3).sqrt();
-        let t40 = t6 / t39;
-        let t41 = t7 / t39;
-        let t42 = t3 / t39;
-        let t43 = t40 - t21 * t42;
-        let t44 = t41 + t20 * t42;
-        let t45 = t43 * t43;
-        let t46 = t29 + t30 + t45;
-        let t47 = t43 * t44;
-        let t48 = t47 - (t31 + t32);
-        let t49 = t44 * t44;
-        let t50 = t33 + t34 + t49;
-        let t51 = t46 * t50 - t48 * t48;
-        let t52 = t51.abs();
-        let t53 = t52.sqrt();
-        let t54 = t23 * t42;
-        let t55 = t22 * t42;
-        let t56 = t51 / t52;
-        let t57 = c_0_5 / t53;
-        let t58 = t25 * t42;
-        let t59 = t24 * t42;
-        let t60 = c_2 * t47;
-        let t61 = c_0_5 / t39
-            * (c_2 * (t3 * t26) - (c_2 * (t6 * t27) + c_2 * (t7 * t28)));
-        let t62 = (t26 - t42 * t61) / t39;
-        let t63 = (t27 + t40 * t61) / t39 + t21 * t62;
-        let t64 = t20 * t62 - (t28 + t41 * t61) / t39;
+        let t22 = (t1 * t1 + t3 * t3).sqrt();
+        let t23 = t1 / t22;
+        let t24 = t3 / t22;
+        let t25 = t23 - t15 * t24;
+        let t26 = t19 * t24;
+        let t27 = t15 * t15 + t14 * t14 + t25 * t25;
+        let t28 = t25 * t26 - (t15 * t18 + t13 * t14);
+        let t29 = t18 * t18 + t13 * t13 + t26 * t26;
+        let t30 = t27 * t29 - t28 * t28;
+        let t31 = t30.abs();
+        let t32 = t31.sqrt();
+        let t33 = t30 / t31 * (c_0_5 / t32);
+        let t34 = t28 * t33;
+        let t35 = t29 * t33;
+        let t36 = t27 * t33;
+        let t37 = c_2 * (t26 * t36) - c_2 * (t25 * t34);
+        let t38 = c_2 * (t25 * t35) - c_2 * (t26 * t34);
+        let t39 = t19 * t37 - t15 * t38;
+        let t40 = T::one() / t22;
+        let t41 = c_0_5 / t22 * (t39 * (t24 / t22) + t38 * (t23 / t22));
+        let t42 = c_2 * (t18 * t34) - t24 * t38 + c_2 * (t15 * t35);
+        let t43 = t24 * t37 + (c_2 * (t18 * t36) + c_2 * (t15 * t34));
+        let t44 = t12 * (l2 * (c_2 * (t13 * t34) + c_2 * (t14 * t35) + t42))
+            - t11 * (l2 * (c_2 * (t13 * t36) + c_2 * (t14 * t34) + t43));
         ::nmm_runtime::GradientTerms {
             f: ::nmm_runtime::nalgebra::SVector::from([x + t20, y + t21]),
-            jm: ::nmm_runtime::matrix([[-t22, -t24], [t23, t25]]),
+            jm: ::nmm_runtime::matrix([
+                [-(t17 + t4 * t18), -(t4 * t13 + t5 * t14)],
+                [t5 * t18 - t16, t5 * t13 - t4 * t14],
+            ]),
             jpgp: ::nmm_runtime::matrix([[t6 - t3 * t21], [t7 + t3 * t20]]),
             gp: ::nmm_runtime::matrix([[t6], [t7], [t3]]),
-            h: t53,
+            h: t32,
             grad_m: ::nmm_runtime::nalgebra::SVector::from([
-                (t50 * (t36 - c_2 * (t43 * t54)) - t46 * (t36 + c_2 * (t44 * t55))
-                    + c_2 * (t48 * (t38 + (t44 * t54 + t43 * t55)))) * t56 * t57,
-                t57
-                    * (t56
-                        * (t50 * (t35 + c_2 * (t22 * t25) - c_2 * (t43 * t58))
-                            - t46 * (t35 + c_2 * (t23 * t24) + c_2 * (t44 * t59))
-                            + c_2
-                                * (t48
-                                    * (t37 + (t23 * t25 - t22 * t24)
-                                        + (t44 * t58 + t43 * t59))))),
+                t44 + t9 * (l1 * t42) - t8 * (l1 * t43),
+                t44,
             ]),
-            grad_p: ::nmm_runtime::nalgebra::SVector::from([
-                zero,
-                zero,
-                t57
-                    * (t56
-                        * (t50 * (t36 - t60) + t46 * (t60 - t36)
-                            - c_2 * (t48 * (t45 - t49 - t38)))),
-            ]),
+            grad_p: ::nmm_runtime::nalgebra::SVector::from([zero, zero, zero]),
             grad_phi: ::nmm_runtime::nalgebra::SVector::from([
-                t57
-                    * (t56
-                        * (c_2 * (t46 * (t44 * t64)) - c_2 * (t50 * (t43 * t63))
-                            - c_2 * (t48 * (t43 * t64 - t44 * t63)))),
+                t1 * (t2 * (t39 * t40 - c_2 * (t3 * t41)))
+                    - t0 * (t38 * t40 - c_2 * (t1 * t41)),
             ]),
         }
     }

@@ -16,8 +16,8 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
     let steering = names(&mut robot.steering.iter().map(|t| t.name.as_str()));
     let config = names(&mut robot.configuration().map(|t| t.name.as_str()));
     let (nm, np, nphi) = (d.nm, d.np, d.nphi);
-    let grad = |range: std::ops::Range<usize>| Value::Vector(o.grad_h[range].to_vec());
-    let grad_bounded = |range: std::ops::Range<usize>| Value::Vector(o.grad_h_bounded[range].to_vec());
+    let grad = |range: std::ops::Range<usize>| Value::Vector(o.fused_h.1[range].to_vec());
+    let grad_bounded = |range: std::ops::Range<usize>| Value::Vector(o.fused_h_bounded.1[range].to_vec());
     let rt = quote!(::nmm_runtime);
     let (q, um, up) = (Arg::Q, Arg::ArmInputs, Arg::DriveInputs);
     let velocity_fields = || {
@@ -30,7 +30,7 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
     let mut gradient_fields = velocity_fields();
     gradient_fields.extend([
         ("gp", Value::Matrix(o.gp.clone())),
-        ("h", Value::Scalar(o.h)),
+        ("h", Value::Scalar(o.fused_h.0)),
         ("grad_m", grad(0..nm)),
         ("grad_p", grad(nm..nm + np)),
         ("grad_phi", grad(nm + np..nm + np + nphi)),
@@ -38,7 +38,7 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
     let mut bounded_fields = velocity_fields();
     bounded_fields.extend([
         ("gp", Value::Matrix(o.gp.clone())),
-        ("h", Value::Scalar(o.h_bounded)),
+        ("h", Value::Scalar(o.fused_h_bounded.0)),
         ("grad_m", grad_bounded(0..nm)),
         ("grad_p", grad_bounded(nm..nm + np)),
         ("grad_phi", grad_bounded(nm + np..nm + np + nphi)),
