@@ -1,4 +1,5 @@
-//! Law (10)+(11) on this crate's own model: the end effector follows a line for 20 s.
+//! Law (10)+(11) on this crate's own model, within its limits: the end effector follows a
+//! line for 20 s.
 
 use nmm_runtime::nalgebra::SVector;
 use nmm_runtime::{Dynamic, Kinematics, Line, Regularization, Trajectory};
@@ -20,7 +21,7 @@ fn main() {
     let (dt, mut q) = (1e-3, SVector::<f64, { rwd_3r::NQ }>::from([0.3, 0.6, 0.4, 0.0, 0.0, 0.0, 0.1]));
     law.initialize(&robot, &q, &line.at(0.0).t_dot).expect("finite initial state");
     for k in 0..=20_000 {
-        let Ok(cmd) = law.step(&robot, &q, &line.at(k as f64 * dt), dt) else {
+        let Ok(cmd) = law.step_limited(&robot, &q, &line.at(k as f64 * dt), dt, &robot.limits) else {
             eprintln!("step {k} failed: a robot would now be commanded zero velocities");
             break;
         };
