@@ -546,9 +546,8 @@ pub fn largest_scale<T: RealField + Copy, const NT: usize, const NM: usize, cons
     for &b in &basis[..NT] {
         is_basic[b] = true;
     }
-    let mut cost = [T::zero(); LP_COLS];
     for phase in 0..2 {
-        cost = [T::zero(); LP_COLS];
+        let mut cost = [T::zero(); LP_COLS];
         if phase == 0 {
             for c in cost.iter_mut().take(cols).skip(n + 1) {
                 *c = T::one();
@@ -647,7 +646,6 @@ pub fn largest_scale<T: RealField + Copy, const NT: usize, const NM: usize, cons
             }
         }
     }
-    let _ = cost;
     let mut w = Inputs::zeros();
     for j in 0..n {
         w.set(j, x[j].max(lower[j]).min(upper[j]));
