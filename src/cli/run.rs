@@ -71,14 +71,24 @@ struct Csv {
     path: PathBuf,
     every: u64,
     seen: u64,
-    last: Option<Vec<f64>>,
+    /// The last row seen when it was not written (reused, so a long run allocates once).
+    last: Vec<f64>,
+    pending: bool,
     line: String,
 }
 
 impl Csv {
     fn create(path: PathBuf, every: u64) -> Result<Csv, String> {
         let file = std::fs::File::create(&path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        Ok(Csv { out: std::io::BufWriter::new(file), path, every, seen: 0, last: None, line: String::new() })
+        Ok(Csv {
+            out: std::io::BufWriter::new(file),
+            path,
+            every,
+            seen: 0,
+            last: Vec::new(),
+            pending: false,
+            line: String::new(),
+        })
     }
 
     fn write(&mut self, row: &[f64]) -> Result<(), String> {
@@ -91,7 +101,8 @@ impl Csv {
     }
 
     fn finish(mut self) -> Result<(), String> {
-        if let Some(row) = self.last.take() {
+        if self.pending {
+            let row = std::mem::take(&mut self.last);
             self.write(&row)?;
         }
         self.out.flush().map_err(|e| format!("cannot write {}: {e}", self.path.display()))
@@ -106,13 +117,14 @@ impl Sink for Csv {
     fn row(&mut self, row: &[f64]) -> Result<(), String> {
         let k = self.seen;
         self.seen += 1;
-        if k.checked_rem(self.every) == Some(0) {
-            self.last = None;
-            self.write(row)
-        } else {
+        self.pending = k.checked_rem(self.every) != Some(0);
+        if self.pending {
             // The last row is always written, whatever N.
-            self.last = Some(row.to_vec());
+            self.last.clear();
+            self.last.extend_from_slice(row);
             Ok(())
+        } else {
+            self.write(row)
         }
     }
 }
@@ -124,7 +136,9 @@ struct Tee<'a> {
     plot: &'a mut Log,
     stride: usize,
     seen: usize,
-    last: Option<Vec<f64>>,
+    /// The last row when the figures did not keep it (reused).
+    last: Vec<f64>,
+    pending: bool,
 }
 
 impl Sink for Tee<'_> {
@@ -142,12 +156,13 @@ impl Sink for Tee<'_> {
         }
         let k = self.seen;
         self.seen += 1;
-        if k.checked_rem(self.stride) == Some(0) {
-            self.last = None;
-            self.plot.row(row)
-        } else {
-            self.last = Some(row.to_vec());
+        self.pending = k.checked_rem(self.stride) != Some(0);
+        if self.pending {
+            self.last.clear();
+            self.last.extend_from_slice(row);
             Ok(())
+        } else {
+            self.plot.row(row)
         }
     }
 }
@@ -214,11 +229,13 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
             plot: &mut plot,
             stride: steps.div_ceil(PLOT_ROWS).max(1),
             seen: 0,
-            last: None,
+            last: Vec::new(),
+            pending: false,
         };
         m.simulate(s, scalar, &mut tee).map_err(|e| format!("{}: {e}", s.name))?;
-        if let Some(last) = tee.last.take() {
-            plot.rows.push(last);
+        if tee.pending {
+            let last = std::mem::take(&mut tee.last);
+            tee.plot.rows.push(last);
         }
         if let Some(csv) = csv {
             csv.finish()?;
