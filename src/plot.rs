@@ -100,7 +100,71 @@ fn events(log: &Log) -> Vec<Event> {
     out
 }
 
+/// A logged name as mathematics: Greek letters for their names, subscript digits, a velocity
+/// as a derivative (`theta1_dot` → dθ₁/dt; the plotting font draws no combining dot),
+/// `e_<t>` → e(t), `sqrt_det_aat` → √det AAᵀ.
+pub fn pretty(name: &str) -> String {
+    const GREEK: [(&str, &str); 12] = [
+        ("theta", "θ"),
+        ("phi", "φ"),
+        ("omega", "ω"),
+        ("psi", "ψ"),
+        ("alpha", "α"),
+        ("beta", "β"),
+        ("gamma", "γ"),
+        ("delta", "δ"),
+        ("lambda", "λ"),
+        ("sigma", "σ"),
+        ("rho", "ρ"),
+        ("tau", "τ"),
+    ];
+    if name == "sqrt_det_aat" {
+        return "√det AAᵀ".to_string();
+    }
+    if let Some(task) = name.strip_prefix("e_") {
+        return format!("e({})", pretty(task));
+    }
+    let (base, dot) = match name.strip_suffix("_dot") {
+        Some(b) => (b, true),
+        None => (name, false),
+    };
+    let mut out = String::new();
+    let mut rest = base;
+    if let Some((word, letter)) = GREEK.iter().find(|(w, _)| rest.starts_with(w)) {
+        out.push_str(letter);
+        rest = &rest[word.len()..];
+    } else if let Some(c) = rest.chars().next() {
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    // Digits right after the symbol become subscripts; `_x` stays as written.
+    let digits: String = rest.chars().take_while(|c| c.is_ascii_digit()).collect();
+    for d in digits.chars() {
+        out.push(char::from_u32(0x2080 + d.to_digit(10).unwrap_or(0)).unwrap_or(d));
+    }
+    out.push_str(&rest[digits.len()..]);
+    if dot {
+        format!("d{out}/dt")
+    } else {
+        out
+    }
+}
+
+/// A tick label with the precision the axis span needs, never `-0`.
+fn tick(v: f64, span: f64) -> String {
+    let decimals = if span > 0.0 { (1.0 - span.log10().floor()).clamp(0.0, 6.0) as usize } else { 2 };
+    let text = format!("{v:.decimals$}");
+    // -0.000 and the like: the sign of a zero is noise.
+    if text.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+        text.trim_start_matches('-').to_string()
+    } else {
+        text
+    }
+}
+
 /// One panel of time series: `(label, values)` against `t`, with `events` shaded behind.
+/// Series alternate solid and dashed lines as well as colours, so that one drawn over another
+/// stays visible and the figure reads in black and white.
 fn time_panel(
     area: &DrawingArea<BitMapBackend<'_>, Shift>,
     title: &str,
@@ -114,11 +178,22 @@ fn time_panel(
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 20))
         .margin(12)
+        // Room for the last time tick, which is centred on the right edge.
+        .margin_right(28)
         .x_label_area_size(36)
-        .y_label_area_size(60)
+        .y_label_area_size(70)
         .build_cartesian_2d(0.0..t_end, y0..y1)
         .map_err(err)?;
-    chart.configure_mesh().x_desc("t [s]").y_desc(y_label).label_style(("sans-serif", 14)).draw().map_err(err)?;
+    let (y_span, t_span) = (y1 - y0, t_end);
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc(y_label)
+        .label_style(("sans-serif", 14))
+        .x_label_formatter(&|v| tick(*v, t_span))
+        .y_label_formatter(&|v| tick(*v, y_span))
+        .draw()
+        .map_err(err)?;
     for e in events {
         chart
             .draw_series(std::iter::once(Rectangle::new([(e.from, y0), (e.to, y1)], e.color.mix(0.35).filled())))
@@ -139,12 +214,22 @@ fn time_panel(
         // Every 10th sample is plenty for a 30 s run at 1 kHz and keeps the files small.
         let stride = (t.len() / 3000).max(1);
         // Values beyond the axis (clamped outliers, overflows) are drawn at its edge.
-        let points = t.iter().zip(values).step_by(stride).map(|(a, b)| (*a, b.clamp(y0, y1)));
-        chart
-            .draw_series(LineSeries::new(points, color.stroke_width(2)))
-            .map_err(err)?
-            .label(label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        let points: Vec<(f64, f64)> =
+            t.iter().zip(values).step_by(stride).map(|(a, b)| (*a, b.clamp(y0, y1))).collect();
+        let style = color.stroke_width(2);
+        let drawn = if i % 2 == 0 {
+            chart.draw_series(LineSeries::new(points, style)).map_err(err)?
+        } else {
+            chart.draw_series(DashedLineSeries::new(points, 10, 6, style)).map_err(err)?
+        };
+        let dashed = i % 2 == 1;
+        drawn.label(pretty(label)).legend(move |(x, y)| {
+            // Two strokes: with a gap for a dashed series, joined for a solid one.
+            let gap = if dashed { 5 } else { 0 };
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (8, 0)], style)
+                + PathElement::new(vec![(8 + gap, 0), (20, 0)], style)
+        });
     }
     chart
         .configure_series_labels()
@@ -337,4 +422,29 @@ pub fn figures(dir: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(draw));
     std::panic::set_hook(hook);
     result.unwrap_or_else(|_| Err(format!("cannot draw the figures of {}: values out of range", dir.display())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{pretty, tick};
+
+    #[test]
+    fn names_read_as_mathematics() {
+        assert_eq!(pretty("theta1_dot"), "dθ₁/dt");
+        assert_eq!(pretty("omega"), "ω");
+        assert_eq!(pretty("phi_f"), "φ_f");
+        assert_eq!(pretty("e_x_ee"), "e(x_ee)");
+        assert_eq!(pretty("sqrt_det_aat"), "√det AAᵀ");
+        assert_eq!(pretty("q12_dot"), "dq₁₂/dt");
+        assert_eq!(pretty("v"), "v");
+    }
+
+    #[test]
+    fn ticks_have_the_precision_of_the_span_and_no_negative_zero() {
+        assert_eq!(tick(-0.0, 1.0), "0.0");
+        assert_eq!(tick(-0.0001, 1.0), "0.0");
+        assert_eq!(tick(30.0, 30.0), "30");
+        assert_eq!(tick(-0.05, 0.2), "-0.05");
+        assert_eq!(tick(20000.0, 40000.0), "20000");
+    }
 }
