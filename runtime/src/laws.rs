@@ -60,6 +60,15 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, con
     fn finite(&self) -> bool {
         all_finite(&self.u_m) & all_finite(&self.u_p) & all_finite(&self.u_phi)
     }
+
+    /// The command, or `NonFiniteCommand` if any input is NaN or infinite.
+    fn checked(self) -> Result<Self, ControlError> {
+        if self.finite() {
+            Ok(self)
+        } else {
+            Err(ControlError::NonFiniteCommand)
+        }
+    }
 }
 
 /// Whether every entry is finite. Checks every entry without an early exit, so that the
@@ -137,11 +146,7 @@ impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
             inversion: tv.inverse.report,
             saturation: Saturation::none(),
         };
-        if cmd.finite() {
-            Ok(cmd)
-        } else {
-            Err(ControlError::NonFiniteCommand)
-        }
+        cmd.checked()
     }
 }
 
@@ -180,11 +185,7 @@ impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
             inversion: s.inversion,
             saturation: s.saturation,
         };
-        if cmd.finite() {
-            Ok(cmd)
-        } else {
-            Err(ControlError::NonFiniteCommand)
-        }
+        cmd.checked()
     }
 }
 
@@ -284,11 +285,7 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
                 command(best)
             }
         };
-        if cmd.finite() {
-            Ok(cmd)
-        } else {
-            Err(ControlError::NonFiniteCommand)
-        }
+        cmd.checked()
     }
 
     fn terms<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
@@ -384,11 +381,7 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
                 best
             }
         };
-        if cmd.finite() {
-            Ok(cmd)
-        } else {
-            Err(ControlError::NonFiniteCommand)
-        }
+        cmd.checked()
     }
 }
 

@@ -357,19 +357,6 @@ pub fn saturate<T: RealField + Copy, const NT: usize, const NM: usize, const MP:
     sns(map, y, z, lo, hi, regularization, true)
 }
 
-/// The SNS command for the task `y` at full scale, if SNS finds one within the box.
-fn saturate_at_scale<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize>(
-    map: &TaskMap<T, NT, NM, MP, NPHI>,
-    y: &SVector<T, NT>,
-    z: &Inputs<T, NM, MP, NPHI>,
-    lo: &Inputs<T, NM, MP, NPHI>,
-    hi: &Inputs<T, NM, MP, NPHI>,
-    regularization: Regularization<T>,
-) -> Option<Inputs<T, NM, MP, NPHI>> {
-    let s = sns(map, y, z, lo, hi, regularization, false);
-    (s.saturation.scale >= T::one()).then_some(s.command)
-}
-
 fn sns<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize>(
     map: &TaskMap<T, NT, NM, MP, NPHI>,
     y: &SVector<T, NT>,
@@ -463,8 +450,10 @@ fn sns<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, c
     let mut w = b.add(&a.scale(s)).clamp(lo, hi);
     if let Some((s_lp, w_lp)) = if optimal { largest_scale(map, y, lo, hi) } else { None } {
         if s_lp > s + nalgebra::convert(1e-9) {
-            let again = saturate_at_scale(map, &(y * s_lp), z, lo, hi, regularization);
-            (s, w) = (s_lp, again.unwrap_or(w_lp));
+            // SNS again on the task scaled to s_lp; its command if it meets that task whole.
+            let again = sns(map, &(y * s_lp), z, lo, hi, regularization, false);
+            let whole = again.saturation.scale >= T::one();
+            (s, w) = (s_lp, if whole { again.command } else { w_lp });
         }
     }
     // Inputs at a bound that the solve did not hold were clamped: report them too.
