@@ -407,7 +407,82 @@ fn motion(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), 
     root.present().map_err(err)
 }
 
-/// Writes `errors.png`, `inputs.png` and `motion.png` of a run into `dir`.
+/// `side.png`, for a spatial arm: the same four instants seen from the side (the world's
+/// x–z plane), where the arm's motion in height shows.
+fn side(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
+    let task = entry.task();
+    let configuration = entry.configuration();
+    let t = log.column("t").unwrap_or_default();
+    let stride = (t.len() / 600).max(1);
+    let q_of = |k: usize| -> Vec<f64> { configuration.iter().map(|n| log.column(n).map_or(0.0, |c| c[k])).collect() };
+    let sketches: Vec<Sketch> =
+        (0..t.len()).step_by(stride).map(|k| entry.sketch(&q_of(k))).collect::<Result<_, _>>()?;
+    // The desired path in x–z when the task has a height.
+    let desired: Vec<(f64, f64)> = match task.iter().position(|n| *n == "z_ee") {
+        Some(iz) => {
+            let (xd, zd) = (log.column(&format!("{}_d", task[0])), log.column(&format!("{}_d", task[iz])));
+            xd.zip(zd).map(|(x, z)| x.into_iter().zip(z).step_by(20).collect()).unwrap_or_default()
+        }
+        None => Vec::new(),
+    };
+    let arm_points =
+        |s: &Sketch| -> Vec<(f64, f64)> { s.links.iter().zip(&s.heights).map(|(p, &z)| (p[0], z)).collect() };
+    let mut xs: Vec<f64> = desired.iter().map(|p| p.0).collect();
+    let mut zs: Vec<f64> = desired.iter().map(|p| p.1).chain([0.0]).collect();
+    for s in &sketches {
+        let (body, wheels) = robot_outline(s);
+        xs.extend(body.iter().chain(&wheels).flatten().map(|p| p.0));
+        for (x, z) in arm_points(s) {
+            xs.push(x);
+            zs.push(z);
+        }
+    }
+    let ((x0, x1), (z0, z1)) = (range(xs.into_iter()), range(zs.into_iter()));
+    let span = (x1 - x0).max(z1 - z0);
+    let (cx, cz) = ((x0 + x1) / 2.0, (z0 + z1) / 2.0);
+    let (x0, x1, z0, z1) = (cx - span / 2.0, cx + span / 2.0, cz - span / 2.0, cz + span / 2.0);
+    let clip = move |(x, z): (f64, f64)| (x.clamp(x0, x1), z.clamp(z0, z1));
+
+    let root = BitMapBackend::new(path, (1000, 1000)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let n = sketches.len();
+    for (panel, frac) in root.split_evenly((2, 2)).iter().zip([0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0]) {
+        let k = ((n - 1) as f64 * frac).round() as usize;
+        let time = t[(k * stride).min(t.len() - 1)];
+        let mut chart = ChartBuilder::on(panel)
+            .caption(format!("{title}, side view, t = {time:.1} s"), ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(40)
+            .build_cartesian_2d(x0..x1, z0..z1)
+            .map_err(err)?;
+        chart.configure_mesh().x_desc("x [m]").y_desc("z [m]").label_style(("sans-serif", 12)).draw().map_err(err)?;
+        chart.draw_series(LineSeries::new([clip((x0, 0.0)), clip((x1, 0.0))], BLACK.stroke_width(1))).map_err(err)?;
+        chart
+            .draw_series(LineSeries::new(desired.iter().copied().map(clip), RGBColor(150, 150, 150).stroke_width(2)))
+            .map_err(err)?;
+        let trace = sketches[..=k].iter().filter_map(|s| arm_points(s).last().copied().map(clip));
+        chart.draw_series(LineSeries::new(trace, COLORS[0].stroke_width(2))).map_err(err)?;
+        let s = &sketches[k];
+        // The base on the ground: its extent along x, and its wheels.
+        let (body, wheels) = robot_outline(s);
+        let (bx0, bx1) = range(body.iter().flatten().map(|p| p.0));
+        chart.draw_series(LineSeries::new([clip((bx0, 0.0)), clip((bx1, 0.0))], BLACK.stroke_width(8))).map_err(err)?;
+        for line in wheels {
+            let (wx0, wx1) = range(line.iter().map(|p| p.0));
+            chart
+                .draw_series(std::iter::once(Circle::new(clip(((wx0 + wx1) / 2.0, 0.0)), 6, BLACK.filled())))
+                .map_err(err)?;
+        }
+        let arm: Vec<(f64, f64)> = arm_points(s).into_iter().map(clip).collect();
+        chart.draw_series(LineSeries::new(arm.iter().copied(), COLORS[1].stroke_width(4))).map_err(err)?;
+        chart.draw_series(arm.iter().map(|&p| Circle::new(p, 4, COLORS[1].filled()))).map_err(err)?;
+    }
+    root.present().map_err(err)
+}
+
+/// Writes `errors.png`, `inputs.png` and `motion.png` of a run into `dir`, and `side.png`
+/// for a spatial arm.
 pub fn figures(dir: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
     register_font()?;
     // The plotting library asserts on what it cannot draw; such a run still has its log and
@@ -415,7 +490,12 @@ pub fn figures(dir: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<
     let draw = || -> Result<(), String> {
         errors(&dir.join("errors.png"), log, entry, title)?;
         inputs(&dir.join("inputs.png"), log, entry, title)?;
-        motion(&dir.join("motion.png"), log, entry, title)
+        motion(&dir.join("motion.png"), log, entry, title)?;
+        let spatial = entry.sketch(&vec![0.0; entry.dims().nq]).is_ok_and(|s| !s.heights.is_empty());
+        if spatial {
+            side(&dir.join("side.png"), log, entry, title)?;
+        }
+        Ok(())
     };
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));

@@ -127,17 +127,22 @@ pub struct Sketch {
     pub wheels: Vec<[f64; 3]>,
     /// Arm joints from the mount point to the end effector (x, y).
     pub links: Vec<[f64; 2]>,
+    /// The height z of each of `links`, for a spatial arm (empty for a planar one).
+    pub heights: Vec<f64>,
 }
 
 impl Sketch {
-    /// Splits the flat output of a generated `sketch` function.
+    /// Splits the flat output of a generated `sketch` function; what follows the link
+    /// points are their heights.
     pub fn from_flat(v: &[f64], body: bool, wheels: usize, links: usize) -> Sketch {
         let (body, rest) = if body { (Some([v[0], v[1], v[2], v[3]]), &v[4..]) } else { (None, v) };
         let (w, l) = rest.split_at(3 * wheels);
+        let (l, heights) = l.split_at(2 * links);
         Sketch {
             body,
             wheels: w.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
-            links: l[..2 * links].chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+            links: l.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+            heights: heights.to_vec(),
         }
     }
 }

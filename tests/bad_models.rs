@@ -15,3 +15,20 @@ fn every_bad_model_gives_its_expected_message() {
     }
     assert!(checked >= 16, "only {checked} bad models found");
 }
+
+/// Every model in tests/bad_urdf/ names a URDF beside it that is refused with the exact
+/// message in `<name>.expected`: the URDF file and line, the element and the problem.
+#[test]
+fn every_bad_urdf_gives_its_expected_message() {
+    let mut checked = 0;
+    for path in nmm_codegen::write::model_files(std::path::Path::new("tests/bad_urdf")).unwrap() {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let expected = std::fs::read_to_string(path.with_extension("expected"))
+            .unwrap_or_else(|_| panic!("{} has no .expected file", path.display()));
+        let file = path.display().to_string();
+        let err = nmm_codegen::generate(&file, &text).expect_err(&format!("{file} was accepted"));
+        assert_eq!(err.to_string(), expected.trim_end(), "{file}");
+        checked += 1;
+    }
+    assert!(checked >= 15, "only {checked} bad URDF models found");
+}

@@ -120,8 +120,54 @@ fn length(rng: &mut Rng, params: &[(String, f64)]) -> String {
     }
 }
 
-/// A random valid model, as JSON text, and its name.
-fn random_model(rng: &mut Rng, index: usize) -> (String, String) {
+/// A random URDF chain l0 → … → tip whose moving joints are `joints` (some written in upper
+/// case, which the loader lower-cases), with fixed joints between them, axes along and off
+/// the coordinate axes, rpy origins with exact and inexact quarter turns, and a floating
+/// joint off the chain, which the loader ignores.
+fn random_urdf(rng: &mut Rng, joints: &[String]) -> String {
+    let mut links = vec!["l0".to_string()];
+    let mut body = String::new();
+    let rpy = ["0", "1.5707963267948966", "-1.5707963267948966", "0.3", "3.141592653589793", "1.57079632679"];
+    let axes = ["0 0 1", "0 1 0", "1 0 0", "0 -1 0", "0.6 0 0.8", "1 1 1"];
+    let mut joint = |name: &str, kind: &str, rng: &mut Rng, links: &mut Vec<String>| {
+        let (parent, child) = (links.last().unwrap().clone(), format!("l{}", links.len()));
+        let xyz: Vec<String> = (0..3).map(|_| format!("{:.3}", rng.uniform(-0.4, 0.4))).collect();
+        let r: Vec<&str> = (0..3).map(|_| pick(rng, &rpy)).collect();
+        let limit =
+            if rng.uniform(0.0, 1.0) < 0.5 { r#"<limit lower="-2" upper="2" velocity="1.5" effort="1"/>"# } else { "" };
+        body.push_str(&format!(
+            "  <joint name=\"{name}\" type=\"{kind}\"><parent link=\"{parent}\"/><child link=\"{child}\"/><origin xyz=\"{}\" rpy=\"{}\"/><axis xyz=\"{}\"/>{limit}</joint>\n",
+            xyz.join(" "),
+            r.join(" "),
+            pick(rng, &axes)
+        ));
+        links.push(child);
+    };
+    for (i, j) in joints.iter().enumerate() {
+        if rng.uniform(0.0, 1.0) < 0.3 {
+            joint(&format!("weld_{i}"), "fixed", rng, &mut links);
+        }
+        let kind = ["revolute", "continuous", "prismatic", "revolute"][(rng.next_u64() % 4) as usize];
+        let kind = if i == 0 { "revolute" } else { kind };
+        let name = if rng.uniform(0.0, 1.0) < 0.3 { j.to_uppercase() } else { j.clone() };
+        joint(&name, kind, rng, &mut links);
+    }
+    joint("to_tip", "fixed", rng, &mut links);
+    let tip = links.pop().unwrap();
+    let mut text = String::from("<?xml version=\"1.0\"?>\n<robot name=\"random\">\n");
+    for l in &links {
+        text.push_str(&format!("  <link name=\"{l}\"/>\n"));
+    }
+    text.push_str(&body.replace(&format!("<child link=\"{tip}\"/>"), "<child link=\"tip\"/>"));
+    text.push_str("  <link name=\"tip\"/>\n  <link name=\"off_chain\"/>\n");
+    text.push_str(
+        "  <joint name=\"free\" type=\"floating\"><parent link=\"l0\"/><child link=\"off_chain\"/></joint>\n</robot>\n",
+    );
+    text
+}
+
+/// A random valid model, as JSON text, its name, and the URDF its arm reads, if any.
+fn random_model(rng: &mut Rng, index: usize) -> (String, String, Option<String>) {
     let mut taken: Vec<String> =
         ["x", "y", "theta", "phi", "phi_f", "phi_r", "phi_1", "phi_2", "v", "omega", "omega_f", "omega_r"]
             .iter()
@@ -139,7 +185,14 @@ fn random_model(rng: &mut Rng, index: usize) -> (String, String) {
     let spatial_arm = rng.uniform(0.0, 1.0) < 0.5;
     let n_joints = 1 + (rng.next_u64() % if spatial_arm { 6 } else { 5 }) as usize;
     let joints = names(rng, n_joints, &mut taken);
-    let arm = if spatial_arm {
+    let mut urdf = None;
+    let arm = if spatial_arm && rng.uniform(0.0, 1.0) < 0.5 {
+        urdf = Some(random_urdf(rng, &joints));
+        format!(
+            r#"{{ "kind": "urdf", "urdf": "{model_name}.urdf", "root": "l0", "tip": "tip", "mount": [0.2, 0, "{}"], "mount_rpy": [0, 0, 0.1], "tool": [0.05, 0, 0], "tool_rpy": [0.2, 0, 0] }}"#,
+            params[0].0
+        )
+    } else if spatial_arm {
         let convention = if rng.uniform(0.0, 1.0) < 0.5 { "standard" } else { "modified" };
         let js: Vec<String> = joints
             .iter()
@@ -218,7 +271,7 @@ fn random_model(rng: &mut Rng, index: usize) -> (String, String) {
   "task": {task}{limits} }}"#,
         params_json.join(", ")
     );
-    (model_name, text)
+    (model_name, text, urdf)
 }
 
 fn env_number(name: &str, default: u64) -> u64 {
@@ -309,7 +362,10 @@ fn random_models_compile_warning_free_and_compute_what_the_interpreter_computes(
 
     let mut models = Vec::new();
     for i in 0..cases {
-        let (name, text) = random_model(&mut rng, i);
+        let (name, text, urdf) = random_model(&mut rng, i);
+        if let Some(urdf) = urdf {
+            std::fs::write(scratch.join(format!("models/{name}.urdf")), urdf).unwrap();
+        }
         let file = scratch.join(format!("models/{name}.json"));
         std::fs::write(&file, &text).unwrap();
         let m = Interpreted::from_text(&file.display().to_string(), &text)

@@ -33,6 +33,8 @@ pub struct Generated {
     pub ops: Vec<(&'static str, emit::OpCount)>,
     /// Warnings for the build: the model generates, but some laws cannot serve its task.
     pub warnings: Vec<String>,
+    /// Files read besides the model file (a `urdf` arm's URDF): a change to them must rebuild.
+    pub sources: Vec<std::path::PathBuf>,
 }
 
 /// Laws that cannot track a task of this size: (5) and (8) invert J̄ with μ_m + μ_p columns,
@@ -126,5 +128,5 @@ pub fn generate_with(file: &str, text: &str, options: &Options) -> Result<Genera
     let ops = module.functions.into_iter().map(|f| (f.name, f.ops)).collect();
     let dims = robot.dims();
     let warnings = task_size_warnings(file, dims);
-    Ok(Generated { name: robot.name, dims, code, ops, warnings })
+    Ok(Generated { name: robot.name, dims, code, ops, warnings, sources: robot.sources })
 }

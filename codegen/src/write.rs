@@ -51,7 +51,7 @@ impl Default for Builder {
 /// What [`Builder::generate`] did.
 #[derive(Clone, Debug)]
 pub struct Output {
-    /// Every model file read and every folder listed, for `cargo::rerun-if-changed`.
+    /// Every model file and URDF read and every folder listed, for `cargo::rerun-if-changed`.
     pub watched: Vec<PathBuf>,
     /// The generated modules, in file-name order, with the file each came from.
     pub models: Vec<(Generated, String)>,
@@ -157,6 +157,7 @@ impl Builder {
             let file = path.display().to_string();
             let text = read_model(path)?;
             let g = generate_with(&file, &text, &self.options)?;
+            watched.extend(g.sources.iter().cloned());
             if let Some((_, other_file)) = models.iter().find(|(o, _)| o.name == g.name) {
                 return Err(Error {
                     file,

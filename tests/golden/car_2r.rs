@@ -35,7 +35,7 @@ pub mod car_2r {
     pub const SKETCH_BODY: bool = true;
     /// Wheels in [`sketch`].
     pub const SKETCH_WHEELS: usize = 2;
-    /// Arm points in [`sketch`].
+    /// Arm points in [`sketch`] (their heights follow for a spatial arm).
     pub const SKETCH_LINK_POINTS: usize = 3;
     /// Length of [`sketch`]'s output.
     pub const NSKETCH: usize = 16;
@@ -559,7 +559,7 @@ pub mod car_2r {
                 - t0 * (t29 * t31 - c_2 * (t1 * t32)),
         ])
     }
-    /// Drawing geometry in the world plane: body (x, y, heading, length) if the base has one, each wheel's centre and heading (x, y, ψ), then the arm's joints and end effector (x, y).
+    /// Drawing geometry in the world plane: body (x, y, heading, length) if the base has one, each wheel's centre and heading (x, y, ψ), then the arm's joints and end effector (x, y), then their heights z for a spatial arm.
     ///
     /// Operation count after CSE: 36 ops: 17 add, 16 mul, 0 div, 0 neg, 3 sin_cos.
     #[inline]

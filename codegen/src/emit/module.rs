@@ -127,7 +127,7 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
         ),
         f(
             "sketch",
-            "Drawing geometry in the world plane: body (x, y, heading, length) if the base has one, each wheel's centre and heading (x, y, ψ), then the arm's joints and end effector (x, y).".to_string(),
+            "Drawing geometry in the world plane: body (x, y, heading, length) if the base has one, each wheel's centre and heading (x, y, ψ), then the arm's joints and end effector (x, y), then their heights z for a spatial arm.".to_string(),
             vec![q],
             quote!(::nmm_runtime::nalgebra::SVector<T, NSKETCH>),
             Value::Vector(robot.sketch.flatten()),
@@ -363,7 +363,7 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
             pub const SKETCH_BODY: bool = #sketch_body;
             /// Wheels in [`sketch`].
             pub const SKETCH_WHEELS: usize = #sketch_wheels;
-            /// Arm points in [`sketch`].
+            /// Arm points in [`sketch`] (their heights follow for a spatial arm).
             pub const SKETCH_LINK_POINTS: usize = #sketch_links;
             /// Length of [`sketch`]'s output.
             pub const NSKETCH: usize = #nsketch;

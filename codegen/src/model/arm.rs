@@ -21,14 +21,14 @@ pub(super) struct EndEffector {
 
 /// A frame in the world: the columns of its rotation and its origin.
 #[derive(Clone, Copy)]
-struct Pose {
-    axes: [[Id; 3]; 3],
-    origin: [Id; 3],
+pub(super) struct Pose {
+    pub axes: [[Id; 3]; 3],
+    pub origin: [Id; 3],
 }
 
 /// cos and sin of an angle; at constant multiples of π/2 exactly 0 and ±1, so that a twist
 /// α = π/2 written in decimals leaves no 6e-17 terms in the generated code.
-fn cos_sin(g: &mut Graph, angle: Id) -> (Id, Id) {
+pub(super) fn cos_sin(g: &mut Graph, angle: Id) -> (Id, Id) {
     if let Some(v) = g.as_const(angle) {
         let quarter = v / std::f64::consts::FRAC_PI_2;
         if (quarter - quarter.round()).abs() < 1e-12 {
@@ -52,9 +52,58 @@ fn combine(g: &mut Graph, a: [Id; 3], ka: Id, b: [Id; 3], kb: Id) -> [Id; 3] {
 }
 
 impl Pose {
+    /// The base frame in the world: at (x, y, 0) on the ground, turned by the heading.
+    pub fn base(g: &mut Graph, frame: &Frame) -> Pose {
+        let (zero, one) = (g.zero(), g.one());
+        let world =
+            Pose { axes: [[one, zero, zero], [zero, one, zero], [zero, zero, one]], origin: [frame.x, frame.y, zero] };
+        world.rotate(g, 2, frame.heading)
+    }
+
+    /// A chain's mount in the world: the base frame, then `mount` [x, y, z] and `rpy`
+    /// [roll, pitch, yaw] in it.
+    pub fn mounted(g: &mut Graph, frame: &Frame, mount: Option<[Id; 3]>, rpy: Option<[Id; 3]>) -> Pose {
+        let mut pose = Pose::base(g, frame);
+        if let Some(m) = mount {
+            pose = pose.offset(g, m);
+        }
+        if let Some(rpy) = rpy {
+            pose = pose.rpy(g, rpy);
+        }
+        pose
+    }
+
+    /// `inner`, a frame given in this frame's axes, in this frame's parent: this ∘ inner.
+    pub fn compose(&self, g: &mut Graph, inner: &Pose) -> Pose {
+        let axes = inner.axes.map(|column| self.vector(g, column));
+        Pose { axes, origin: self.point(g, inner.origin) }
+    }
+
+    /// The point `p` of this frame in its parent.
+    pub fn point(&self, g: &mut Graph, p: [Id; 3]) -> [Id; 3] {
+        let v = self.vector(g, p);
+        std::array::from_fn(|e| g.add(self.origin[e], v[e]))
+    }
+
+    /// A vector with components `v` in this frame's axes, in the parent's: Σ_i v_i axis_i.
+    fn vector(&self, g: &mut Graph, v: [Id; 3]) -> [Id; 3] {
+        std::array::from_fn(|e| {
+            let mut acc = g.zero();
+            for (axis, &vi) in self.axes.iter().zip(&v) {
+                let term = g.mul(axis[e], vi);
+                acc = g.add(acc, term);
+            }
+            acc
+        })
+    }
+
     /// Rotation about the frame's own axis `k` (0 = x, 1 = y, 2 = z).
-    fn rotate(mut self, g: &mut Graph, k: usize, angle: Id) -> Pose {
+    pub fn rotate(self, g: &mut Graph, k: usize, angle: Id) -> Pose {
         let (c, s) = cos_sin(g, angle);
+        self.rotate_cs(g, k, c, s)
+    }
+
+    fn rotate_cs(mut self, g: &mut Graph, k: usize, c: Id, s: Id) -> Pose {
         let (i, j) = ((k + 1) % 3, (k + 2) % 3);
         let ms = g.neg(s);
         let (ai, aj) = (self.axes[i], self.axes[j]);
@@ -63,18 +112,91 @@ impl Pose {
         self
     }
 
+    /// R = Rz(yaw) Ry(pitch) Rx(roll) in the frame's own axes (URDF's and our mounts' rpy).
+    pub fn rpy(self, g: &mut Graph, [roll, pitch, yaw]: [Id; 3]) -> Pose {
+        self.rotate(g, 2, yaw).rotate(g, 1, pitch).rotate(g, 0, roll)
+    }
+
+    /// Rotation by `angle` about the unit vector `axis` of the frame. About ±x, ±y, ±z it is
+    /// [`Pose::rotate`]; otherwise Rodrigues' R = c I + s [a]× + (1 − c) a aᵀ.
+    pub fn rotate_about(mut self, g: &mut Graph, axis: [f64; 3], angle: Id) -> Pose {
+        if let Some((k, sign)) = coordinate_axis(axis) {
+            let (c, s) = cos_sin(g, angle);
+            let s = if sign < 0.0 { g.neg(s) } else { s };
+            return self.rotate_cs(g, k, c, s);
+        }
+        let (c, s) = cos_sin(g, angle);
+        let one = g.one();
+        let omc = g.sub(one, c);
+        let a = axis;
+        let cross = [[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]];
+        let r: [[Id; 3]; 3] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                let (outer, skew) = (g.constant(a[i] * a[j]), g.constant(cross[i][j]));
+                let (t1, t2) = (g.mul(omc, outer), g.mul(s, skew));
+                let sum = g.add(t1, t2);
+                if i == j {
+                    g.add(c, sum)
+                } else {
+                    sum
+                }
+            })
+        });
+        let old = self.axes;
+        for (j, column) in self.axes.iter_mut().enumerate() {
+            *column = std::array::from_fn(|e| {
+                let mut acc = g.zero();
+                for (i, row) in r.iter().enumerate() {
+                    let term = g.mul(old[i][e], row[j]);
+                    acc = g.add(acc, term);
+                }
+                acc
+            });
+        }
+        self
+    }
+
     /// Translation along the frame's own axis `k`.
-    fn translate(mut self, g: &mut Graph, k: usize, distance: Id) -> Pose {
+    pub fn translate(mut self, g: &mut Graph, k: usize, distance: Id) -> Pose {
         for i in 0..3 {
             let d = g.mul(self.axes[k][i], distance);
             self.origin[i] = g.add(self.origin[i], d);
         }
         self
     }
+
+    /// Translation by `distance` along the unit vector `axis` of the frame.
+    pub fn translate_along(self, g: &mut Graph, axis: [f64; 3], distance: Id) -> Pose {
+        let mut pose = self;
+        for (k, &a) in axis.iter().enumerate() {
+            if a != 0.0 {
+                let ka = g.constant(a);
+                let d = g.mul(ka, distance);
+                pose = pose.translate(g, k, d);
+            }
+        }
+        pose
+    }
+
+    /// Translation by constant offsets along the frame's own axes.
+    pub fn offset(self, g: &mut Graph, xyz: [Id; 3]) -> Pose {
+        let mut pose = self;
+        for (k, &d) in xyz.iter().enumerate() {
+            pose = pose.translate(g, k, d);
+        }
+        pose
+    }
+}
+
+/// (k, ±1) when `axis` is ±e_k exactly.
+fn coordinate_axis(axis: [f64; 3]) -> Option<(usize, f64)> {
+    let k = axis.iter().position(|&a| a == 1.0 || a == -1.0)?;
+    let others_zero = (0..3).filter(|&i| i != k).all(|i| axis[i] == 0.0);
+    others_zero.then_some((k, axis[k]))
 }
 
 impl Loader<'_> {
-    /// The end effector of a `planar` or `dh` arm (none for `custom`).
+    /// The end effector of a `planar`, `dh` or `urdf` arm (none for `custom`).
     pub(super) fn arm_geometry(&mut self, c: Cursor<'_>, frame: Option<&Frame>) -> Result<Option<EndEffector>> {
         let kind = c.field("kind", |k| k.str().map(str::to_string))?;
         if kind == "custom" {
@@ -87,6 +209,9 @@ impl Loader<'_> {
         };
         if kind == "dh" {
             return self.dh_arm(c, frame).map(Some);
+        }
+        if kind == "urdf" {
+            return self.urdf_arm(c, frame).map(Some);
         }
         self.planar_arm(c, frame).map(Some)
     }
@@ -197,19 +322,8 @@ impl Loader<'_> {
         })?;
 
         let g = &mut self.graph;
-        let (zero, one) = (g.zero(), g.one());
-        let world =
-            Pose { axes: [[one, zero, zero], [zero, one, zero], [zero, zero, one]], origin: [frame.x, frame.y, zero] };
-        let mut pose = world.rotate(g, 2, frame.heading);
-        if let Some(m) = mount {
-            for (k, &d) in m.iter().enumerate() {
-                pose = pose.translate(g, k, d);
-            }
-        }
-        if let Some([roll, pitch, yaw]) = rpy {
-            pose = pose.rotate(g, 2, yaw).rotate(g, 1, pitch).rotate(g, 0, roll);
-        }
-        let planar = |p: &Pose| [p.origin[0], p.origin[1]];
+        let mut pose = Pose::mounted(g, frame, mount, rpy);
+        let planar = |p: &Pose| p.origin;
         let mut links = vec![planar(&pose)];
         for (row, joint) in rows.iter().zip(&self.arm) {
             let (theta, d) = if row.prismatic {
@@ -231,7 +345,7 @@ impl Loader<'_> {
         if tool.iter().any(|&d| g.as_const(d) != Some(0.0)) {
             links.push(planar(&pose));
         }
-        self.sketch.links = links;
+        self.sketch.set_spatial_links(&links);
         // Rows of R from its columns.
         let rotation = std::array::from_fn(|i| std::array::from_fn(|j| pose.axes[j][i]));
         Ok(EndEffector { position: pose.origin, rotation: Some(rotation), heading: None })

@@ -57,6 +57,11 @@ impl<'a> Cursor<'a> {
         Error { file: self.file.to_string(), path: self.path(), message: message.into() }
     }
 
+    /// An error located at the member `key` of this object.
+    pub fn error_at(&self, key: &str, message: impl Into<String>) -> Error {
+        Error { file: self.file.to_string(), path: Path::Key(self.path, key).render(), message: message.into() }
+    }
+
     /// Calls `f` with the cursor of a member that must be present.
     pub fn field<R>(&self, key: &str, f: impl FnOnce(Cursor<'_>) -> Result<R>) -> Result<R> {
         let map = self.object()?;

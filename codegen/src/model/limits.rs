@@ -57,22 +57,23 @@ fn positive(c: Cursor<'_>) -> Result<f64> {
 }
 
 impl Loader<'_> {
-    /// No limits on any variable.
+    /// The limits before the model file's `limits`: a URDF's for its arm joints, none else.
     pub(super) fn limits_none(&self) -> Limits {
+        let mut arm = vec![VarLimits::default(); self.arm.len()];
+        for (slot, urdf) in arm.iter_mut().zip(&self.urdf_limits) {
+            *slot = *urdf;
+        }
         Limits {
-            arm: vec![VarLimits::default(); self.arm.len()],
+            arm,
             drive: vec![VarLimits::default(); self.drive_inputs.len()],
             steering: vec![VarLimits::default(); self.steering.len()],
         }
     }
 
-    /// Reads `limits`; every variable must already be declared.
+    /// Reads `limits` over [`Loader::limits_none`]: each bound given replaces the URDF's;
+    /// every variable must already be declared.
     pub(super) fn limits(&mut self, c: Cursor<'_>) -> Result<Limits> {
-        let mut out = Limits {
-            arm: vec![VarLimits::default(); self.arm.len()],
-            drive: vec![VarLimits::default(); self.drive_inputs.len()],
-            steering: vec![VarLimits::default(); self.steering.len()],
-        };
+        let mut out = self.limits_none();
         let arm: Vec<String> = self.arm.iter().map(|v| v.name.clone()).collect();
         let drive: Vec<String> = self.drive_inputs.iter().map(|v| v.name.clone()).collect();
         let steering: Vec<String> = self.steering.iter().map(|v| v.name.clone()).collect();
@@ -103,8 +104,12 @@ impl Loader<'_> {
             })? {
                 (slot.min, slot.max) = (Some(lo), Some(hi));
             }
-            slot.velocity = v.optional("velocity", positive)?;
-            slot.acceleration = v.optional("acceleration", positive)?;
+            if let Some(velocity) = v.optional("velocity", positive)? {
+                slot.velocity = Some(velocity);
+            }
+            if let Some(acceleration) = v.optional("acceleration", positive)? {
+                slot.acceleration = Some(acceleration);
+            }
             Ok(())
         })?;
         Ok(out)

@@ -61,6 +61,12 @@ pub(crate) struct Loader<'a> {
     /// Body length to draw, set by built-in bases.
     pub sketch_length: Option<Id>,
     pub wheels: Vec<Wheel>,
+    /// The chain of a `urdf` arm, between reading its joints and building its geometry.
+    pub urdf: Option<super::urdf::Chain>,
+    /// The limits a URDF gives the arm joints (empty for other arms).
+    pub urdf_limits: Vec<super::limits::VarLimits>,
+    /// Files read besides the model file (URDFs).
+    pub sources: Vec<std::path::PathBuf>,
 }
 
 /// Parses and validates one model file.
@@ -85,6 +91,9 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         sketch: Sketch::default(),
         sketch_length: None,
         wheels: Vec::new(),
+        urdf: None,
+        urdf_limits: Vec::new(),
+        sources: Vec::new(),
     };
     root.optional("parameters", |c| l.parameters(c))?;
     let arm_kind = root.field("arm", |c| l.arm_joints(c))?;
@@ -116,6 +125,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         sketch: l.sketch,
         wheels: l.wheels,
         limits,
+        sources: l.sources,
     })
 }
 
@@ -143,7 +153,7 @@ pub(super) fn identifier(c: Cursor<'_>) -> Result<String> {
 /// Why `s` cannot name a symbol, if it cannot. Names become Rust identifiers in generated
 /// code (fields, locals, modules, under `#[deny(warnings)]`), so they are snake case: a
 /// lower-case letter, then lower-case letters, digits and `_`.
-fn check_name(s: &str) -> std::result::Result<(), String> {
+pub(super) fn check_name(s: &str) -> std::result::Result<(), String> {
     let mut chars = s.chars();
     let first_ok = chars.next().is_some_and(|ch| ch.is_ascii_lowercase());
     let rest_ok = chars.all(|ch| ch.is_ascii_lowercase() || ch.is_ascii_digit() || ch == '_');
@@ -179,7 +189,7 @@ pub(super) fn names_list(c: Cursor<'_>, expected: Option<usize>) -> Result<Vec<S
 }
 
 impl Loader<'_> {
-    fn declare(&mut self, c: Cursor<'_>, name: &str, kind: SymKind, role: Role) -> Result<Var> {
+    pub(super) fn declare(&mut self, c: Cursor<'_>, name: &str, kind: SymKind, role: Role) -> Result<Var> {
         if let Some((_, other)) = self.names.get(name) {
             return Err(c.error(format!("`{name}` is already declared (as {})", role_name(*other))));
         }
@@ -266,6 +276,10 @@ impl Loader<'_> {
     /// Declares the arm joints (first in q) and their velocity inputs; returns the arm kind.
     fn arm_joints(&mut self, c: Cursor<'_>) -> Result<String> {
         let kind = c.field("kind", |k| k.str().map(str::to_string))?;
+        if kind == "urdf" {
+            self.urdf_joints(c)?;
+            return Ok(kind);
+        }
         let allowed: &[&str] = match kind.as_str() {
             "planar" => {
                 c.only(&["kind", "joints", "mount", "mount_angle"])?;
@@ -280,10 +294,10 @@ impl Loader<'_> {
                 &["name", "input"]
             }
             other => {
-                let hint = closest(other, &["planar", "dh", "custom"])
+                let hint = closest(other, &["planar", "dh", "urdf", "custom"])
                     .map_or(String::new(), |s| format!("; did you mean `{s}`?"));
                 return c.field("kind", |k| {
-                    Err(k.error(format!("unknown arm kind `{other}` (known: planar, dh, custom){hint}")))
+                    Err(k.error(format!("unknown arm kind `{other}` (known: planar, dh, urdf, custom){hint}")))
                 });
             }
         };

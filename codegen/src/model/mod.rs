@@ -7,6 +7,8 @@ pub mod limits;
 pub mod load;
 pub mod robot;
 mod task;
+pub mod urdf;
+mod urdf_arm;
 
 pub use load::load;
 pub use robot::{Dims, Output, Param, Robot, Sketch, Var, Wheel, WheelAngle};

@@ -40,11 +40,20 @@ pub struct Sketch {
     pub wheels: Vec<[Id; 3]>,
     /// The arm's joints and end effector in the world plane, from the mount point on.
     pub links: Vec<[Id; 2]>,
+    /// The height z of each of `links`, for spatial arms (empty for planar ones).
+    pub heights: Vec<Id>,
 }
 
 impl Sketch {
+    /// The points of a spatial arm: (x, y) into `links`, z into `heights`.
+    pub fn set_spatial_links(&mut self, points: &[[Id; 3]]) {
+        self.links = points.iter().map(|p| [p[0], p[1]]).collect();
+        self.heights = points.iter().map(|p| p[2]).collect();
+    }
+
     /// All expressions in the order the generated `sketch` function returns them:
-    /// body (x, y, heading, length), then wheels (x, y, ψ), then link points (x, y).
+    /// body (x, y, heading, length), then wheels (x, y, ψ), then link points (x, y), then
+    /// their heights z (spatial arms).
     pub fn flatten(&self) -> Vec<Id> {
         let mut out = Vec::new();
         if let Some((frame, length)) = &self.body {
@@ -53,6 +62,7 @@ impl Sketch {
         }
         out.extend(self.wheels.iter().flatten());
         out.extend(self.links.iter().flatten());
+        out.extend(&self.heights);
         out
     }
 }
@@ -118,6 +128,8 @@ pub struct Robot {
     pub wheels: Vec<Wheel>,
     /// Ranges and bounds of the inputs (`limits` in the model file).
     pub limits: super::limits::Limits,
+    /// Files read besides the model file (a `urdf` arm's URDF), for rebuilds.
+    pub sources: Vec<std::path::PathBuf>,
 }
 
 impl Robot {

@@ -22,7 +22,7 @@ impl Loader<'_> {
             "planar_position" | "planar_pose" | "spatial_position" | "spatial_pose" => {
                 c.only(&["kind"])?;
                 let Some(ee) = end_effector else {
-                    return Err(c.error(format!("task `{kind}` needs an arm of kind `planar` or `dh`")));
+                    return Err(c.error(format!("task `{kind}` needs an arm of kind `planar`, `dh` or `urdf`")));
                 };
                 self.geometric_task(c, &kind, ee)?
             }
@@ -88,9 +88,9 @@ impl Loader<'_> {
                 outputs.push(out("heading_ee", heading));
             }
             (_, None) => {
-                return Err(
-                    c.error(format!("task `{kind}` needs a spatial arm (kind `dh`); a planar arm stays in the plane"))
-                );
+                return Err(c.error(format!(
+                    "task `{kind}` needs a spatial arm (kind `dh` or `urdf`); a planar arm stays in the plane"
+                )));
             }
             ("spatial_position", Some(_)) => outputs.push(out("z_ee", z)),
             (_, Some(r)) => {
