@@ -40,8 +40,9 @@ fn a_model_limit_replaces_the_urdf_bound_it_names() {
     assert_eq!(ur5.limits.arm[0].min, Some(-3.1));
     assert_eq!(ur5.limits.arm[0].max, Some(3.1));
     assert_eq!(ur5.limits.arm[0].velocity, Some(3.15));
-    // elbow_joint keeps the URDF's ±π range.
-    assert_eq!(ur5.limits.arm[2].min, Some(-3.14159265359));
+    // elbow_joint keeps the URDF's range, written there as ±3.14159265359.
+    let written: f64 = "3.14159265359".parse().unwrap();
+    assert_eq!((ur5.limits.arm[2].min, ur5.limits.arm[2].max), (Some(-written), Some(written)));
 }
 
 #[test]
