@@ -78,10 +78,6 @@ pub type Refusal = (&'static str, String);
 /// Parses `text` (the file `shown`) and returns the chain from `root` to `tip`. A refusal
 /// names the model field it concerns: `urdf` (the file), `root` or `tip`.
 pub fn chain(shown: &str, text: &str, root: &str, tip: &str) -> Result<Chain, Refusal> {
-    chain_of(shown, text, root, tip)
-}
-
-fn chain_of(shown: &str, text: &str, root: &str, tip: &str) -> Result<Chain, Refusal> {
     let urdf = |m: String| ("urdf", m);
     let doc = roxmltree::Document::parse(text).map_err(|e| urdf(format!("{shown}: not well-formed XML: {e}")))?;
     let at = |node: roxmltree::Node, what: &str, message: String| {
@@ -319,14 +315,14 @@ mod tests {
 
     #[test]
     fn the_chain_between_two_links_skips_other_branches() {
-        let c = chain_of("r.urdf", TWO_LINKS, "a", "c").unwrap();
+        let c = chain("r.urdf", TWO_LINKS, "a", "c").unwrap();
         let names: Vec<&str> = c.joints.iter().map(|j| j.name.as_str()).collect();
         assert_eq!(names, ["j1", "j2"]);
         assert_eq!(c.joints[0].axis, [0.0, 0.0, 1.0]);
         assert_eq!(c.joints[0].xyz, [0.0, 0.0, 1.0]);
         assert_eq!(c.joints[0].range, Some((-1.0, 1.0)));
         assert_eq!(c.joints[1].motion, Motion::Prismatic);
-        assert_eq!(chain_of("r.urdf", TWO_LINKS, "b", "c").unwrap().joints.len(), 1);
+        assert_eq!(chain("r.urdf", TWO_LINKS, "b", "c").unwrap().joints.len(), 1);
     }
 
     #[test]
