@@ -48,6 +48,8 @@ pub mod plot;
 #[cfg(feature = "std")]
 pub mod registry;
 #[cfg(feature = "std")]
+pub mod report;
+#[cfg(feature = "std")]
 pub mod scenario;
 #[cfg(feature = "std")]
 pub mod sim;

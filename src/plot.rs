@@ -65,24 +65,29 @@ struct Event {
 const FILTERED: RGBColor = RGBColor(255, 200, 120);
 const SATURATED: RGBColor = RGBColor(190, 170, 230);
 
-/// Intervals where `active(row)` holds, as shaded events.
-fn intervals(t: &[f64], active: &[bool], color: RGBColor) -> Vec<Event> {
+/// The time intervals where `active` holds.
+pub(crate) fn spans(t: &[f64], active: &[bool]) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     let mut start = None;
     for (k, &on) in active.iter().enumerate() {
         match (on, start) {
             (true, None) => start = Some(t[k]),
             (false, Some(s)) => {
-                out.push(Event { from: s, to: t[k], color });
+                out.push((s, t[k]));
                 start = None;
             }
             _ => {}
         }
     }
     if let (Some(s), Some(&end)) = (start, t.last()) {
-        out.push(Event { from: s, to: end, color });
+        out.push((s, end));
     }
     out
+}
+
+/// Intervals where `active(row)` holds, as shaded events.
+fn intervals(t: &[f64], active: &[bool], color: RGBColor) -> Vec<Event> {
+    spans(t, active).into_iter().map(|(from, to)| Event { from, to, color }).collect()
 }
 
 /// The filter and saturation events of a log.
@@ -279,10 +284,10 @@ fn inputs(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), 
 }
 
 /// A polyline in the world plane.
-type Polyline = Vec<(f64, f64)>;
+pub(crate) type Polyline = Vec<(f64, f64)>;
 
 /// Outline of the body (with its axles) and of its wheels in the world plane.
-fn robot_outline(s: &Sketch) -> (Vec<Polyline>, Vec<Polyline>) {
+pub(crate) fn robot_outline(s: &Sketch) -> (Vec<Polyline>, Vec<Polyline>) {
     let mut body = Vec::new();
     let mut wheels = Vec::new();
     let length = s.body.map_or(0.5, |b| b[3].abs().max(0.1));

@@ -4,6 +4,7 @@
 mod check;
 mod eval;
 mod info;
+mod report;
 mod run;
 mod scaling;
 
@@ -39,7 +40,8 @@ pub struct RunOptions {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Run scenario files: log.csv, summary.json and figures per scenario, one table.
+    /// Run scenario files: log.csv, summary.json, figures and report.html per scenario, an
+    /// index.html, one table.
     Run {
         /// Scenario files (JSON).
         #[arg(required = true, value_name = "SCENARIO")]
@@ -87,6 +89,16 @@ enum Command {
     },
     /// How the generator grows with the arm, and every model's codegen time.
     Scaling,
+    /// Write report.html of runs made before (from log.csv and summary.json), and index.html
+    /// for a folder of runs.
+    Report {
+        /// Run folders, or folders of run folders (like `out`).
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// The model, for runs whose summary.json does not name it: a built-in name or a file.
+        #[arg(long, value_name = "MODEL|FILE.json")]
+        model: Option<PathBuf>,
+    },
 }
 
 /// What a command achieved when it did not fail outright.
@@ -146,6 +158,7 @@ fn run(cli: Cli) -> Result<Outcome, String> {
         Some(Command::Codegen { model }) => info::codegen(&target(&model)).map(|()| Outcome::Success),
         Some(Command::Ops { model }) => info::ops(&target(&model)).map(|()| Outcome::Success),
         Some(Command::Scaling) => scaling::scaling().map(|()| Outcome::Success),
+        Some(Command::Report { dirs, model }) => report::reports(&dirs, model.as_deref()),
     }
 }
 

@@ -31,6 +31,8 @@ const MAX_SCENARIO_BYTES: u64 = 1 << 20;
 pub struct ScenarioRun {
     scenario: Scenario,
     model: Loaded,
+    /// The model as `nmm report` finds it again: a built-in name or the model file's path.
+    source: String,
 }
 
 /// Reads a scenario; a `model` that is a file path is resolved relative to the scenario file.
@@ -41,10 +43,13 @@ fn load(file: &Path) -> Result<ScenarioRun, String> {
         return Err(format!("{shown}: larger than {MAX_SCENARIO_BYTES} bytes"));
     }
     let base = file.parent().unwrap_or(Path::new("."));
+    let source = std::cell::RefCell::new(String::new());
     let resolve = |name: &str| -> Result<Loaded, String> {
         if is_model_file(name) {
+            *source.borrow_mut() = base.join(name).display().to_string();
             model(&Target::File(base.join(name)))
         } else {
+            *source.borrow_mut() = name.to_string();
             model(&Target::Builtin(name.to_string()))
         }
     };
@@ -62,7 +67,7 @@ fn load(file: &Path) -> Result<ScenarioRun, String> {
     })
     .map_err(|e| e.to_string())?;
     let model = loaded.into_inner().ok_or_else(|| format!("{shown}: no model"))?;
-    Ok(ScenarioRun { scenario, model })
+    Ok(ScenarioRun { scenario, model, source: source.into_inner() })
 }
 
 /// `log.csv`, every `every`-th row and the last one.
@@ -210,6 +215,7 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
         "min s"
     );
     let mut unexpected = Vec::new();
+    let mut reports = Vec::new();
     for r in &runs {
         let (s, m) = (&r.scenario, r.model.get());
         let d = m.dims();
@@ -241,12 +247,21 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
             csv.finish()?;
         }
         let summary: Summary = summarizer.finish();
-        if output == Output::Everything {
-            let json = serde_json::to_string_pretty(&summary.to_json()).map_err(|err| err.to_string())?;
-            std::fs::write(dir.join("summary.json"), json).map_err(|err| format!("cannot write summary: {err}"))?;
-        }
         let title = format!("{} law {}", s.name, s.law.name());
         nmm::plot::figures(&dir, &plot, m, &title)?;
+        if output == Output::Everything {
+            let mut json = summary.to_json();
+            if let Some(map) = json.as_object_mut() {
+                // What `nmm report` needs to draw the run again from its folder.
+                map.insert("scenario".into(), s.name.clone().into());
+                map.insert("model".into(), r.source.clone().into());
+                map.insert("law".into(), s.law.name().into());
+            }
+            let text = serde_json::to_string_pretty(&json).map_err(|err| err.to_string())?;
+            std::fs::write(dir.join("summary.json"), text).map_err(|err| format!("cannot write summary: {err}"))?;
+            nmm::report::write(&dir, &plot, m, &nmm::report::Run { title: &title, summary: &json })?;
+            reports.push((s.name.clone(), json));
+        }
         if summary.failed_steps > 0 && !s.expect_failures {
             unexpected.push(format!(
                 "{}: {} of {steps} steps failed (first at t = {:.3} s)",
@@ -276,6 +291,9 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
         );
     }
     print(&table)?;
+    if !reports.is_empty() {
+        nmm::report::index(&out, &reports)?;
+    }
     eprintln!("nmm: wrote {} run(s) into {}", runs.len(), out.display());
     if unexpected.is_empty() {
         Ok(Outcome::Success)

@@ -1,0 +1,404 @@
+//! Run reports: one self-contained HTML file per run (`report.html`: the robot animated from
+//! above and, for spatial arms, from the side; linked plots of every logged quantity; the
+//! summary; events) and an index for a folder of runs. The page's script is ours
+//! (`src/report.html`), the data inline: it opens without a network.
+//!
+//! Sizes are bounded whatever the run's length: the plots get at most [`PLOT_BUCKETS`] × 2
+//! points per series (each bucket's smallest and largest value, so a one-step spike stays
+//! visible) and the animation at most [`FRAMES`] frames.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::plot::{robot_outline, spans, Polyline};
+use crate::registry::{Model, Sketch};
+use crate::sim::Log;
+
+/// Time buckets of the plots.
+pub const PLOT_BUCKETS: usize = 1000;
+/// Frames of the animation.
+pub const FRAMES: usize = 600;
+
+const TEMPLATE: &str = include_str!("report.html");
+
+/// What a report is made of besides the log: the run's name, law and summary.
+pub struct Run<'a> {
+    /// Title of the page: scenario and law.
+    pub title: &'a str,
+    /// `summary.json` of the run.
+    pub summary: &'a serde_json::Value,
+}
+
+/// A number for the page: five significant digits, `null` when not finite.
+fn num(out: &mut String, v: f64) {
+    if !v.is_finite() {
+        out.push_str("null");
+    } else if v == 0.0 {
+        out.push('0');
+    } else {
+        let _ = write!(out, "{v:.4e}");
+    }
+}
+
+fn nums(out: &mut String, values: impl IntoIterator<Item = f64>) {
+    out.push('[');
+    for (i, v) in values.into_iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        num(out, v);
+    }
+    out.push(']');
+}
+
+fn points(out: &mut String, pts: &[(f64, f64)]) {
+    out.push('[');
+    for (i, &(x, y)) in pts.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        nums(out, [x, y]);
+    }
+    out.push(']');
+}
+
+fn polylines(out: &mut String, lines: &[Polyline]) {
+    out.push('[');
+    for (i, l) in lines.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        points(out, l);
+    }
+    out.push(']');
+}
+
+fn string(s: &str) -> String {
+    serde_json::to_string(s).unwrap_or_else(|_| "\"\"".to_string())
+}
+
+/// Bucket boundaries over `n` samples: start index and length of each.
+fn buckets(n: usize) -> Vec<(usize, usize)> {
+    let size = n.div_ceil(PLOT_BUCKETS).max(1);
+    (0..n).step_by(size).map(|start| (start, size.min(n - start))).collect()
+}
+
+/// Per bucket, two samples of `v`: its smallest and largest, in the order they occur; a
+/// bucket of one sample gives it twice.
+fn extremes(v: &[f64], buckets: &[(usize, usize)]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(2 * buckets.len());
+    for &(start, len) in buckets {
+        let chunk = &v[start..start + len];
+        // NaN counts as the largest, so that a failed step stays visible.
+        let key = |x: f64| if x.is_nan() { f64::INFINITY } else { x };
+        let (mut lo, mut hi) = (0, 0);
+        for (i, &x) in chunk.iter().enumerate() {
+            if key(x) < key(chunk[lo]) {
+                lo = i;
+            }
+            if key(x) > key(chunk[hi]) {
+                hi = i;
+            }
+        }
+        let (a, b) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        out.push(chunk[a]);
+        out.push(chunk[b]);
+    }
+    out
+}
+
+/// The axis of a panel when a few outliers would flatten the rest: the values between the
+/// 0.5 % and 99.5 % quantiles with a margin; beyond it the page marks values at the edge.
+fn clipped_range(values: &[f64]) -> Option<(f64, f64)> {
+    let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    if sorted.len() < 200 {
+        return None;
+    }
+    sorted.sort_by(f64::total_cmp);
+    let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q).round() as usize];
+    let (a, b) = (at(0.005), at(0.995));
+    let (lo, hi) = (sorted[0], sorted[sorted.len() - 1]);
+    let spread = (b - a).max(1e-9 * lo.abs().max(hi.abs())).max(1e-300);
+    (hi - lo > 4.0 * spread).then_some((a - 0.25 * spread, b + 0.25 * spread))
+}
+
+/// The groups of logged columns, one unit each: (title, unit, columns).
+fn groups(log: &Log, entry: &dyn Model) -> Vec<(String, &'static str, Vec<String>)> {
+    let d = entry.dims();
+    let (config, inputs, task) = (entry.configuration(), entry.inputs(), entry.task());
+    let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    let angle = |n: &str| ["heading_ee", "yaw_ee", "pitch_ee", "roll_ee"].contains(&n);
+    let (task_pos, task_ang): (Vec<&str>, Vec<&str>) = task.iter().partition(|n| !angle(n));
+    let with_desired =
+        |names: &[&str]| names.iter().flat_map(|n| [n.to_string(), format!("{n}_d")]).collect::<Vec<_>>();
+    let errors = |names: &[&str]| names.iter().map(|n| format!("e_{n}")).collect::<Vec<_>>();
+    let pose = &config[d.nm..d.nm + d.np];
+    let (pose_xy, pose_angle) = pose.split_at(pose.len().min(2));
+    let mut out = vec![
+        ("task errors".to_string(), "[m]", errors(&task_pos)),
+        ("task orientation errors".to_string(), "[rad]", errors(&task_ang)),
+        ("error norm".to_string(), "", vec!["e_norm".to_string()]),
+        ("task: actual and desired".to_string(), "[m]", with_desired(&task_pos)),
+        ("task orientation: actual and desired".to_string(), "[rad]", with_desired(&task_ang)),
+        ("arm joints q_m".to_string(), "[rad], prismatic [m]", s(&config[..d.nm])),
+        ("base position".to_string(), "[m]", s(pose_xy)),
+        ("base heading and steering".to_string(), "[rad]", [s(pose_angle), s(&config[d.nm + d.np..])].concat()),
+        ("arm inputs u_m".to_string(), "[rad/s], prismatic [m/s]", s(&inputs[..d.nm])),
+        ("driving inputs u_p".to_string(), "per the base", s(&inputs[d.nm..d.nm + d.mp])),
+        ("steering rates u_φ".to_string(), "[rad/s]", s(&inputs[d.nm + d.mp..])),
+        ("manipulability".to_string(), "", vec!["H".to_string(), "sigma_min".to_string()]),
+        ("√det AAᵀ (law (10))".to_string(), "", vec!["sqrt_det_aat".to_string()]),
+        ("task scale s (limits)".to_string(), "", vec!["scale".to_string()]),
+    ];
+    for g in &mut out {
+        g.2.retain(|c| log.columns.iter().any(|l| l == c));
+    }
+    out.retain(|g| !g.2.is_empty());
+    out
+}
+
+/// The page of one run, as HTML text.
+pub fn page(log: &Log, entry: &dyn Model, run: &Run) -> Result<String, String> {
+    let t = log.column("t").ok_or("the log has no column `t`")?;
+    if t.is_empty() {
+        return Err("the log has no rows".to_string());
+    }
+    let b = buckets(t.len());
+    let mut data = String::with_capacity(1 << 20);
+    data.push_str("{\"t\":");
+    // Each bucket's two samples sit at its first and its middle time.
+    nums(&mut data, b.iter().flat_map(|&(start, len)| [t[start], t[start + len / 2]]));
+
+    data.push_str(",\"panels\":[");
+    for (i, (title, unit, cols)) in groups(log, entry).iter().enumerate() {
+        if i > 0 {
+            data.push(',');
+        }
+        let _ = write!(data, "{{\"title\":{},\"unit\":{},\"series\":[", string(title), string(unit));
+        let mut all = Vec::new();
+        for (j, c) in cols.iter().enumerate() {
+            let v = log.column(c).unwrap_or_default();
+            all.extend_from_slice(&v);
+            if j > 0 {
+                data.push(',');
+            }
+            let _ = write!(
+                data,
+                "{{\"name\":{},\"values\":",
+                string(&if c == "e_norm" { "‖e‖".to_string() } else { crate::plot::pretty(c) })
+            );
+            nums(&mut data, extremes(&v, &b));
+            data.push('}');
+        }
+        data.push(']');
+        if let Some((lo, hi)) = clipped_range(&all) {
+            data.push_str(",\"range\":");
+            nums(&mut data, [lo, hi]);
+        }
+        data.push('}');
+    }
+    data.push(']');
+
+    data.push_str(",\"events\":[");
+    let flag = |name: &str| log.column(name).map(|v| v.iter().map(|x| *x > 0.5).collect::<Vec<bool>>());
+    let mut first = true;
+    let sat = flag("saturated").unwrap_or_default();
+    let clamped = flag("clamped").unwrap_or_default();
+    let either: Vec<bool> = (0..t.len()).map(|k| sat.get(k) == Some(&true) || clamped.get(k) == Some(&true)).collect();
+    for (kind, active) in [("filtered", flag("filtered")), ("saturated", Some(either)), ("failed", flag("failed"))] {
+        for (from, to) in spans(&t, &active.unwrap_or_default()) {
+            if !first {
+                data.push(',');
+            }
+            first = false;
+            let _ = write!(data, "{{\"kind\":\"{kind}\",\"from\":");
+            num(&mut data, from);
+            data.push_str(",\"to\":");
+            num(&mut data, to);
+            data.push('}');
+        }
+    }
+    data.push_str("],\"lost\":");
+    num(&mut data, run.summary.get("tracking_lost").and_then(|v| v.as_f64()).unwrap_or(f64::NAN));
+
+    frames(&mut data, log, entry, &t)?;
+    let _ = write!(data, ",\"summary\":{}}}", run.summary);
+    // The data sits in a script element: a `</` in a name must not end it.
+    let data = data.replace("</", "<\\/");
+    let title = html_escape(run.title);
+    Ok(TEMPLATE.replace("__TITLE__", &title).replace("__DATA__", &data))
+}
+
+/// The animation's frames and the views' bounds and paths.
+fn frames(data: &mut String, log: &Log, entry: &dyn Model, t: &[f64]) -> Result<(), String> {
+    let configuration = entry.configuration();
+    let columns: Vec<Option<Vec<f64>>> = configuration.iter().map(|n| log.column(n)).collect();
+    let stride = t.len().div_ceil(FRAMES).max(1);
+    let mut ks: Vec<usize> = (0..t.len()).step_by(stride).collect();
+    if ks.last() != Some(&(t.len() - 1)) {
+        ks.push(t.len() - 1);
+    }
+    let sketches: Vec<Sketch> = ks
+        .iter()
+        .map(|&k| {
+            let q: Vec<f64> = columns.iter().map(|c| c.as_ref().map_or(0.0, |c| c[k])).collect();
+            entry.sketch(&q)
+        })
+        .collect::<Result<_, _>>()?;
+    let outlines: Vec<(Vec<Polyline>, Vec<Polyline>)> = sketches.iter().map(robot_outline).collect();
+    let spatial = sketches.iter().any(|s| !s.heights.is_empty());
+
+    data.push_str(",\"frames\":{\"t\":");
+    nums(data, ks.iter().map(|&k| t[k]));
+    for (key, pick) in [("body", 0), ("wheels", 1)] {
+        let _ = write!(data, ",\"{key}\":[");
+        for (i, o) in outlines.iter().enumerate() {
+            if i > 0 {
+                data.push(',');
+            }
+            polylines(data, if pick == 0 { &o.0 } else { &o.1 });
+        }
+        data.push(']');
+    }
+    let arm = |s: &Sketch| -> Polyline { s.links.iter().map(|p| (p[0], p[1])).collect() };
+    let side = |s: &Sketch| -> Polyline { s.links.iter().zip(&s.heights).map(|(p, z)| (p[0], *z)).collect() };
+    data.push_str(",\"arm\":");
+    polylines(data, &sketches.iter().map(arm).collect::<Vec<_>>());
+    data.push_str(",\"side\":");
+    polylines(data, &sketches.iter().map(side).collect::<Vec<_>>());
+    data.push('}');
+
+    // The desired path, every 20th row.
+    let task = entry.task();
+    let desired = |a: &str, b: &str| -> Polyline {
+        match (log.column(&format!("{a}_d")), log.column(&format!("{b}_d"))) {
+            (Some(x), Some(y)) => x.into_iter().zip(y).step_by(20).collect(),
+            _ => Vec::new(),
+        }
+    };
+    let top_desired = if task.len() >= 2 { desired(task[0], task[1]) } else { Vec::new() };
+    let top_trace: Polyline = sketches.iter().filter_map(|s| s.links.last().map(|p| (p[0], p[1]))).collect();
+    let mut all: Vec<(f64, f64)> = top_desired.clone();
+    for (s, o) in sketches.iter().zip(&outlines) {
+        all.extend(o.0.iter().chain(&o.1).flatten());
+        all.extend(s.links.iter().map(|p| (p[0], p[1])));
+    }
+    data.push_str(",\"top\":{\"bounds\":");
+    nums(data, bounds(&all));
+    data.push_str(",\"desired\":");
+    points(data, &top_desired);
+    data.push_str(",\"trace\":");
+    points(data, &top_trace);
+    data.push_str(",\"trace_t\":");
+    nums(data, ks.iter().map(|&k| t[k]));
+    data.push('}');
+
+    data.push_str(",\"side\":");
+    if spatial {
+        let z = task.iter().position(|n| *n == "z_ee");
+        let side_desired = z.map_or(Vec::new(), |iz| desired(task[0], task[iz]));
+        let side_trace: Polyline = sketches.iter().filter_map(|s| side(s).last().copied()).collect();
+        let mut all: Vec<(f64, f64)> = side_desired.clone();
+        for (s, o) in sketches.iter().zip(&outlines) {
+            all.extend(o.0.iter().flatten().map(|p| (p.0, 0.0)));
+            all.extend(side(s));
+        }
+        data.push_str("{\"bounds\":");
+        nums(data, bounds(&all));
+        data.push_str(",\"desired\":");
+        points(data, &side_desired);
+        data.push_str(",\"trace\":");
+        points(data, &side_trace);
+        data.push('}');
+    } else {
+        data.push_str("null");
+    }
+    Ok(())
+}
+
+/// [x0, x1, y0, y1] of finite points, with a margin; a unit square when there are none.
+fn bounds(points: &[(f64, f64)]) -> [f64; 4] {
+    let finite = points.iter().filter(|p| p.0.is_finite() && p.1.is_finite() && p.0.abs() < 1e6 && p.1.abs() < 1e6);
+    let (mut b, mut any) = ([f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY], false);
+    for p in finite {
+        any = true;
+        b = [b[0].min(p.0), b[1].max(p.0), b[2].min(p.1), b[3].max(p.1)];
+    }
+    if !any {
+        return [-1.0, 1.0, -1.0, 1.0];
+    }
+    let pad = 0.05 * (b[1] - b[0]).max(b[3] - b[2]).max(0.1);
+    [b[0] - pad, b[1] + pad, b[2] - pad, b[3] + pad]
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+/// Writes `report.html` of a run into `dir`.
+pub fn write(dir: &Path, log: &Log, entry: &dyn Model, run: &Run) -> Result<(), String> {
+    let path = dir.join("report.html");
+    std::fs::write(&path, page(log, entry, run)?).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Writes `index.html` into `dir`: one row per run folder (name, its summary, links to its
+/// report and figures), so runs can be compared side by side.
+pub fn index(dir: &Path, runs: &[(String, serde_json::Value)]) -> Result<(), String> {
+    let mut rows = String::new();
+    let cell = |s: &serde_json::Value, key: &str| match s.get(key) {
+        Some(serde_json::Value::Number(n)) => n.as_f64().map_or("–".to_string(), |v| format!("{v:.4}")),
+        Some(serde_json::Value::String(v)) => html_escape(v),
+        _ => "–".to_string(),
+    };
+    for (name, s) in runs {
+        let n = html_escape(name);
+        let _ = writeln!(
+            rows,
+            "<tr><td><a href=\"{n}/report.html\">{n}</a></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+             <td><a href=\"{n}/report.html\"><img src=\"{n}/motion.png\" width=\"240\" alt=\"motion\"></a></td>\
+             <td><img src=\"{n}/errors.png\" width=\"420\" alt=\"errors\"></td></tr>",
+            cell(s, "model"),
+            cell(s, "law"),
+            cell(s, "rms_error"),
+            cell(s, "final_error"),
+            cell(s, "min_h"),
+            cell(s, "tracking_lost"),
+            cell(s, "failed_steps"),
+        );
+    }
+    let html = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>nmm runs</title>\n<style>body {{ font: 14px system-ui, sans-serif; margin: 16px; }} td, th {{ border: 1px solid #ccc; padding: 4px 8px; }} table {{ border-collapse: collapse; }}</style></head>\n<body><h1>nmm runs</h1>\n<table><tr><th>run</th><th>model</th><th>law</th><th>rms e</th><th>final e</th><th>min H</th><th>lost at</th><th>failed</th><th>motion</th><th>errors</th></tr>\n{rows}</table></body></html>\n"
+    );
+    let path = dir.join("index.html");
+    std::fs::write(&path, html).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Reads a `log.csv` written by `nmm run`.
+pub fn read_log(path: &Path) -> Result<Log, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    let columns: Vec<String> =
+        lines.next().ok_or_else(|| format!("{}: empty", path.display()))?.split(',').map(str::to_string).collect();
+    let mut rows = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let row: Vec<f64> = line
+            .split(',')
+            .map(|x| {
+                x.trim()
+                    .parse::<f64>()
+                    .map_err(|_| format!("{}: line {}: `{x}` is not a number", path.display(), i + 2))
+            })
+            .collect::<Result<_, _>>()?;
+        if row.len() != columns.len() {
+            return Err(format!(
+                "{}: line {}: {} values for {} columns",
+                path.display(),
+                i + 2,
+                row.len(),
+                columns.len()
+            ));
+        }
+        rows.push(row);
+    }
+    Ok(Log { columns, rows })
+}

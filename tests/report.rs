@@ -1,0 +1,153 @@
+//! Run reports: what `nmm run` writes, that `nmm report` makes the same page again from the
+//! log, and a real browser (headless Chromium) opening it: no script error, the animation
+//! advances, the plots hold the logged data.
+//!
+//! The browser test runs where `chromium` is installed (or `NMM_CHROMIUM` names it) and is
+//! skipped with a loud line elsewhere, unless `NMM_REQUIRE_BROWSER=1` (CI sets it), where a
+//! missing browser fails. It also saves a screenshot to target/report-test/screenshot.png,
+//! and to the path in `NMM_SCREENSHOT_TO` if set (the README's is made so).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn nmm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_nmm")).args(args).output().expect("nmm runs")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Runs the scenarios into a fresh folder under target/report-test.
+fn runs(name: &str, scenarios: &[&str]) -> PathBuf {
+    let dir = root().join("target/report-test").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut args = vec!["run"];
+    args.extend(scenarios);
+    args.extend(["--out", dir.to_str().unwrap()]);
+    let out = nmm(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    dir
+}
+
+#[test]
+fn a_run_writes_a_self_contained_report_and_an_index() {
+    let dir = runs("written", &["scenarios/paper_law10.json", "scenarios/car_3r_spatial_law10.json"]);
+    let page = std::fs::read_to_string(dir.join("paper_law10/report.html")).unwrap();
+    assert!(page.len() < 3 << 20, "a 30 s run at 1 kHz gives {} bytes", page.len());
+    // Nothing is fetched: no address, no external script or style.
+    for needle in ["http://", "https://", "<script src", "<link"] {
+        assert!(!page.contains(needle), "the report refers to `{needle}`");
+    }
+    for needle in ["\"frames\":{\"t\":[", "\"panels\":[", "task errors", "√det AAᵀ", "\"summary\":{"] {
+        assert!(page.contains(needle), "the report lacks `{needle}`");
+    }
+    // The planar arm has no side view, the spatial one has.
+    assert!(page.contains("\"side\":null"));
+    let spatial = std::fs::read_to_string(dir.join("car_3r_spatial_law10/report.html")).unwrap();
+    assert!(spatial.contains("\"side\":{\"bounds\":"));
+    let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    for run in ["paper_law10", "car_3r_spatial_law10"] {
+        assert!(index.contains(&format!("href=\"{run}/report.html\"")), "index lacks {run}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("paper_law10/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["model"], "car_2r");
+    assert_eq!(summary["scenario"], "paper_law10");
+}
+
+#[test]
+fn nmm_report_makes_the_same_page_again_from_the_log() {
+    let dir = runs("again", &["scenarios/paper_law8.json"]);
+    let page = dir.join("paper_law8/report.html");
+    let first = std::fs::read(&page).unwrap();
+    std::fs::remove_file(&page).unwrap();
+    let out = nmm(&["report", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(std::fs::read(&page).unwrap() == first, "the report from log.csv differs from the run's");
+    // A folder that holds no run is an error of one line.
+    let out = nmm(&["report", root().join("docs").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&out.stderr).lines().count(), 1);
+}
+
+fn chromium() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("NMM_CHROMIUM") {
+        return Some(PathBuf::from(p));
+    }
+    ["/usr/bin/chromium", "/usr/bin/chromium-browser"].iter().map(PathBuf::from).find(|p| p.is_file())
+}
+
+/// Headless Chromium on `url` with the flags a closed network needs; `extra` chooses what
+/// it does (dump the DOM, take a screenshot).
+fn browse(browser: &Path, profile: &Path, extra: &[&str], url: &str) -> Output {
+    let _ = std::fs::remove_dir_all(profile);
+    Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(extra)
+        .arg(url)
+        .output()
+        .expect("chromium runs")
+}
+
+#[test]
+fn the_report_loads_animates_and_holds_the_data_in_a_browser() {
+    let Some(browser) = chromium() else {
+        assert!(
+            std::env::var_os("NMM_REQUIRE_BROWSER").is_none(),
+            "NMM_REQUIRE_BROWSER is set but no chromium was found (install Debian's `chromium`)"
+        );
+        eprintln!("SKIPPED: no chromium found; the report was not opened in a browser");
+        return;
+    };
+    let dir = runs("browser", &["scenarios/justin_7dof_law10.json"]);
+    let report = dir.join("justin_7dof_law10/report.html");
+    let url = format!("file://{}", report.display());
+    // `?selftest`: the page plays at 5× and after two (virtual) seconds writes its state.
+    let out = browse(
+        &browser,
+        &dir.join("profile"),
+        &["--virtual-time-budget=5000", "--dump-dom"],
+        &format!("{url}?selftest"),
+    );
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let start = dom.find("<pre id=\"selftest\">").unwrap_or_else(|| panic!("no self-test in the page:\n{dom:.2000}"));
+    let text = &dom[start + 19..];
+    let text = &text[..text.find("</pre>").unwrap()];
+    let state: serde_json::Value = serde_json::from_str(text).unwrap_or_else(|e| panic!("{e}: {text}"));
+    assert_eq!(state["errors"], serde_json::json!([]), "the page reported errors");
+    assert_eq!(state["advanced"], true, "the animation did not advance: {state}");
+    assert!(state["frames"].as_u64().unwrap() >= 300, "{state}");
+    assert!(state["panels"].as_u64().unwrap() >= 8, "{state}");
+    // Every plotted series has its 2 × 1000 bucket extremes of the 30 s log.
+    assert!(state["points"].as_u64().unwrap() >= 20_000, "{state}");
+    eprintln!("self-test: {state}");
+    // The page's first drawing, in ms after navigation started (the target is well under a
+    // second; the bound leaves room for a loaded machine).
+    assert!(state["drawn_ms"].as_f64().unwrap() < 3000.0, "{state}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("Uncaught"), "script errors:\n{stderr}");
+
+    // A screenshot at t = 15 s, for a person to look at.
+    let shot = root().join("target/report-test/screenshot.png");
+    let _ = std::fs::remove_file(&shot);
+    let size = "--window-size=1200,1500";
+    let target = format!("--screenshot={}", shot.display());
+    let out = browse(&browser, &dir.join("profile"), &[size, &target], &format!("{url}?t=15"));
+    assert!(shot.is_file(), "no screenshot: {}", String::from_utf8_lossy(&out.stderr));
+    let png = std::fs::read(&shot).unwrap();
+    assert!(png.len() > 30_000 && png.starts_with(b"\x89PNG"), "the screenshot is empty");
+    if let Some(to) = std::env::var_os("NMM_SCREENSHOT_TO") {
+        std::fs::copy(&shot, to).unwrap();
+    }
+}
