@@ -100,6 +100,15 @@ impl Model for Interpreted {
     fn inputs(&self) -> Vec<&str> {
         self.inputs.iter().map(String::as_str).collect()
     }
+    fn configuration_units(&self) -> Vec<&str> {
+        self.program.robot.config_units.clone()
+    }
+    fn input_units(&self) -> Vec<&str> {
+        self.program.robot.input_units.clone()
+    }
+    fn task_units(&self) -> Vec<&str> {
+        self.program.robot.task_units.clone()
+    }
     fn task(&self) -> Vec<&str> {
         self.task.iter().map(String::as_str).collect()
     }

@@ -64,6 +64,28 @@ struct Event {
 
 const FILTERED: RGBColor = RGBColor(255, 200, 120);
 const SATURATED: RGBColor = RGBColor(190, 170, 230);
+const FAILED: RGBColor = RGBColor(240, 120, 120);
+const LOST: RGBColor = RGBColor(200, 0, 0);
+
+/// The axis range of a panel: the whole data unless a few outliers would flatten the rest.
+/// Then the range of the values between the 0.5 % and 99.5 % quantiles (with a margin), and
+/// `true`: values beyond it are drawn at the edge and marked.
+fn robust_range(values: &[f64]) -> ((f64, f64), bool) {
+    let full = range(values.iter().copied());
+    let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    if sorted.len() < 200 {
+        return (full, false);
+    }
+    sorted.sort_by(f64::total_cmp);
+    let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q).round() as usize];
+    let (a, b) = (at(0.005), at(0.995));
+    let (lo, hi) = (sorted[0], sorted[sorted.len() - 1]);
+    let spread = (b - a).max(1e-9 * lo.abs().max(hi.abs())).max(1e-300);
+    if hi - lo <= 4.0 * spread {
+        return (full, false);
+    }
+    (range([a - 0.25 * spread, b + 0.25 * spread].into_iter()), true)
+}
 
 /// The time intervals where `active` holds.
 pub(crate) fn spans(t: &[f64], active: &[bool]) -> Vec<(f64, f64)> {
@@ -97,6 +119,9 @@ fn events(log: &Log) -> Vec<Event> {
     let mut out = Vec::new();
     if let Some(f) = flag("filtered") {
         out.extend(intervals(&t, &f, FILTERED));
+    }
+    if let Some(f) = flag("failed") {
+        out.extend(intervals(&t, &f, FAILED));
     }
     let sat = flag("saturated").unwrap_or_else(|| vec![false; t.len()]);
     let clamped = flag("clamped").unwrap_or_else(|| vec![false; t.len()]);
@@ -177,8 +202,10 @@ fn time_panel(
     t: &[f64],
     series: &[(String, Vec<f64>)],
     events: &[Event],
+    lost: Option<f64>,
 ) -> Result<(), String> {
-    let (y0, y1) = range(series.iter().flat_map(|(_, v)| v.iter().copied()));
+    let all: Vec<f64> = series.iter().flat_map(|(_, v)| v.iter().copied()).collect();
+    let ((y0, y1), clipped) = robust_range(&all);
     let t_end = t.last().copied().unwrap_or(1.0);
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 20))
@@ -205,7 +232,7 @@ fn time_panel(
             .map_err(err)?;
     }
     let shown = |c: RGBColor| events.iter().any(|e| e.color == c);
-    for (c, label) in [(FILTERED, "filter active"), (SATURATED, "input at a bound")] {
+    for (c, label) in [(FILTERED, "filter active"), (SATURATED, "input at a bound"), (FAILED, "failed step")] {
         if shown(c) {
             chart
                 .draw_series(std::iter::once(Rectangle::new([(0.0, y0), (0.0, y0)], c.mix(0.35).filled())))
@@ -218,15 +245,26 @@ fn time_panel(
         let color = COLORS[i % COLORS.len()];
         // Every 10th sample is plenty for a 30 s run at 1 kHz and keeps the files small.
         let stride = (t.len() / 3000).max(1);
-        // Values beyond the axis (clamped outliers, overflows) are drawn at its edge.
-        let points: Vec<(f64, f64)> =
-            t.iter().zip(values).step_by(stride).map(|(a, b)| (*a, b.clamp(y0, y1))).collect();
-        let style = color.stroke_width(2);
+        // Values beyond the axis (clamped outliers, overflows, NaN) are drawn at its edge.
+        let points: Vec<(f64, f64)> = t
+            .iter()
+            .zip(values)
+            .step_by(stride)
+            .map(|(a, b)| (*a, if b.is_nan() { y1 } else { b.clamp(y0, y1) }))
+            .collect();
+        // Two lines one pixel apart instead of one 2-pixel line: the plotting library draws a
+        // wide, nearly vertical segment far beyond its ends (out of the panel).
+        let pixel = t_end / f64::from(area.dim_in_pixel().0.max(1));
+        let shifted: Vec<(f64, f64)> = points.iter().map(|&(a, b)| (a + pixel, b)).collect();
+        let style = color.stroke_width(1);
         let drawn = if i % 2 == 0 {
+            chart.draw_series(LineSeries::new(shifted, style)).map_err(err)?;
             chart.draw_series(LineSeries::new(points, style)).map_err(err)?
         } else {
+            chart.draw_series(DashedLineSeries::new(shifted, 10, 6, style)).map_err(err)?;
             chart.draw_series(DashedLineSeries::new(points, 10, 6, style)).map_err(err)?
         };
+        let style = color.stroke_width(2);
         let dashed = i % 2 == 1;
         drawn.label(pretty(label)).legend(move |(x, y)| {
             // Two strokes: with a gap for a dashed series, joined for a solid one.
@@ -235,6 +273,38 @@ fn time_panel(
                 + PathElement::new(vec![(0, 0), (8, 0)], style)
                 + PathElement::new(vec![(8 + gap, 0), (20, 0)], style)
         });
+    }
+    if clipped {
+        // A triangle at the edge where a series leaves the axis: outliers are shown, not
+        // scaled to.
+        let stride = (t.len() / 400).max(1);
+        let beyond: Vec<_> = series
+            .iter()
+            .enumerate()
+            .flat_map(|(i, (_, values))| {
+                let color = COLORS[i % COLORS.len()];
+                t.iter().zip(values).step_by(stride).filter(|(_, v)| !(y0..=y1).contains(*v)).map(move |(a, v)| {
+                    let y = if *v < y0 { y0 } else { y1 };
+                    TriangleMarker::new((*a, y), 5, color.filled())
+                })
+            })
+            .collect();
+        chart
+            .draw_series(beyond)
+            .map_err(err)?
+            .label("beyond the axis")
+            .legend(|(x, y)| TriangleMarker::new((x + 10, y), 5, BLACK.filled()));
+    }
+    if let Some(at) = lost {
+        let style = LOST.stroke_width(1);
+        for dx in [0.0, t_end / f64::from(area.dim_in_pixel().0.max(1))] {
+            chart.draw_series(DashedLineSeries::new([(at + dx, y0), (at + dx, y1)], 6, 4, style)).map_err(err)?;
+        }
+        chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+            .map_err(err)?
+            .label(format!("tracking lost, t = {at:.2} s"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], LOST.stroke_width(2)));
     }
     chart
         .configure_series_labels()
@@ -250,36 +320,67 @@ fn columns(log: &Log, names: &[String]) -> Vec<(String, Vec<f64>)> {
     names.iter().filter_map(|n| log.column(n).map(|v| (n.clone(), v))).collect()
 }
 
-/// `errors.png`: task errors (left) and H, or sqrt(det A Aᵀ) for law (10) (right).
+/// Names grouped by unit, in order of first appearance: (unit label, names).
+pub(crate) fn by_unit(names: &[&str], units: &[&str]) -> Vec<(String, Vec<String>)> {
+    let mut out: Vec<(String, Vec<String>)> = Vec::new();
+    for (n, u) in names.iter().zip(units) {
+        let label = if u.is_empty() { String::new() } else { format!("[{u}]") };
+        match out.iter_mut().find(|(l, _)| *l == label) {
+            Some((_, v)) => v.push(n.to_string()),
+            None => out.push((label, vec![n.to_string()])),
+        }
+    }
+    out
+}
+
+/// When tracking was lost, as the summary says.
+fn tracking_lost(log: &Log, entry: &dyn Model) -> Option<f64> {
+    let d = entry.dims();
+    crate::summary::summarize(log, &entry.inputs(), d.nm, d.mp).tracking_lost
+}
+
+/// `errors.png`: task errors, one panel per unit (left), and H, or sqrt(det A Aᵀ) for law
+/// (10) (right).
 fn errors(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
-    let root = BitMapBackend::new(path, (1200, 450)).into_drawing_area();
+    let task = entry.task();
+    let names: Vec<String> = task.iter().map(|n| format!("e_{n}")).collect();
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let groups = by_unit(&names, &entry.task_units());
+    let root = BitMapBackend::new(path, (1200, 450 * groups.len() as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (left, right) = root.split_horizontally(600);
     let t = log.column("t").unwrap_or_default();
-    let names: Vec<String> = entry.task().iter().map(|n| format!("e_{n}")).collect();
-    // Built-in orientation coordinates are angles; custom tasks are labelled by the user.
-    let angles = entry.task().iter().any(|n| ["heading_ee", "yaw_ee", "pitch_ee", "roll_ee"].contains(n));
-    let unit = if angles { "[m], [rad]" } else { "[m]" };
-    let ev = events(log);
-    time_panel(&left, &format!("{title}: task errors"), unit, &t, &columns(log, &names), &ev)?;
+    let (ev, lost) = (events(log), tracking_lost(log, entry));
+    for (area, (unit, names)) in left.split_evenly((groups.len(), 1)).iter().zip(&groups) {
+        let what = if unit == "[rad]" { "orientation errors" } else { "task errors" };
+        time_panel(area, &format!("{title}: {what}"), unit, &t, &columns(log, names), &ev, lost)?;
+    }
     let measure = if log.column("sqrt_det_aat").is_some() { "sqrt_det_aat" } else { "H" };
     let label = if measure == "H" { "manipulability H" } else { "sqrt(det A Aᵀ)" };
-    time_panel(&right, &format!("{title}: {label}"), "", &t, &columns(log, &[measure.to_string()]), &ev)?;
+    let right = right.shrink((0, 0), (600, 450));
+    time_panel(&right, &format!("{title}: {label}"), "", &t, &columns(log, &[measure.to_string()]), &ev, lost)?;
     root.present().map_err(err)
 }
 
-/// `inputs.png`: arm joint velocities (top) and base inputs (bottom).
+/// `inputs.png`: arm joint velocities, driving inputs and steering rates, one panel per
+/// kind and unit.
 fn inputs(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
-    let root = BitMapBackend::new(path, (900, 700)).into_drawing_area();
+    let d = entry.dims();
+    let (inputs, units) = (entry.inputs(), entry.input_units());
+    let (nm, np) = (d.nm, d.nm + d.mp);
+    let mut panels: Vec<(String, String, Vec<String>)> = Vec::new();
+    for (what, range) in [("arm inputs", 0..nm), ("driving inputs", nm..np), ("steering rates", np..inputs.len())] {
+        for (unit, names) in by_unit(&inputs[range.clone()], &units[range]) {
+            panels.push((what.to_string(), unit, names));
+        }
+    }
+    let root = BitMapBackend::new(path, (900, 300 * panels.len().max(1) as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    let (top, bottom) = root.split_vertically(350);
     let t = log.column("t").unwrap_or_default();
-    let inputs = entry.inputs();
-    let (arm, base) = inputs.split_at(entry.dims().nm);
-    let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
-    let ev = events(log);
-    time_panel(&top, &format!("{title}: arm inputs"), "[rad/s]", &t, &columns(log, &names(arm)), &ev)?;
-    time_panel(&bottom, &format!("{title}: base inputs"), "[m/s], [rad/s]", &t, &columns(log, &names(base)), &ev)?;
+    let (ev, lost) = (events(log), tracking_lost(log, entry));
+    for (area, (what, unit, names)) in root.split_evenly((panels.len().max(1), 1)).iter().zip(&panels) {
+        time_panel(area, &format!("{title}: {what}"), unit, &t, &columns(log, names), &ev, lost)?;
+    }
     root.present().map_err(err)
 }
 

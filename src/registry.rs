@@ -52,6 +52,18 @@ pub trait Model {
     fn configuration(&self) -> Vec<&str>;
     /// Names of u in order.
     fn inputs(&self) -> Vec<&str>;
+    /// Units of q in order (`m`, `rad`; empty where the model does not say, the default).
+    fn configuration_units(&self) -> Vec<&str> {
+        vec![""; self.dims().nq]
+    }
+    /// Units of u in order (`m/s`, `rad/s`; empty where the model does not say, the default).
+    fn input_units(&self) -> Vec<&str> {
+        vec![""; self.dims().nu()]
+    }
+    /// Units of the task coordinates (`m`, `rad`; empty where the model does not say).
+    fn task_units(&self) -> Vec<&str> {
+        vec![""; self.dims().nt]
+    }
     /// Names of the task coordinates.
     fn task(&self) -> Vec<&str>;
     /// Default parameter values, by name.
@@ -164,6 +176,12 @@ pub struct Entry {
     pub configuration: &'static [&'static str],
     /// Names of u in order.
     pub inputs: &'static [&'static str],
+    /// Units of q in order.
+    pub configuration_units: &'static [&'static str],
+    /// Units of u in order.
+    pub input_units: &'static [&'static str],
+    /// Units of the task coordinates.
+    pub task_units: &'static [&'static str],
     /// Names of the task coordinates.
     pub task: &'static [&'static str],
     /// Default parameter values, by name.
@@ -198,6 +216,15 @@ impl Model for Entry {
     }
     fn inputs(&self) -> Vec<&str> {
         self.inputs.to_vec()
+    }
+    fn configuration_units(&self) -> Vec<&str> {
+        self.configuration_units.to_vec()
+    }
+    fn input_units(&self) -> Vec<&str> {
+        self.input_units.to_vec()
+    }
+    fn task_units(&self) -> Vec<&str> {
+        self.task_units.to_vec()
     }
     fn task(&self) -> Vec<&str> {
         self.task.to_vec()
@@ -343,6 +370,9 @@ macro_rules! registry_entry {
             dims: $crate::registry::Dims { nq: $m::NQ, nm: $m::NM, np: $m::NP, nphi: $m::NPHI, mp: $m::MP, nt: $m::NT },
             configuration: &$m::CONFIGURATION,
             inputs: &$m::INPUTS,
+            configuration_units: &$m::CONFIGURATION_UNITS,
+            input_units: &$m::INPUT_UNITS,
+            task_units: &$m::TASK_UNITS,
             task: &$m::TASK,
             params,
             sketch,

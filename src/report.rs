@@ -10,7 +10,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::plot::{robot_outline, spans, Polyline};
+use crate::plot::{by_unit, robot_outline, spans, Polyline};
 use crate::registry::{Model, Sketch};
 use crate::sim::Log;
 
@@ -123,33 +123,32 @@ fn clipped_range(values: &[f64]) -> Option<(f64, f64)> {
 }
 
 /// The groups of logged columns, one unit each: (title, unit, columns).
-fn groups(log: &Log, entry: &dyn Model) -> Vec<(String, &'static str, Vec<String>)> {
+fn groups(log: &Log, entry: &dyn Model) -> Vec<(String, String, Vec<String>)> {
     let d = entry.dims();
     let (config, inputs, task) = (entry.configuration(), entry.inputs(), entry.task());
-    let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
-    let angle = |n: &str| ["heading_ee", "yaw_ee", "pitch_ee", "roll_ee"].contains(&n);
-    let (task_pos, task_ang): (Vec<&str>, Vec<&str>) = task.iter().partition(|n| !angle(n));
-    let with_desired =
-        |names: &[&str]| names.iter().flat_map(|n| [n.to_string(), format!("{n}_d")]).collect::<Vec<_>>();
-    let errors = |names: &[&str]| names.iter().map(|n| format!("e_{n}")).collect::<Vec<_>>();
-    let pose = &config[d.nm..d.nm + d.np];
-    let (pose_xy, pose_angle) = pose.split_at(pose.len().min(2));
-    let mut out = vec![
-        ("task errors".to_string(), "[m]", errors(&task_pos)),
-        ("task orientation errors".to_string(), "[rad]", errors(&task_ang)),
-        ("error norm".to_string(), "", vec!["e_norm".to_string()]),
-        ("task: actual and desired".to_string(), "[m]", with_desired(&task_pos)),
-        ("task orientation: actual and desired".to_string(), "[rad]", with_desired(&task_ang)),
-        ("arm joints q_m".to_string(), "[rad], prismatic [m]", s(&config[..d.nm])),
-        ("base position".to_string(), "[m]", s(pose_xy)),
-        ("base heading and steering".to_string(), "[rad]", [s(pose_angle), s(&config[d.nm + d.np..])].concat()),
-        ("arm inputs u_m".to_string(), "[rad/s], prismatic [m/s]", s(&inputs[..d.nm])),
-        ("driving inputs u_p".to_string(), "per the base", s(&inputs[d.nm..d.nm + d.mp])),
-        ("steering rates u_φ".to_string(), "[rad/s]", s(&inputs[d.nm + d.mp..])),
-        ("manipulability".to_string(), "", vec!["H".to_string(), "sigma_min".to_string()]),
-        ("√det AAᵀ (law (10))".to_string(), "", vec!["sqrt_det_aat".to_string()]),
-        ("task scale s (limits)".to_string(), "", vec!["scale".to_string()]),
-    ];
+    let (config_units, input_units, task_units) =
+        (entry.configuration_units(), entry.input_units(), entry.task_units());
+    let mut out: Vec<(String, String, Vec<String>)> = Vec::new();
+    let mut add = |title: &str, names: &[&str], units: &[&str], columns: &dyn Fn(&str) -> Vec<String>| {
+        for (unit, group) in by_unit(names, units) {
+            out.push((title.to_string(), unit, group.iter().flat_map(|n| columns(n)).collect()));
+        }
+    };
+    let same = |n: &str| vec![n.to_string()];
+    add("task errors", &task, &task_units, &|n| vec![format!("e_{n}")]);
+    add("error norm", &["e_norm"], &[""], &same);
+    add("task: actual and desired", &task, &task_units, &|n| vec![n.to_string(), format!("{n}_d")]);
+    let (nm, np) = (d.nm, d.nm + d.np);
+    add("arm joints q_m", &config[..nm], &config_units[..nm], &same);
+    add("base pose p", &config[nm..np], &config_units[nm..np], &same);
+    add("steering angles φ", &config[np..], &config_units[np..], &same);
+    let (nm, nd) = (d.nm, d.nm + d.mp);
+    add("arm inputs u_m", &inputs[..nm], &input_units[..nm], &same);
+    add("driving inputs u_p", &inputs[nm..nd], &input_units[nm..nd], &same);
+    add("steering rates u_φ", &inputs[nd..], &input_units[nd..], &same);
+    add("manipulability", &["H", "sigma_min"], &["", ""], &same);
+    add("√det AAᵀ (law (10))", &["sqrt_det_aat"], &[""], &same);
+    add("task scale s (limits)", &["scale"], &[""], &same);
     for g in &mut out {
         g.2.retain(|c| log.columns.iter().any(|l| l == c));
     }

@@ -140,7 +140,7 @@ fn run_writes_the_log_and_the_summary() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("paper_law10/summary.json")).unwrap()).unwrap();
     assert!(summary["final_error"].as_f64().unwrap() < 1e-4);
     assert!(text(&out.stdout).contains("paper_law10"));
-    for (figure, size) in [("errors.png", (1200, 450)), ("inputs.png", (900, 700)), ("motion.png", (1000, 1000))] {
+    for (figure, size) in [("errors.png", (1200, 450)), ("inputs.png", (900, 900)), ("motion.png", (1000, 1000))] {
         let png = std::fs::read(dir.join("paper_law10").join(figure)).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{figure} is a PNG");
         let width = u32::from_be_bytes(png[16..20].try_into().unwrap());

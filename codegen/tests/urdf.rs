@@ -55,3 +55,18 @@ fn renamed_joints_keep_their_place_and_inputs_follow_the_name() {
     assert_eq!(tiago.limits.arm[0].max, Some(0.35));
     assert_eq!(tiago.limits.arm[0].velocity, Some(0.07));
 }
+
+#[test]
+fn units_follow_the_joint_types_the_base_and_the_task() {
+    let tiago = load("../models/tiago_diffdrive.json");
+    assert_eq!(tiago.config_units[..3], ["m", "rad", "rad"]);
+    assert_eq!(tiago.config_units[8..], ["m", "m", "rad"]);
+    // torso, then the differential drive's v (a speed) and ω (a yaw rate).
+    assert_eq!(tiago.input_units[0], "m/s");
+    assert_eq!(tiago.input_units[8..], ["m/s", "rad/s"]);
+    assert_eq!(tiago.task_units, ["m", "m", "m", "rad", "rad", "rad"]);
+    let car = load("../models/car_2r.json");
+    assert_eq!(car.input_units, ["rad/s", "rad/s", "m/s", "rad/s"]);
+    let custom = load("../models/car_2r_custom.json");
+    assert!(custom.task_units.iter().all(|u| u.is_empty()), "{:?}", custom.task_units);
+}

@@ -45,6 +45,12 @@ pub mod car_2r {
     pub const CONFIGURATION: [&str; NQ] = ["theta1", "theta2", "x", "y", "theta", "phi"];
     /// Names of u in order: arm joint velocities, driving, steering velocities.
     pub const INPUTS: [&str; NU] = ["theta1_dot", "theta2_dot", "v", "omega"];
+    /// Units of q (`m`, `rad`; empty where the model does not say).
+    pub const CONFIGURATION_UNITS: [&str; NQ] = ["rad", "rad", "m", "m", "rad", "rad"];
+    /// Units of u (`m/s`, `rad/s`; empty where the model does not say).
+    pub const INPUT_UNITS: [&str; NU] = ["rad/s", "rad/s", "m/s", "rad/s"];
+    /// Units of the task coordinates (`m`, `rad`; empty for a custom task).
+    pub const TASK_UNITS: [&str; NT] = ["m", "m"];
     /// Names of the task coordinates.
     pub const TASK: [&str; NT] = ["x_ee", "y_ee"];
     /// Parameter names and the model file's values.

@@ -282,6 +282,9 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
         [robot.sketch.wheels.len(), robot.sketch.links.len(), robot.sketch.flatten().len()].map(usize_lit);
     let config = str_array(robot.configuration().map(|v| v.name.clone()));
     let inputs = str_array(robot.inputs().map(|v| v.name.clone()));
+    let config_units = str_array(robot.config_units.iter().map(|u| u.to_string()));
+    let input_units = str_array(robot.input_units.iter().map(|u| u.to_string()));
+    let task_units = str_array(robot.task_units.iter().map(|u| u.to_string()));
     let task = str_array(robot.task.iter().map(|v| v.name.clone()));
     let nparams = usize_lit(robot.params.len());
     let param_pairs: Vec<TokenStream> = robot
@@ -373,6 +376,12 @@ pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
             pub const CONFIGURATION: [&str; NQ] = #config;
             /// Names of u in order: arm joint velocities, driving, steering velocities.
             pub const INPUTS: [&str; NU] = #inputs;
+            /// Units of q (`m`, `rad`; empty where the model does not say).
+            pub const CONFIGURATION_UNITS: [&str; NQ] = #config_units;
+            /// Units of u (`m/s`, `rad/s`; empty where the model does not say).
+            pub const INPUT_UNITS: [&str; NU] = #input_units;
+            /// Units of the task coordinates (`m`, `rad`; empty for a custom task).
+            pub const TASK_UNITS: [&str; NT] = #task_units;
             /// Names of the task coordinates.
             pub const TASK: [&str; NT] = #task;
             /// Parameter names and the model file's values.

@@ -89,6 +89,7 @@ impl Loader<'_> {
             })?
             .unwrap_or_else(|| default_names(steer_inputs));
         self.declare_base(c, &pose, &steering_names)?;
+        self.pose_units = vec!["m", "m", "rad"];
         self.declare_inputs(c, &drive_names, &steer_names)
     }
 
@@ -266,6 +267,13 @@ impl Loader<'_> {
     /// The body model in the world plane: G_p's columns R(θ) (v_x, v_y) and ω, the drawn
     /// wheels, and each wheel's commands (orientation and rolling speed).
     fn place(&mut self, body: BodyModel) -> (Frame, Vec<Vec<Id>>) {
+        // A driving input that moves the body's reference point is a speed, one that only
+        // turns it a yaw rate.
+        self.drive_units = body
+            .twists
+            .iter()
+            .map(|t| if [t[0], t[1]].iter().all(|&v| self.graph.as_const(v) == Some(0.0)) { "rad/s" } else { "m/s" })
+            .collect();
         let g = &mut self.graph;
         let (x, y, theta) = (self.pose[0].node, self.pose[1].node, self.pose[2].node);
         let (ct, st) = (g.call(Func::Cos, theta), g.call(Func::Sin, theta));
@@ -329,6 +337,8 @@ impl Loader<'_> {
         }
         self.declare_base(c, &pose, &steering)?;
         self.declare_inputs(c, &drive, &steer)?;
+        self.pose_units = vec![""; pose.len()];
+        self.drive_units = vec![""; drive.len()];
         let columns = c.field("gp_columns", |cols| {
             let columns = cols.each(|col| {
                 let entries = col.each(|e| self.expr(e, BASE_STATE))?;

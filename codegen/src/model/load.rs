@@ -67,6 +67,11 @@ pub(crate) struct Loader<'a> {
     pub urdf_limits: Vec<super::limits::VarLimits>,
     /// Files read besides the model file (URDFs).
     pub sources: Vec<std::path::PathBuf>,
+    /// Units of the arm joints (`rad`, `m`, or `` when unknown), of the pose variables and of
+    /// the driving inputs.
+    pub arm_units: Vec<&'static str>,
+    pub pose_units: Vec<&'static str>,
+    pub drive_units: Vec<&'static str>,
 }
 
 /// Parses and validates one model file.
@@ -94,6 +99,9 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         urdf: None,
         urdf_limits: Vec::new(),
         sources: Vec::new(),
+        arm_units: Vec::new(),
+        pose_units: Vec::new(),
+        drive_units: Vec::new(),
     };
     root.optional("parameters", |c| l.parameters(c))?;
     let arm_kind = root.field("arm", |c| l.arm_joints(c))?;
@@ -105,6 +113,28 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         None => l.limits_none(),
     };
 
+    let angle = ["heading_ee", "yaw_ee", "pitch_ee", "roll_ee"];
+    let task_units = task
+        .iter()
+        .map(|o| match task_kind.as_str() {
+            "custom" => "",
+            _ if angle.contains(&o.name.as_str()) => "rad",
+            _ => "m",
+        })
+        .collect();
+    let per_second = |u: &&str| {
+        if u.is_empty() {
+            ""
+        } else if *u == "m" {
+            "m/s"
+        } else {
+            "rad/s"
+        }
+    };
+    let steering_units = vec!["rad"; l.steering.len()];
+    let config_units = [l.arm_units.clone(), l.pose_units.clone(), steering_units].concat();
+    let input_units =
+        [l.arm_units.iter().map(per_second).collect(), l.drive_units.clone(), vec!["rad/s"; l.steering.len()]].concat();
     Ok(Robot {
         name,
         description,
@@ -126,6 +156,9 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         wheels: l.wheels,
         limits,
         sources: l.sources,
+        config_units,
+        input_units,
+        task_units,
     })
 }
 
@@ -308,6 +341,13 @@ impl Loader<'_> {
                 let name = joint.field("name", identifier)?;
                 let var = joint.field("name", |n| self.declare(n, &name, SymKind::Config(index), Role::Arm))?;
                 self.arm.push(var);
+                // A DH joint's `type` is checked where its geometry is read.
+                let prismatic = joint.object()?.get("type").and_then(|t| t.as_str()) == Some("prismatic");
+                self.arm_units.push(match kind.as_str() {
+                    "custom" => "",
+                    _ if prismatic => "m",
+                    _ => "rad",
+                });
                 let at = if joint.object()?.contains_key("input") { "input" } else { "name" };
                 let input = joint.optional("input", identifier)?.unwrap_or(format!("{name}_dot"));
                 let var = joint.field(at, |n| self.declare(n, &input, SymKind::ArmInput(index), Role::Input))?;

@@ -130,6 +130,13 @@ pub struct Robot {
     pub limits: super::limits::Limits,
     /// Files read besides the model file (a `urdf` arm's URDF), for rebuilds.
     pub sources: Vec<std::path::PathBuf>,
+    /// The unit of each configuration variable: `m`, `rad`, or empty where the model does
+    /// not say (custom arms and bases).
+    pub config_units: Vec<&'static str>,
+    /// The unit of each input: `m/s`, `rad/s`, or empty.
+    pub input_units: Vec<&'static str>,
+    /// The unit of each task coordinate: `m`, `rad`, or empty (custom tasks).
+    pub task_units: Vec<&'static str>,
 }
 
 impl Robot {

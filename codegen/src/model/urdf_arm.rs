@@ -95,6 +95,13 @@ impl Loader<'_> {
             self.arm.push(var);
             let var = self.declare(c, &input, SymKind::ArmInput(index), super::load::Role::Input)?;
             self.arm_inputs.push(var);
+            self.arm_units.push(
+                if chain.joints.iter().any(|j| j.name == *urdf_name && j.motion == Motion::Prismatic) {
+                    "m"
+                } else {
+                    "rad"
+                },
+            );
         }
         self.urdf = Some(chain);
         Ok(())
