@@ -254,7 +254,7 @@ fn main() {
     // The whole law (10) step. Ours runs the runtime's Dynamic::step (NaN checks, the Gram
     // eigen-decomposition for σ_min and filtering, here with thresholds so small that it never
     // engages, and the state update); CasADi's is the plain inverse A ᵀ(A Aᵀ)⁻¹.
-    let model = car_2r::Model { params: k };
+    let model = car_2r::Model { params: k, ..Default::default() };
     pair!(
         "law10_step",
         casadi_law10_step,
