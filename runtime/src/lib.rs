@@ -16,6 +16,7 @@ pub mod laws;
 pub mod limits;
 pub mod pinv;
 pub mod trajectory;
+pub mod trig;
 
 pub use kinematics::{matrix, AccelerationTerms, GradientTerms, Kinematics, VelocityTerms};
 pub use laws::{Command, ControlError, Dynamic, Gradient, Measure, Pseudoinverse, StepSize};

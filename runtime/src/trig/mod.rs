@@ -1,0 +1,92 @@
+//! sin and cos for generated code: all angles of a function in one call.
+//!
+//! [`sin_cos`] is what generated modules call by default: for f64 and f32 it runs nmm's own
+//! kernels (Cody–Waite reduction and minimax polynomials, inlined and branch-free over the
+//! batch, so the angles of a function are reduced side by side in vector registers), for any
+//! other scalar the scalar's own `sin_cos`. The kernels agree with the correctly rounded
+//! values to within an ulp (tests/trig.rs). [`platform_sin_cos`] (the scalar's `sin_cos`:
+//! std, or libm without std) and [`libm_sin_cos`] are the builder's other choices.
+//!
+//! ```
+//! use nmm_runtime::trig::sin_cos;
+//! let [(s0, c0), (s1, c1)] = sin_cos([0.5_f64, -2.0]);
+//! assert!((s0 - 0.5_f64.sin()).abs() <= f64::EPSILON && (c1 - (-2.0_f64).cos()).abs() <= f64::EPSILON);
+//! assert_eq!((s1, c0), ((-2.0_f64).sin(), 0.5_f64.cos()));
+//! ```
+
+use core::any::Any;
+
+use nalgebra::RealField;
+
+pub mod double;
+pub mod single;
+
+/// `a` as a `B` when `A` and `B` are the same type; a compile-time decision after inlining.
+#[inline(always)]
+fn same<A: Any + Copy, B: Any + Copy>(a: A) -> Option<B> {
+    (&a as &dyn Any).downcast_ref::<B>().copied()
+}
+
+/// (sin xᵢ, cos xᵢ) of every angle: nmm's kernels for f64 and f32, the scalar's own
+/// `sin_cos` for any other type.
+#[inline(always)]
+pub fn sin_cos<T: RealField + Copy, const N: usize>(x: [T; N]) -> [(T, T); N] {
+    if let Some(r) = same::<_, [f64; N]>(x).and_then(|v| same(sin_cos_f64(v))) {
+        return r;
+    }
+    if let Some(r) = same::<_, [f32; N]>(x).and_then(|v| same(sin_cos_f32(v))) {
+        return r;
+    }
+    x.map(|v| v.sin_cos())
+}
+
+/// (sin xᵢ, cos xᵢ) in f64: the inline kernel when every |xᵢ| ≤ [`double::LIMIT`], else
+/// angle by angle with the platform routine for the large and non-finite ones.
+#[inline(always)]
+pub fn sin_cos_f64<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
+    if x.iter().all(|v| v.abs() <= double::LIMIT) {
+        x.map(double::kernel)
+    } else {
+        x.map(double_outside)
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn double_outside(x: f64) -> (f64, f64) {
+    if x.abs() <= double::LIMIT {
+        double::kernel(x)
+    } else {
+        nalgebra::ComplexField::sin_cos(x)
+    }
+}
+
+/// (sin xᵢ, cos xᵢ) in f32, with no double arithmetic at all: the inline kernel when every
+/// |xᵢ| ≤ [`single::LIMIT`], else angle by angle with a Payne–Hanek reduction for the large.
+#[inline(always)]
+pub fn sin_cos_f32<const N: usize>(x: [f32; N]) -> [(f32, f32); N] {
+    if x.iter().all(|v| v.abs() <= single::LIMIT) {
+        x.map(single::kernel)
+    } else {
+        x.map(single::sin_cos)
+    }
+}
+
+/// (sin xᵢ, cos xᵢ) from the scalar's own `sin_cos` (std's, or libm's in a no_std build).
+#[inline(always)]
+pub fn platform_sin_cos<T: RealField + Copy, const N: usize>(x: [T; N]) -> [(T, T); N] {
+    x.map(|v| v.sin_cos())
+}
+
+/// (sin xᵢ, cos xᵢ) from the libm crate for f64 and f32 (the scalar's own `sin_cos`
+/// otherwise), whether or not std is linked.
+#[inline(always)]
+pub fn libm_sin_cos<T: RealField + Copy, const N: usize>(x: [T; N]) -> [(T, T); N] {
+    if let Some(r) = same::<_, [f64; N]>(x).and_then(|v| same(v.map(libm::sincos))) {
+        return r;
+    }
+    if let Some(r) = same::<_, [f32; N]>(x).and_then(|v| same(v.map(libm::sincosf))) {
+        return r;
+    }
+    x.map(|v| v.sin_cos())
+}
