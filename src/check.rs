@@ -638,11 +638,13 @@ impl Ctx<'_> {
         Ok(())
     }
 
-    /// Inputs are rounded to f32 first. The bound for the maps themselves allows the rounding
-    /// of a few hundred operations (ε_f32 ≈ 6e-8). H and ∇H go through det(J̄ J̄ᵀ), whose
+    /// Inputs are rounded to f32 first. The bound for the maps themselves, 4e-5 of the
+    /// object's size (about 340 ε_f32), allows the rounding of the largest models' functions:
+    /// panda_car's b has some 2,000 operations and its sines within an ulp (nmm's f32 kernel;
+    /// 2e-5 sufficed with libm's correctly rounded sinf, and failed there by 3 % with the kernel). H and ∇H go through det(J̄ J̄ᵀ), whose
     /// cancellation amplifies rounding by κ = tr(J̄ J̄ᵀ)² / det(J̄ J̄ᵀ): their bound is scaled by κ.
     fn single_precision(&mut self) -> Result<Option<String>, String> {
-        const F32_TOL: f64 = 2e-5;
+        const F32_TOL: f64 = 4e-5;
         const EPS32: f64 = f32::EPSILON as f64;
         let m = self.model;
         if m.generated().is_none() && m.eval(&Point::default(), Scalar::F32).is_err_and(|e| e.contains("f32")) {

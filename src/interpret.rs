@@ -68,8 +68,14 @@ impl Interpreted {
 
     /// The outputs of the generated function `name` at (q, u_m, u_p).
     pub fn call(&self, name: &str, q: &[f64], u_m: &[f64], u_p: &[f64]) -> Vec<f64> {
-        self.tape(name).eval(q, u_m, u_p, &self.params)
+        self.tape(name).eval_with(q, u_m, u_p, &self.params, kernel_sin_cos)
     }
+}
+
+/// The sine and cosine nmm's generated code uses (the builder's default, `Trig::Inline`).
+fn kernel_sin_cos(x: f64) -> (f64, f64) {
+    let [pair] = nmm_runtime::trig::sin_cos_f64([x]);
+    pair
 }
 
 #[cold]

@@ -188,21 +188,42 @@ pub fn derive(robot: &mut Robot) -> Objects {
     let ubar = Mat { rows: ubar.len(), cols: 1, data: ubar };
     let v = product(g, &jbar, &ubar).data;
     let a_phi = jacobian(g, &v, &steering);
-    let a = hcat(&[&jbar, &a_phi]);
     let u_p_mat = Mat { rows: u_p.len(), cols: 1, data: u_p.clone() };
     let pose_rate = product(g, &gp, &u_p_mat).data;
     let seeds: Vec<(Sym, Id)> =
         arm.iter().zip(&u_m).chain(pose.iter().zip(&pose_rate)).map(|(&q, &rate)| (sym_of(g, q), rate)).collect();
     let b = directional(g, &v, &seeds);
 
+    let params: Vec<f64> = robot.params.iter().map(|p| p.value).collect();
     let syms: Vec<Sym> = config.iter().map(|&q| sym_of(g, q)).collect();
+    let pose_syms: Vec<Sym> = pose.iter().map(|&p| sym_of(g, p)).collect();
+    let at_origin: HashMap<Sym, Id> = pose_syms.iter().map(|&s| (s, g.zero())).collect();
+    // The fused gradient terms judge the body-frame forms with G_p and H built at p = 0.
+    let gradient_parts = {
+        // H at the pose first, as below: the same nodes in the same order, so that ties in
+        // the graph's canonical order of operands do not move.
+        manipulability(g, &jbar, &syms);
+        let jbar0 = substitute(g, &jbar.data, &at_origin);
+        let (h0, grad0) = manipulability(g, &Mat { data: jbar0, ..jbar.clone() }, &syms);
+        let mut parts = gp.data.clone();
+        parts.push(h0);
+        parts.extend(grad0);
+        parts
+    };
+    let body = BodyFrame::new(g, &pose, &params);
+    let [f, jm, jpgp, a_phi, b] = body.choose(
+        g,
+        [Mat { rows: f.len(), cols: 1, data: f }, jm, jpgp, a_phi, Mat { rows: b.len(), cols: 1, data: b }],
+        &gradient_parts,
+    );
+    let (f, b) = (f.data, b.data);
+    let jbar = hcat(&[&jm, &jpgp]);
+    let a = hcat(&[&jbar, &a_phi]);
+
     // A rigid motion of the whole robot leaves the manipulability unchanged for the built-in
     // tasks (J̄ turns with the base): then H is built at the pose p = 0, where the base's
     // trigonometry folds away and ∂H/∂p is exactly zero. Whether it holds (a custom task
     // may not) is checked numerically at random configurations.
-    let pose_syms: Vec<Sym> = pose.iter().map(|&p| sym_of(g, p)).collect();
-    let at_origin: HashMap<Sym, Id> = pose_syms.iter().map(|&s| (s, g.zero())).collect();
-    let params: Vec<f64> = robot.params.iter().map(|p| p.value).collect();
     let pose_free = |g: &mut Graph, m: &Mat| {
         let data = substitute(g, &m.data, &at_origin);
         Mat { rows: m.rows, cols: m.cols, data }
@@ -283,6 +304,117 @@ pub fn derive(robot: &mut Robot) -> Objects {
         fused_h_bounded,
         wheel_angles,
         wheel_speeds,
+    }
+}
+
+/// The base's planar frame, for objects that turn with it: the pose's first three variables
+/// as (x, y, θ), and task rows 0 and 1 as a world-frame position or velocity (x, y). Both are
+/// hypotheses, checked numerically for every object; where one fails the object is kept as
+/// derived, so the rule holds for every base and task, custom ones included.
+struct BodyFrame<'p> {
+    /// `None` if the pose has fewer than three variables.
+    frame: Option<Planar>,
+    params: &'p [f64],
+}
+
+/// A planar pose's symbols as the body-frame rewrite uses them.
+struct Planar {
+    /// (x, y).
+    position: (Id, Id),
+    /// (cos θ, sin θ).
+    rotation: (Id, Id),
+    /// Every pose symbol at zero.
+    at_origin: HashMap<Sym, Id>,
+}
+
+/// The functions whose operation counts judge the body-frame forms, as indices into
+/// (f, J_m, J_p G_p, A_φ, b, fixed parts): f, J_m, J̄, A, b, the fused velocity,
+/// acceleration and gradient terms.
+const JUDGES: [&[usize]; 8] = [&[0], &[1], &[1, 2], &[1, 2, 3], &[4], &[0, 1, 2], &[0, 1, 2, 3, 4], &[0, 1, 2, 5]];
+
+impl<'p> BodyFrame<'p> {
+    fn new(g: &mut Graph, pose: &[Id], params: &'p [f64]) -> Self {
+        let [x, y, theta, ..] = *pose else {
+            return BodyFrame { frame: None, params };
+        };
+        let (c, s) = (g.call(Func::Cos, theta), g.call(Func::Sin, theta));
+        let at_origin = pose.iter().map(|&p| (sym_of(g, p), g.zero())).collect();
+        BodyFrame { frame: Some(Planar { position: (x, y), rotation: (c, s), at_origin }), params }
+    }
+
+    /// (f, J_m, J_p G_p, A_φ, b), each in the body-frame form (built at p = 0, turned by
+    /// R(θ) once) where that equals the derived one and, taken greedily object by object,
+    /// lowers the total operation count of the functions in [`JUDGES`] without raising any.
+    fn choose(&self, g: &mut Graph, objects: [Mat; 5], fixed: &[Id]) -> [Mat; 5] {
+        let body: Vec<Option<Mat>> = objects.iter().enumerate().map(|(i, m)| self.body_form(g, m, i == 0)).collect();
+        let counts = |g: &Graph, chosen: &[Mat]| -> Vec<usize> {
+            JUDGES
+                .iter()
+                .map(|parts| {
+                    let roots: Vec<Id> =
+                        parts.iter().flat_map(|&i| chosen.get(i).map_or(fixed, |m| &m.data[..])).copied().collect();
+                    crate::emit::function::op_total(g, &roots)
+                })
+                .collect()
+        };
+        let mut chosen = objects.to_vec();
+        let mut best = counts(g, &chosen);
+        for (i, form) in body.into_iter().enumerate() {
+            let Some(form) = form else { continue };
+            let previous = std::mem::replace(&mut chosen[i], form);
+            let trial = counts(g, &chosen);
+            let no_worse = trial.iter().zip(&best).all(|(t, b)| t <= b);
+            if no_worse && trial.iter().sum::<usize>() < best.iter().sum::<usize>() {
+                best = trial;
+            } else {
+                chosen[i] = previous;
+            }
+        }
+        std::array::from_fn(|i| chosen[i].clone())
+    }
+
+    /// `m`'s body-frame form if it equals `m`: rows 0 and 1 turned by R(θ) from their value
+    /// at p = 0 (plus (x, y) for the task map), the other rows that value (for the task map,
+    /// each row that does not equal it keeps its derived form).
+    fn body_form(&self, g: &mut Graph, m: &Mat, task: bool) -> Option<Mat> {
+        let Planar { position: (x, y), rotation: cs, at_origin } = self.frame.as_ref()?;
+        if m.rows < 2 {
+            return None;
+        }
+        let m0 = substitute(g, &m.data, at_origin);
+        let mut data = m0.clone();
+        for j in 0..m.cols {
+            let (e0, e1) = (m0[j], m0[m.cols + j]);
+            data[j] = turn(g, *cs, e0, e1, false);
+            data[m.cols + j] = turn(g, *cs, e0, e1, true);
+            if task {
+                data[j] = g.add(*x, data[j]);
+                data[m.cols + j] = g.add(*y, data[m.cols + j]);
+            }
+        }
+        if !(0..2 * m.cols).all(|k| invariant(g, m.data[k], data[k], self.params)) {
+            return None;
+        }
+        for (candidate, &derived) in data.iter_mut().zip(&m.data).skip(2 * m.cols) {
+            if !invariant(g, derived, *candidate, self.params) {
+                if !task {
+                    return None;
+                }
+                *candidate = derived;
+            }
+        }
+        Some(Mat { data, ..m.clone() })
+    }
+}
+
+/// Row 0 (`second` false) or row 1 of R(θ) (e0, e1), with (c, s) = (cos θ, sin θ).
+fn turn(g: &mut Graph, (c, s): (Id, Id), e0: Id, e1: Id, second: bool) -> Id {
+    if second {
+        let (a, b) = (g.mul(s, e0), g.mul(c, e1));
+        g.add(a, b)
+    } else {
+        let (a, b) = (g.mul(c, e0), g.mul(s, e1));
+        g.sub(a, b)
     }
 }
 

@@ -103,6 +103,20 @@ impl Tape {
     /// The function's outputs, in the order of the generated function's value (vectors in
     /// order, matrices row by row, struct fields in order).
     pub fn eval(&self, q: &[f64], u_m: &[f64], u_p: &[f64], params: &[f64]) -> Vec<f64> {
+        self.eval_with(q, u_m, u_p, params, f64::sin_cos)
+    }
+
+    /// [`Tape::eval`] with sine and cosine from `sin_cos`, the routine the generated code
+    /// calls (nmm-runtime's kernel for [`crate::Trig::Inline`]), so that the two agree to
+    /// the bit.
+    pub fn eval_with(
+        &self,
+        q: &[f64],
+        u_m: &[f64],
+        u_p: &[f64],
+        params: &[f64],
+        sin_cos: fn(f64) -> (f64, f64),
+    ) -> Vec<f64> {
         let mut v: Vec<f64> = Vec::with_capacity(self.ops.len());
         let get = |xs: &[f64], i: usize| xs.get(i).copied().unwrap_or(f64::NAN);
         for op in &self.ops {
@@ -125,8 +139,8 @@ impl Tape {
                 Op::Call(f, a) => {
                     let a = x(a);
                     match f {
-                        Func::Sin => a.sin(),
-                        Func::Cos => a.cos(),
+                        Func::Sin => sin_cos(a).0,
+                        Func::Cos => sin_cos(a).1,
                         Func::Tan => a.tan(),
                         Func::Sqrt => a.sqrt(),
                         Func::Exp => a.exp(),

@@ -64,12 +64,28 @@ pub struct Options {
     /// Path of the runtime crate in generated code (default `::nmm_runtime`); must be
     /// absolute (`::name…` or `crate::…`).
     pub runtime: String,
+    /// Which routine generated code calls for sine and cosine (default [`Trig::Inline`]).
+    pub trig: Trig,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { runtime: emit::rebase::DEFAULT_RUNTIME.to_string() }
+        Options { runtime: emit::rebase::DEFAULT_RUNTIME.to_string(), trig: Trig::default() }
     }
+}
+
+/// Which routine computes the sines and cosines of generated code.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Trig {
+    /// nmm-runtime's kernels, inlined: all angles of a function in one
+    /// `trig::sin_cos([..])` call, pure f32 in f32 (no double-precision routine is linked).
+    #[default]
+    Inline,
+    /// The scalar's own `sin_cos`, one call per angle: std's with std, libm's without.
+    Std,
+    /// The libm crate's `sincos`/`sincosf` for all angles of a function in one
+    /// `trig::libm_sin_cos([..])` call, with or without std.
+    Libm,
 }
 
 /// Refuses a model whose derived functions divide by zero (or leave the reals) whatever the
@@ -110,7 +126,7 @@ pub fn generate_with(file: &str, text: &str, options: &Options) -> Result<Genera
     let mut robot = model::load(file, text)?;
     let objects = derive::derive(&mut robot);
     check_parameter_values(&robot, &objects)?;
-    let module = emit::module(&robot, &objects);
+    let module = emit::module(&robot, &objects, options.trig);
     let tokens = if options.runtime == emit::rebase::DEFAULT_RUNTIME {
         module.tokens
     } else {

@@ -17,7 +17,7 @@ use std::fs;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use crate::{generate_with, Error, Generated, Options, Result};
+use crate::{generate_with, Error, Generated, Options, Result, Trig};
 
 /// The include file: `include!`s every generated module.
 pub const INCLUDE_FILE: &str = "nmm_models.rs";
@@ -91,6 +91,12 @@ impl Builder {
     /// through a re-export (`::nmm::runtime`) or under another name. Default `::nmm_runtime`.
     pub fn runtime_path(mut self, path: &str) -> Builder {
         self.options.runtime = path.to_string();
+        self
+    }
+
+    /// Which routine generated code calls for sine and cosine. Default [`Trig::Inline`].
+    pub fn trig(mut self, trig: Trig) -> Builder {
+        self.options.trig = trig;
         self
     }
 

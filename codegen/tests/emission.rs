@@ -1,5 +1,8 @@
-//! Emission: shared subexpressions are written once, sin and cos of one angle come from
-//! one `sin_cos`, and operation counts are what the code does.
+//! Emission: shared subexpressions are written once, the sines and cosines of a function come
+//! from one `trig::sin_cos` call (or per angle with `Trig::Std`), and operation counts are
+//! what the code does.
+
+use nmm_codegen::{generate_with, Options, Trig};
 
 const MODEL: &str = r#"{
   "name": "sharing",
@@ -23,7 +26,7 @@ fn a_subexpression_used_twice_is_emitted_once() {
     let g = nmm_codegen::generate("models/sharing.json", MODEL).unwrap();
     let f = function(&g.code, "f");
     assert_eq!(f.matches("a + y").count(), 1, "a + y computed once:\n{f}");
-    assert_eq!(f.matches("sin_cos()").count(), 1, "sin and cos of a + y from one call:\n{f}");
+    assert_eq!(f.matches("trig::sin_cos([").count(), 1, "sin and cos of a + y from one call:\n{f}");
     assert!(!f.contains(".sin()") && !f.contains(".cos()"), "no separate sin/cos:\n{f}");
     let ops = &g.ops.iter().find(|(n, _)| *n == "f").unwrap().1;
     // a + y, x + …, y * s + c: 3 adds; k * s², s², y * s: 3 muls; one sin_cos.
@@ -114,4 +117,42 @@ fn the_spatial_pose_task_gives_zyx_euler_angles_of_the_end_effector() {
         assert!((got - want).abs() < 1e-12, "{:?} vs {:?}", &t[3..], [yaw, pitch, roll]);
     }
     assert!((yaw - a).abs() < 1e-12 && (pitch + b).abs() < 1e-12 && (roll - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+}
+
+/// The statements of `f` that compute sines and cosines.
+fn trig_lines(code: &str) -> Vec<String> {
+    function(code, "f").lines().filter(|l| l.contains("sin_cos")).map(|l| l.trim().to_string()).collect()
+}
+
+#[test]
+fn all_angles_of_a_function_share_one_call_and_dependent_angles_a_second() {
+    let model = MODEL
+        .replace("x + k * sin(a + y) * sin(a + y)", "sin(a) * cos(x) + sin(y)")
+        .replace("y * sin(a + y) + cos(a + y)", "cos(sin(a) + y)");
+    let g = nmm_codegen::generate("models/sharing.json", &model).unwrap();
+    let lines = trig_lines(&g.code);
+    let f = function(&g.code, "f");
+    assert_eq!(lines.len(), 2, "a, x, y in one call, sin(a) + y in a second:\n{f}");
+    // Unused halves are not named: only cos x, only sin y, only the cosine of the second angle.
+    assert_eq!(f.matches("trig::sin_cos([").count(), 2, "{f}");
+    assert_eq!(f.matches("(_, t").count() + f.matches(", _)").count(), 4, "{f}");
+    assert!(!f.contains(".sin()") && !f.contains(".cos()"), "{f}");
+    let ops = &g.ops.iter().find(|(n, _)| *n == "f").unwrap().1;
+    assert_eq!(ops.calls.get("sin_cos"), Some(&4), "{ops}");
+}
+
+#[test]
+fn the_trig_option_chooses_the_routine() {
+    let std = generate_with("models/sharing.json", MODEL, &Options { trig: Trig::Std, ..Options::default() }).unwrap();
+    let f = function(&std.code, "f");
+    assert_eq!(f.matches(".sin_cos()").count(), 1, "{f}");
+    assert!(!f.contains("trig::"), "{f}");
+    let libm =
+        generate_with("models/sharing.json", MODEL, &Options { trig: Trig::Libm, ..Options::default() }).unwrap();
+    assert_eq!(function(&libm.code, "f").matches("trig::libm_sin_cos([").count(), 1);
+    // The same number of operations, however they are computed (a lone sine is a `sin` call
+    // with Trig::Std and half of a kernel call otherwise).
+    let inline = nmm_codegen::generate("models/sharing.json", MODEL).unwrap();
+    let totals = |g: &nmm_codegen::Generated| g.ops.iter().map(|(n, o)| (*n, o.total())).collect::<Vec<_>>();
+    assert_eq!(totals(&std), totals(&inline));
 }

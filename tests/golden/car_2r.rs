@@ -175,15 +175,17 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = theta1.sin_cos();
-        let t4 = theta1 + theta2;
-        let (t5, t6) = t4.sin_cos();
-        let t7 = l1 * t2 + l2 * t5;
-        let t8 = d + (l1 * t3 + l2 * t6);
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6)] = ::nmm_runtime::trig::sin_cos([
+            theta,
+            theta1,
+            t0,
+        ]);
+        let t7 = l1 * t3 + l2 * t5;
+        let t8 = d + (l1 * t4 + l2 * t6);
         ::nmm_runtime::nalgebra::SVector::from([
-            x + (t1 * t8 - t0 * t7),
-            y + (t1 * t7 + t0 * t8),
+            x + (t2 * t8 - t1 * t7),
+            y + (t2 * t7 + t1 * t8),
         ])
     }
     /// Arm Jacobian J_m = ∂f/∂q_m, 2×2.
@@ -197,17 +199,19 @@ pub mod car_2r {
         let [theta1, theta2, _, _, theta, _] = q.data.0[0];
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = theta1.sin_cos();
-        let t4 = theta1 + theta2;
-        let (t5, t6) = t4.sin_cos();
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6)] = ::nmm_runtime::trig::sin_cos([
+            theta,
+            theta1,
+            t0,
+        ]);
         let t7 = l2 * t6;
         let t8 = l2 * t5;
-        let t9 = l1 * t2 + t8;
-        let t10 = l1 * t3 + t7;
+        let t9 = l1 * t3 + t8;
+        let t10 = l1 * t4 + t7;
         ::nmm_runtime::matrix([
-            [-(t1 * t9 + t0 * t10), -(t0 * t7 + t1 * t8)],
-            [t1 * t10 - t0 * t9, t1 * t7 - t0 * t8],
+            [-(t2 * t9 + t1 * t10), -(t1 * t7 + t2 * t8)],
+            [t2 * t10 - t1 * t9, t2 * t7 - t1 * t8],
         ])
     }
     /// Base Jacobian J_p = ∂f/∂p, 2×3.
@@ -224,15 +228,17 @@ pub mod car_2r {
         let l2 = params.l2;
         let zero = T::zero();
         let c_1: T = ::nmm_runtime::nalgebra::convert(1.0);
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = theta1.sin_cos();
-        let t4 = theta1 + theta2;
-        let (t5, t6) = t4.sin_cos();
-        let t7 = l1 * t2 + l2 * t5;
-        let t8 = d + (l1 * t3 + l2 * t6);
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6)] = ::nmm_runtime::trig::sin_cos([
+            theta,
+            theta1,
+            t0,
+        ]);
+        let t7 = l1 * t3 + l2 * t5;
+        let t8 = d + (l1 * t4 + l2 * t6);
         ::nmm_runtime::matrix([
-            [c_1, zero, -(t1 * t7 + t0 * t8)],
-            [zero, c_1, t1 * t8 - t0 * t7],
+            [c_1, zero, -(t2 * t7 + t1 * t8)],
+            [zero, c_1, t2 * t8 - t1 * t7],
         ])
     }
     /// G_p(q_b) of eq. (2), 3×1: ṗ = G_p u_p; column i is g_(p,i).
@@ -245,8 +251,7 @@ pub mod car_2r {
     ) -> ::nmm_runtime::nalgebra::SMatrix<T, NP, MP> {
         let [_, _, _, _, theta, phi] = q.data.0[0];
         let l = params.l;
-        let (t0, t1) = phi.sin_cos();
-        let (t2, t3) = theta.sin_cos();
+        let [(t0, t1), (t2, t3)] = ::nmm_runtime::trig::sin_cos([phi, theta]);
         ::nmm_runtime::matrix([[t1 * t3], [t1 * t2], [t0 / l]])
     }
     /// J̄ = (J_m  J_p G_p) of eq. (4), 2×3: ṫ = J̄ (u_m, u_p).
@@ -262,22 +267,24 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = phi.sin_cos();
-        let t2 = t0 / l;
-        let (t3, t4) = theta.sin_cos();
-        let (t5, t6) = theta1.sin_cos();
-        let t7 = theta1 + theta2;
-        let (t8, t9) = t7.sin_cos();
-        let t10 = l2 * t9;
-        let t11 = l2 * t8;
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6), (t7, t8)] = ::nmm_runtime::trig::sin_cos([
+            phi,
+            theta,
+            theta1,
+            t0,
+        ]);
+        let t9 = t1 / l;
+        let t10 = l2 * t8;
+        let t11 = l2 * t7;
         let t12 = l1 * t5 + t11;
         let t13 = t3 * t12;
         let t14 = t4 * t12;
         let t15 = l1 * t6 + t10;
         let t16 = d + t15;
         ::nmm_runtime::matrix([
-            [-(t14 + t3 * t15), -(t3 * t10 + t4 * t11), t1 * t4 - t2 * (t14 + t3 * t16)],
-            [t4 * t15 - t13, t4 * t10 - t3 * t11, t1 * t3 + t2 * (t4 * t16 - t13)],
+            [-(t14 + t3 * t15), -(t3 * t10 + t4 * t11), t2 * t4 - t9 * (t14 + t3 * t16)],
+            [t4 * t15 - t13, t4 * t10 - t3 * t11, t2 * t3 + t9 * (t4 * t16 - t13)],
         ])
     }
     /// ∂G_p/∂φ_j for each steering angle φ_j (phi), 1 matrices of 3×1.
@@ -290,8 +297,7 @@ pub mod car_2r {
     ) -> [::nmm_runtime::nalgebra::SMatrix<T, NP, MP>; NPHI] {
         let [_, _, _, _, theta, phi] = q.data.0[0];
         let l = params.l;
-        let (t0, t1) = phi.sin_cos();
-        let (t2, t3) = theta.sin_cos();
+        let [(t0, t1), (t2, t3)] = ::nmm_runtime::trig::sin_cos([phi, theta]);
         [::nmm_runtime::matrix([[-(t0 * t3)], [-(t0 * t2)], [t1 / l]])]
     }
     /// Decoupling matrix A(q, u_p) of eq. (9), 2×4: ẗ = A (u̇_m, u̇_p, u_φ) + b.
@@ -309,41 +315,43 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = phi.sin_cos();
-        let t2 = T::one() / l;
-        let t3 = t0 * t2;
-        let (t4, t5) = theta.sin_cos();
-        let (t6, t7) = theta1.sin_cos();
-        let t8 = theta1 + theta2;
-        let (t9, t10) = t8.sin_cos();
-        let t11 = l2 * t10;
-        let t12 = l2 * t9;
-        let t13 = l1 * t6 + t12;
-        let t14 = t4 * t13;
-        let t15 = t5 * t13;
-        let t16 = l1 * t7 + t11;
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6), (t7, t8)] = ::nmm_runtime::trig::sin_cos([
+            phi,
+            theta,
+            theta1,
+            t0,
+        ]);
+        let t9 = T::one() / l;
+        let t10 = t1 * t9;
+        let t11 = l2 * t8;
+        let t12 = l2 * t7;
+        let t13 = l1 * t5 + t12;
+        let t14 = t3 * t13;
+        let t15 = t4 * t13;
+        let t16 = l1 * t6 + t11;
         let t17 = d + t16;
-        let t18 = t5 * t17 - t14;
-        let t19 = t15 + t4 * t17;
-        let t20 = t1 * t2;
+        let t18 = t4 * t17 - t14;
+        let t19 = t15 + t3 * t17;
+        let t20 = t2 * t9;
         ::nmm_runtime::matrix([
             [
-                -(t15 + t4 * t16),
-                -(t4 * t11 + t5 * t12),
-                t1 * t5 - t3 * t19,
-                -(v * (t0 * t5 + t19 * t20)),
+                -(t15 + t3 * t16),
+                -(t3 * t11 + t4 * t12),
+                t2 * t4 - t10 * t19,
+                -(v * (t1 * t4 + t19 * t20)),
             ],
             [
-                t5 * t16 - t14,
-                t5 * t11 - t4 * t12,
-                t1 * t4 + t3 * t18,
-                v * (t18 * t20 - t0 * t4),
+                t4 * t16 - t14,
+                t4 * t11 - t3 * t12,
+                t2 * t3 + t10 * t18,
+                v * (t18 * t20 - t1 * t3),
             ],
         ])
     }
     /// Drift b(q, u_m, u_p) of eq. (9), 2×1.
     ///
-    /// Operation count after CSE: 78 ops: 29 add, 43 mul, 1 div, 1 neg, 4 sin_cos.
+    /// Operation count after CSE: 56 ops: 19 add, 31 mul, 1 div, 1 neg, 4 sin_cos.
     #[inline]
     pub fn b<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
@@ -358,36 +366,30 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = phi.sin_cos();
-        let t2 = t0 / l;
-        let (t3, t4) = theta.sin_cos();
-        let (t5, t6) = theta1.sin_cos();
-        let t7 = theta1 + theta2;
-        let (t8, t9) = t7.sin_cos();
-        let t10 = l2 * t9;
-        let t11 = l2 * t8;
-        let t12 = l1 * t5 + t11;
-        let t13 = l1 * t6 + t10;
-        let t14 = d + t13;
-        let t15 = v * t2;
-        let t16 = t3 * t15;
-        let t17 = t4 * t15;
-        let t18 = theta1_dot + theta2_dot;
-        let t19 = l2 * (t8 * t18);
-        let t20 = l2 * (t9 * t18);
-        let t21 = l1 * (theta1_dot * t6) + t20;
-        let t22 = t12 * t17 + t3 * t21;
-        let t23 = t4 * t21 - t12 * t16;
-        let t24 = l1 * (theta1_dot * t5) + t19;
-        let t25 = t4 * t24;
-        let t26 = t3 * t24;
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6), (t7, t8)] = ::nmm_runtime::trig::sin_cos([
+            phi,
+            theta,
+            theta1,
+            t0,
+        ]);
+        let t9 = t1 / l;
+        let t10 = l2 * t8;
+        let t11 = l2 * t7;
+        let t12 = l1 * t6 + t10;
+        let t13 = v * t9;
+        let t14 = theta1_dot + theta2_dot;
+        let t15 = l2 * (t7 * t14);
+        let t16 = l2 * (t8 * t14);
+        let t17 = l1 * (theta1_dot * t6) + t16;
+        let t18 = l1 * (theta1_dot * t5) + t15 + (l1 * t5 + t11) * t13;
+        let t19 = theta1_dot * (t17 + t12 * t13) + theta2_dot * (t16 + t10 * t13)
+            + v * (t9 * (t17 + (d + t12) * t13));
+        let t20 = v * (t2 * t13 - t9 * t18)
+            - (theta1_dot * t18 + theta2_dot * (t15 + t11 * t13));
         ::nmm_runtime::nalgebra::SVector::from([
-            -(theta1_dot * (t23 + (t13 * t17 - t26))
-                + theta2_dot * (t10 * t17 - t3 * t19 + (t4 * t20 - t11 * t16))
-                + v * (t1 * t16 + t2 * (t23 + (t14 * t17 - t26)))),
-            v * (t1 * t17 - t2 * (t22 + (t14 * t16 + t25)))
-                - (theta1_dot * (t22 + (t25 + t13 * t16))
-                    + theta2_dot * (t10 * t16 + t4 * t19 + (t11 * t17 + t3 * t20))),
+            -(t4 * t19 + t3 * t20),
+            t4 * t20 - t3 * t19,
         ])
     }
     /// Manipulability H = sqrt(det J̄ J̄ᵀ), a scalar.
@@ -403,17 +405,19 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = phi.sin_cos();
-        let t2 = t0 / l;
-        let (t3, t4) = theta1.sin_cos();
-        let t5 = theta1 + theta2;
-        let (t6, t7) = t5.sin_cos();
-        let t8 = l2 * t7;
-        let t9 = l2 * t6;
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6)] = ::nmm_runtime::trig::sin_cos([
+            phi,
+            theta1,
+            t0,
+        ]);
+        let t7 = t1 / l;
+        let t8 = l2 * t6;
+        let t9 = l2 * t5;
         let t10 = l1 * t3 + t9;
         let t11 = l1 * t4 + t8;
-        let t12 = t1 - t2 * t10;
-        let t13 = t2 * (d + t11);
+        let t12 = t2 - t7 * t10;
+        let t13 = t7 * (d + t11);
         let t14 = t12 * t13 - (t10 * t11 + t8 * t9);
         ((t10 * t10 + t9 * t9 + t12 * t12) * (t11 * t11 + t8 * t8 + t13 * t13)
             - t14 * t14)
@@ -436,19 +440,21 @@ pub mod car_2r {
         let zero = T::zero();
         let c_0_5: T = ::nmm_runtime::nalgebra::convert(0.5);
         let c_2: T = ::nmm_runtime::nalgebra::convert(2.0);
-        let (t0, t1) = phi.sin_cos();
-        let t2 = T::one() / l;
-        let t3 = t0 * t2;
-        let (t4, t5) = theta1.sin_cos();
-        let t6 = theta1 + theta2;
-        let (t7, t8) = t6.sin_cos();
-        let t9 = l2 * t8;
-        let t10 = l2 * t7;
-        let t11 = l1 * t4 + t10;
-        let t12 = l1 * t5 + t9;
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6)] = ::nmm_runtime::trig::sin_cos([
+            phi,
+            theta1,
+            t0,
+        ]);
+        let t7 = T::one() / l;
+        let t8 = t1 * t7;
+        let t9 = l2 * t6;
+        let t10 = l2 * t5;
+        let t11 = l1 * t3 + t10;
+        let t12 = l1 * t4 + t9;
         let t13 = d + t12;
-        let t14 = t1 - t3 * t11;
-        let t15 = t3 * t13;
+        let t14 = t2 - t8 * t11;
+        let t15 = t8 * t13;
         let t16 = t11 * t11 + t10 * t10 + t14 * t14;
         let t17 = t14 * t15 - (t11 * t12 + t9 * t10);
         let t18 = t12 * t12 + t9 * t9 + t15 * t15;
@@ -460,17 +466,17 @@ pub mod car_2r {
         let t24 = t16 * t21;
         let t25 = c_2 * (t15 * t24) - c_2 * (t14 * t22);
         let t26 = c_2 * (t14 * t23) - c_2 * (t15 * t22);
-        let t27 = c_2 * (t12 * t22) + c_2 * (t11 * t23) - t3 * t26;
-        let t28 = c_2 * (t12 * t24) + c_2 * (t11 * t22) + t3 * t25;
-        let t29 = t8 * (l2 * (c_2 * (t9 * t22) + c_2 * (t10 * t23) + t27))
-            - t7 * (l2 * (c_2 * (t9 * t24) + c_2 * (t10 * t22) + t28));
+        let t27 = c_2 * (t12 * t22) + c_2 * (t11 * t23) - t8 * t26;
+        let t28 = c_2 * (t12 * t24) + c_2 * (t11 * t22) + t8 * t25;
+        let t29 = t6 * (l2 * (c_2 * (t9 * t22) + c_2 * (t10 * t23) + t27))
+            - t5 * (l2 * (c_2 * (t9 * t24) + c_2 * (t10 * t22) + t28));
         ::nmm_runtime::nalgebra::SVector::from([
-            t29 + t5 * (l1 * t27) - t4 * (l1 * t28),
+            t29 + t4 * (l1 * t27) - t3 * (l1 * t28),
             t29,
             zero,
             zero,
             zero,
-            t1 * (t2 * (t13 * t25 - t11 * t26)) - t0 * t26,
+            t2 * (t7 * (t13 * t25 - t11 * t26)) - t1 * t26,
         ])
     }
     /// Bounded manipulability H̃ = sqrt(det J̃ J̃ᵀ), J̃ = (J_m  J_p G̃_p) with the columns of G_p scaled to unit length: finite where G_p has a pole; a scalar.
@@ -486,18 +492,20 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = phi.sin_cos();
-        let t2 = t0 / l;
-        let (t3, t4) = theta1.sin_cos();
-        let t5 = theta1 + theta2;
-        let (t6, t7) = t5.sin_cos();
-        let t8 = l2 * t7;
-        let t9 = l2 * t6;
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6)] = ::nmm_runtime::trig::sin_cos([
+            phi,
+            theta1,
+            t0,
+        ]);
+        let t7 = t1 / l;
+        let t8 = l2 * t6;
+        let t9 = l2 * t5;
         let t10 = l1 * t3 + t9;
         let t11 = l1 * t4 + t8;
-        let t12 = (t1 * t1 + t2 * t2).sqrt();
-        let t13 = t2 / t12;
-        let t14 = t1 / t12 - t10 * t13;
+        let t12 = (t2 * t2 + t7 * t7).sqrt();
+        let t13 = t7 / t12;
+        let t14 = t2 / t12 - t10 * t13;
         let t15 = (d + t11) * t13;
         let t16 = t14 * t15 - (t10 * t11 + t8 * t9);
         ((t10 * t10 + t9 * t9 + t14 * t14) * (t11 * t11 + t8 * t8 + t15 * t15)
@@ -521,20 +529,22 @@ pub mod car_2r {
         let zero = T::zero();
         let c_0_5: T = ::nmm_runtime::nalgebra::convert(0.5);
         let c_2: T = ::nmm_runtime::nalgebra::convert(2.0);
-        let (t0, t1) = phi.sin_cos();
-        let t2 = T::one() / l;
-        let t3 = t0 * t2;
-        let (t4, t5) = theta1.sin_cos();
-        let t6 = theta1 + theta2;
-        let (t7, t8) = t6.sin_cos();
-        let t9 = l2 * t8;
-        let t10 = l2 * t7;
-        let t11 = l1 * t4 + t10;
-        let t12 = l1 * t5 + t9;
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6)] = ::nmm_runtime::trig::sin_cos([
+            phi,
+            theta1,
+            t0,
+        ]);
+        let t7 = T::one() / l;
+        let t8 = t1 * t7;
+        let t9 = l2 * t6;
+        let t10 = l2 * t5;
+        let t11 = l1 * t3 + t10;
+        let t12 = l1 * t4 + t9;
         let t13 = d + t12;
-        let t14 = (t1 * t1 + t3 * t3).sqrt();
-        let t15 = t1 / t14;
-        let t16 = t3 / t14;
+        let t14 = (t2 * t2 + t8 * t8).sqrt();
+        let t15 = t2 / t14;
+        let t16 = t8 / t14;
         let t17 = t15 - t11 * t16;
         let t18 = t13 * t16;
         let t19 = t11 * t11 + t10 * t10 + t17 * t17;
@@ -553,16 +563,16 @@ pub mod car_2r {
         let t32 = c_0_5 / t14 * (t30 * (t16 / t14) + t29 * (t15 / t14));
         let t33 = c_2 * (t12 * t25) - t16 * t29 + c_2 * (t11 * t26);
         let t34 = t16 * t28 + (c_2 * (t12 * t27) + c_2 * (t11 * t25));
-        let t35 = t8 * (l2 * (c_2 * (t9 * t25) + c_2 * (t10 * t26) + t33))
-            - t7 * (l2 * (c_2 * (t9 * t27) + c_2 * (t10 * t25) + t34));
+        let t35 = t6 * (l2 * (c_2 * (t9 * t25) + c_2 * (t10 * t26) + t33))
+            - t5 * (l2 * (c_2 * (t9 * t27) + c_2 * (t10 * t25) + t34));
         ::nmm_runtime::nalgebra::SVector::from([
-            t35 + t5 * (l1 * t33) - t4 * (l1 * t34),
+            t35 + t4 * (l1 * t33) - t3 * (l1 * t34),
             t35,
             zero,
             zero,
             zero,
-            t1 * (t2 * (t30 * t31 - c_2 * (t3 * t32)))
-                - t0 * (t29 * t31 - c_2 * (t1 * t32)),
+            t2 * (t7 * (t30 * t31 - c_2 * (t8 * t32)))
+                - t1 * (t29 * t31 - c_2 * (t2 * t32)),
         ])
     }
     /// Drawing geometry in the world plane: body (x, y, heading, length) if the base has one, each wheel's centre and heading (x, y, ψ), then the arm's joints and end effector (x, y), then their heights z for a spatial arm.
@@ -578,14 +588,16 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = theta.sin_cos();
-        let (t2, t3) = theta1.sin_cos();
-        let t4 = l1 * t2;
-        let t5 = theta1 + theta2;
-        let (t6, t7) = t5.sin_cos();
-        let t8 = d + l1 * t3;
-        let t9 = l2 * t7 + t8;
-        let t10 = t4 + l2 * t6;
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6)] = ::nmm_runtime::trig::sin_cos([
+            theta,
+            theta1,
+            t0,
+        ]);
+        let t7 = l1 * t3;
+        let t8 = d + l1 * t4;
+        let t9 = l2 * t6 + t8;
+        let t10 = t7 + l2 * t5;
         ::nmm_runtime::nalgebra::SVector::from([
             x,
             y,
@@ -594,15 +606,15 @@ pub mod car_2r {
             x,
             y,
             theta,
-            x + l * t1,
-            y + l * t0,
+            x + l * t2,
+            y + l * t1,
             theta + phi,
-            x + d * t1,
-            y + d * t0,
-            x + (t1 * t8 - t0 * t4),
-            y + (t0 * t8 + t1 * t4),
-            x + (t1 * t9 - t0 * t10),
-            y + (t0 * t9 + t1 * t10),
+            x + d * t2,
+            y + d * t1,
+            x + (t2 * t8 - t1 * t7),
+            y + (t1 * t8 + t2 * t7),
+            x + (t2 * t9 - t1 * t10),
+            y + (t1 * t9 + t2 * t10),
         ])
     }
     /// Orientation of each wheel of the base w.r.t. the body axis, NWHEELS×1: the steering angles themselves, and those of the dependent wheels that keep every wheel rolling without slip (a wheel that follows the commanded motion points along its centre's velocity under u_p).
@@ -630,7 +642,7 @@ pub mod car_2r {
         let [_, _, _, _, _, phi] = q.data.0[0];
         let [v] = u_p.data.0[0];
         let l = params.l;
-        let (t0, t1) = phi.sin_cos();
+        let [(t0, t1)] = ::nmm_runtime::trig::sin_cos([phi]);
         ::nmm_runtime::nalgebra::SVector::from([
             v * t1,
             v * (t1 * t1 + t0 * (l * (t0 / l))),
@@ -639,7 +651,7 @@ pub mod car_2r {
     /// Fused: f, J_m and J_p G_p in one pass, for law (5).
     ///
     /// Operation count after CSE: 39 ops: 14 add, 18 mul, 1 div, 2 neg, 4 sin_cos.
-    #[inline(always)]
+    #[inline]
     pub fn velocity_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
@@ -649,14 +661,16 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = phi.sin_cos();
-        let t2 = t0 / l;
-        let (t3, t4) = theta.sin_cos();
-        let (t5, t6) = theta1.sin_cos();
-        let t7 = theta1 + theta2;
-        let (t8, t9) = t7.sin_cos();
-        let t10 = l2 * t9;
-        let t11 = l2 * t8;
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6), (t7, t8)] = ::nmm_runtime::trig::sin_cos([
+            phi,
+            theta,
+            theta1,
+            t0,
+        ]);
+        let t9 = t1 / l;
+        let t10 = l2 * t8;
+        let t11 = l2 * t7;
         let t12 = l1 * t5 + t11;
         let t13 = t3 * t12;
         let t14 = t4 * t12;
@@ -670,13 +684,13 @@ pub mod car_2r {
                 [-(t14 + t3 * t15), -(t3 * t10 + t4 * t11)],
                 [t4 * t15 - t13, t4 * t10 - t3 * t11],
             ]),
-            jpgp: ::nmm_runtime::matrix([[t1 * t4 - t2 * t18], [t1 * t3 + t2 * t17]]),
+            jpgp: ::nmm_runtime::matrix([[t2 * t4 - t9 * t18], [t2 * t3 + t9 * t17]]),
         }
     }
     /// Fused: f, J_m, J_p G_p, G_p, H and ∇_q H (split as q_m, p, φ) in one pass, for law (8).
     ///
     /// Operation count after CSE: 123 ops: 37 add, 75 mul, 3 div, 2 neg, 1 abs, 4 sin_cos, 1 sqrt.
-    #[inline(always)]
+    #[inline]
     pub fn gradient_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
@@ -689,26 +703,28 @@ pub mod car_2r {
         let zero = T::zero();
         let c_0_5: T = ::nmm_runtime::nalgebra::convert(0.5);
         let c_2: T = ::nmm_runtime::nalgebra::convert(2.0);
-        let (t0, t1) = phi.sin_cos();
-        let t2 = T::one() / l;
-        let t3 = t0 * t2;
-        let (t4, t5) = theta.sin_cos();
-        let t6 = t1 * t5;
-        let t7 = t1 * t4;
-        let (t8, t9) = theta1.sin_cos();
-        let t10 = theta1 + theta2;
-        let (t11, t12) = t10.sin_cos();
-        let t13 = l2 * t12;
-        let t14 = l2 * t11;
-        let t15 = l1 * t8 + t14;
-        let t16 = t4 * t15;
-        let t17 = t5 * t15;
-        let t18 = l1 * t9 + t13;
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6), (t7, t8)] = ::nmm_runtime::trig::sin_cos([
+            phi,
+            theta,
+            theta1,
+            t0,
+        ]);
+        let t9 = T::one() / l;
+        let t10 = t1 * t9;
+        let t11 = t2 * t4;
+        let t12 = t2 * t3;
+        let t13 = l2 * t8;
+        let t14 = l2 * t7;
+        let t15 = l1 * t5 + t14;
+        let t16 = t3 * t15;
+        let t17 = t4 * t15;
+        let t18 = l1 * t6 + t13;
         let t19 = d + t18;
-        let t20 = t5 * t19 - t16;
-        let t21 = t17 + t4 * t19;
-        let t22 = t1 - t3 * t15;
-        let t23 = t3 * t19;
+        let t20 = t4 * t19 - t16;
+        let t21 = t17 + t3 * t19;
+        let t22 = t2 - t10 * t15;
+        let t23 = t10 * t19;
         let t24 = t15 * t15 + t14 * t14 + t22 * t22;
         let t25 = t22 * t23 - (t15 * t18 + t13 * t14);
         let t26 = t18 * t18 + t13 * t13 + t23 * t23;
@@ -721,33 +737,33 @@ pub mod car_2r {
         let t33 = t24 * t30;
         let t34 = c_2 * (t23 * t33) - c_2 * (t22 * t31);
         let t35 = c_2 * (t22 * t32) - c_2 * (t23 * t31);
-        let t36 = c_2 * (t18 * t31) + c_2 * (t15 * t32) - t3 * t35;
-        let t37 = c_2 * (t18 * t33) + c_2 * (t15 * t31) + t3 * t34;
-        let t38 = t12 * (l2 * (c_2 * (t13 * t31) + c_2 * (t14 * t32) + t36))
-            - t11 * (l2 * (c_2 * (t13 * t33) + c_2 * (t14 * t31) + t37));
+        let t36 = c_2 * (t18 * t31) + c_2 * (t15 * t32) - t10 * t35;
+        let t37 = c_2 * (t18 * t33) + c_2 * (t15 * t31) + t10 * t34;
+        let t38 = t8 * (l2 * (c_2 * (t13 * t31) + c_2 * (t14 * t32) + t36))
+            - t7 * (l2 * (c_2 * (t13 * t33) + c_2 * (t14 * t31) + t37));
         ::nmm_runtime::GradientTerms {
             f: ::nmm_runtime::nalgebra::SVector::from([x + t20, y + t21]),
             jm: ::nmm_runtime::matrix([
-                [-(t17 + t4 * t18), -(t4 * t13 + t5 * t14)],
-                [t5 * t18 - t16, t5 * t13 - t4 * t14],
+                [-(t17 + t3 * t18), -(t3 * t13 + t4 * t14)],
+                [t4 * t18 - t16, t4 * t13 - t3 * t14],
             ]),
-            jpgp: ::nmm_runtime::matrix([[t6 - t3 * t21], [t7 + t3 * t20]]),
-            gp: ::nmm_runtime::matrix([[t6], [t7], [t3]]),
+            jpgp: ::nmm_runtime::matrix([[t11 - t10 * t21], [t12 + t10 * t20]]),
+            gp: ::nmm_runtime::matrix([[t11], [t12], [t10]]),
             h: t29,
             grad_m: ::nmm_runtime::nalgebra::SVector::from([
-                t38 + t9 * (l1 * t36) - t8 * (l1 * t37),
+                t38 + t6 * (l1 * t36) - t5 * (l1 * t37),
                 t38,
             ]),
             grad_p: ::nmm_runtime::nalgebra::SVector::from([zero, zero, zero]),
             grad_phi: ::nmm_runtime::nalgebra::SVector::from([
-                t1 * (t2 * (t19 * t34 - t15 * t35)) - t0 * t35,
+                t2 * (t9 * (t19 * t34 - t15 * t35)) - t1 * t35,
             ]),
         }
     }
     /// Fused: f, J_m, J_p G_p, G_p, H̃ and ∇_q H̃ (the bounded manipulability, split as q_m, p, φ) in one pass, for law (8) with the bounded measure.
     ///
     /// Operation count after CSE: 145 ops: 41 add, 86 mul, 9 div, 2 neg, 1 abs, 4 sin_cos, 2 sqrt.
-    #[inline(always)]
+    #[inline]
     pub fn bounded_gradient_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
@@ -760,27 +776,29 @@ pub mod car_2r {
         let zero = T::zero();
         let c_0_5: T = ::nmm_runtime::nalgebra::convert(0.5);
         let c_2: T = ::nmm_runtime::nalgebra::convert(2.0);
-        let (t0, t1) = phi.sin_cos();
-        let t2 = T::one() / l;
-        let t3 = t0 * t2;
-        let (t4, t5) = theta.sin_cos();
-        let t6 = t1 * t5;
-        let t7 = t1 * t4;
-        let (t8, t9) = theta1.sin_cos();
-        let t10 = theta1 + theta2;
-        let (t11, t12) = t10.sin_cos();
-        let t13 = l2 * t12;
-        let t14 = l2 * t11;
-        let t15 = l1 * t8 + t14;
-        let t16 = t4 * t15;
-        let t17 = t5 * t15;
-        let t18 = l1 * t9 + t13;
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6), (t7, t8)] = ::nmm_runtime::trig::sin_cos([
+            phi,
+            theta,
+            theta1,
+            t0,
+        ]);
+        let t9 = T::one() / l;
+        let t10 = t1 * t9;
+        let t11 = t2 * t4;
+        let t12 = t2 * t3;
+        let t13 = l2 * t8;
+        let t14 = l2 * t7;
+        let t15 = l1 * t5 + t14;
+        let t16 = t3 * t15;
+        let t17 = t4 * t15;
+        let t18 = l1 * t6 + t13;
         let t19 = d + t18;
-        let t20 = t5 * t19 - t16;
-        let t21 = t17 + t4 * t19;
-        let t22 = (t1 * t1 + t3 * t3).sqrt();
-        let t23 = t1 / t22;
-        let t24 = t3 / t22;
+        let t20 = t4 * t19 - t16;
+        let t21 = t17 + t3 * t19;
+        let t22 = (t2 * t2 + t10 * t10).sqrt();
+        let t23 = t2 / t22;
+        let t24 = t10 / t22;
         let t25 = t23 - t15 * t24;
         let t26 = t19 * t24;
         let t27 = t15 * t15 + t14 * t14 + t25 * t25;
@@ -800,32 +818,32 @@ pub mod car_2r {
         let t41 = c_0_5 / t22 * (t39 * (t24 / t22) + t38 * (t23 / t22));
         let t42 = c_2 * (t18 * t34) - t24 * t38 + c_2 * (t15 * t35);
         let t43 = t24 * t37 + (c_2 * (t18 * t36) + c_2 * (t15 * t34));
-        let t44 = t12 * (l2 * (c_2 * (t13 * t34) + c_2 * (t14 * t35) + t42))
-            - t11 * (l2 * (c_2 * (t13 * t36) + c_2 * (t14 * t34) + t43));
+        let t44 = t8 * (l2 * (c_2 * (t13 * t34) + c_2 * (t14 * t35) + t42))
+            - t7 * (l2 * (c_2 * (t13 * t36) + c_2 * (t14 * t34) + t43));
         ::nmm_runtime::GradientTerms {
             f: ::nmm_runtime::nalgebra::SVector::from([x + t20, y + t21]),
             jm: ::nmm_runtime::matrix([
-                [-(t17 + t4 * t18), -(t4 * t13 + t5 * t14)],
-                [t5 * t18 - t16, t5 * t13 - t4 * t14],
+                [-(t17 + t3 * t18), -(t3 * t13 + t4 * t14)],
+                [t4 * t18 - t16, t4 * t13 - t3 * t14],
             ]),
-            jpgp: ::nmm_runtime::matrix([[t6 - t3 * t21], [t7 + t3 * t20]]),
-            gp: ::nmm_runtime::matrix([[t6], [t7], [t3]]),
+            jpgp: ::nmm_runtime::matrix([[t11 - t10 * t21], [t12 + t10 * t20]]),
+            gp: ::nmm_runtime::matrix([[t11], [t12], [t10]]),
             h: t32,
             grad_m: ::nmm_runtime::nalgebra::SVector::from([
-                t44 + t9 * (l1 * t42) - t8 * (l1 * t43),
+                t44 + t6 * (l1 * t42) - t5 * (l1 * t43),
                 t44,
             ]),
             grad_p: ::nmm_runtime::nalgebra::SVector::from([zero, zero, zero]),
             grad_phi: ::nmm_runtime::nalgebra::SVector::from([
-                t1 * (t2 * (t39 * t40 - c_2 * (t3 * t41)))
-                    - t0 * (t38 * t40 - c_2 * (t1 * t41)),
+                t2 * (t9 * (t39 * t40 - c_2 * (t10 * t41)))
+                    - t1 * (t38 * t40 - c_2 * (t2 * t41)),
             ]),
         }
     }
     /// Fused: f, J_m, J_p G_p, the steering block of A and b in one pass, for law (10).
     ///
-    /// Operation count after CSE: 115 ops: 41 add, 65 mul, 1 div, 4 neg, 4 sin_cos.
-    #[inline(always)]
+    /// Operation count after CSE: 93 ops: 31 add, 53 mul, 1 div, 4 neg, 4 sin_cos.
+    #[inline]
     pub fn acceleration_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         u_m: &::nmm_runtime::nalgebra::SVector<T, NM>,
@@ -839,53 +857,49 @@ pub mod car_2r {
         let d = params.d;
         let l1 = params.l1;
         let l2 = params.l2;
-        let (t0, t1) = phi.sin_cos();
-        let t2 = T::one() / l;
-        let t3 = t0 * t2;
-        let (t4, t5) = theta.sin_cos();
-        let (t6, t7) = theta1.sin_cos();
-        let t8 = theta1 + theta2;
-        let (t9, t10) = t8.sin_cos();
-        let t11 = l2 * t10;
-        let t12 = l2 * t9;
-        let t13 = l1 * t6 + t12;
-        let t14 = t4 * t13;
-        let t15 = t5 * t13;
-        let t16 = l1 * t7 + t11;
+        let t0 = theta1 + theta2;
+        let [(t1, t2), (t3, t4), (t5, t6), (t7, t8)] = ::nmm_runtime::trig::sin_cos([
+            phi,
+            theta,
+            theta1,
+            t0,
+        ]);
+        let t9 = T::one() / l;
+        let t10 = t1 * t9;
+        let t11 = l2 * t8;
+        let t12 = l2 * t7;
+        let t13 = l1 * t5 + t12;
+        let t14 = t3 * t13;
+        let t15 = t4 * t13;
+        let t16 = l1 * t6 + t11;
         let t17 = d + t16;
-        let t18 = t5 * t17 - t14;
-        let t19 = t15 + t4 * t17;
-        let t20 = t1 * t2;
-        let t21 = v * t3;
-        let t22 = t4 * t21;
-        let t23 = t5 * t21;
-        let t24 = theta1_dot + theta2_dot;
-        let t25 = l2 * (t9 * t24);
-        let t26 = l2 * (t10 * t24);
-        let t27 = l1 * (theta1_dot * t7) + t26;
-        let t28 = t13 * t23 + t4 * t27;
-        let t29 = t5 * t27 - t13 * t22;
-        let t30 = l1 * (theta1_dot * t6) + t25;
-        let t31 = t5 * t30;
-        let t32 = t4 * t30;
+        let t18 = t4 * t17 - t14;
+        let t19 = t15 + t3 * t17;
+        let t20 = t2 * t9;
+        let t21 = v * t10;
+        let t22 = theta1_dot + theta2_dot;
+        let t23 = l2 * (t7 * t22);
+        let t24 = l2 * (t8 * t22);
+        let t25 = l1 * (theta1_dot * t6) + t24;
+        let t26 = l1 * (theta1_dot * t5) + t23 + t13 * t21;
+        let t27 = theta1_dot * (t25 + t16 * t21) + theta2_dot * (t24 + t11 * t21)
+            + v * (t10 * (t25 + t17 * t21));
+        let t28 = v * (t2 * t21 - t10 * t26)
+            - (theta1_dot * t26 + theta2_dot * (t23 + t12 * t21));
         ::nmm_runtime::AccelerationTerms {
             f: ::nmm_runtime::nalgebra::SVector::from([x + t18, y + t19]),
             jm: ::nmm_runtime::matrix([
-                [-(t15 + t4 * t16), -(t4 * t11 + t5 * t12)],
-                [t5 * t16 - t14, t5 * t11 - t4 * t12],
+                [-(t15 + t3 * t16), -(t3 * t11 + t4 * t12)],
+                [t4 * t16 - t14, t4 * t11 - t3 * t12],
             ]),
-            jpgp: ::nmm_runtime::matrix([[t1 * t5 - t3 * t19], [t1 * t4 + t3 * t18]]),
+            jpgp: ::nmm_runtime::matrix([[t2 * t4 - t10 * t19], [t2 * t3 + t10 * t18]]),
             a_phi: ::nmm_runtime::matrix([
-                [-(v * (t0 * t5 + t19 * t20))],
-                [v * (t18 * t20 - t0 * t4)],
+                [-(v * (t1 * t4 + t19 * t20))],
+                [v * (t18 * t20 - t1 * t3)],
             ]),
             b: ::nmm_runtime::nalgebra::SVector::from([
-                -(theta1_dot * (t29 + (t16 * t23 - t32))
-                    + theta2_dot * (t11 * t23 - t4 * t25 + (t5 * t26 - t12 * t22))
-                    + v * (t1 * t22 + t3 * (t29 + (t17 * t23 - t32)))),
-                v * (t1 * t23 - t3 * (t28 + (t17 * t22 + t31)))
-                    - (theta1_dot * (t28 + (t31 + t16 * t22))
-                        + theta2_dot * (t11 * t22 + t5 * t25 + (t12 * t23 + t4 * t26))),
+                -(t4 * t27 + t3 * t28),
+                t4 * t28 - t3 * t27,
             ]),
         }
     }

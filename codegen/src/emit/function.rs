@@ -8,6 +8,7 @@ use super::printer::{ident, Printer};
 use crate::derive::Mat;
 use crate::expr::{Graph, Id, SymKind};
 use crate::optimize::schedule;
+use crate::Trig;
 
 /// The shape of what a function returns, with the expressions of its entries.
 pub enum Value {
@@ -129,10 +130,10 @@ fn destructure(
 }
 
 /// Emits `f` over the graph `g`; `lens` are the lengths of q, u_m and u_p.
-pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String]) -> Emitted {
+pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String], trig: Trig) -> Emitted {
     let mut roots = Vec::new();
     f.value.entries(&mut roots);
-    let mut p = Printer::new(g, schedule(g, &roots));
+    let mut p = Printer::new(g, schedule(g, &roots), trig);
     let bindings = p.bindings();
     let value = print_value(&mut p, &f.value);
     let preamble = p.preamble();
@@ -172,12 +173,9 @@ pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String]) -> Emi
     let doc = [format!(" {}", f.doc), String::new(), format!(" Operation count after CSE: {}.", p.ops)];
     let name = ident(f.name);
     let ret = &f.ret;
-    // The fused functions are called once per control step, from one place in each law:
-    // inlining them there keeps their outputs in registers instead of a returned struct.
-    let inline = if f.name.ends_with("_terms") { quote!(#[inline(always)]) } else { quote!(#[inline]) };
     let tokens = quote! {
         #(#[doc = #doc])*
-        #inline
+        #[inline]
         pub fn #name<T: ::nmm_runtime::nalgebra::RealField + Copy>(#(#inputs,)* #params_arg: &Params<T>) -> #ret {
             #(#unpack)*
             #(#preamble)*
@@ -186,6 +184,15 @@ pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String]) -> Emi
         }
     };
     Emitted { name: f.name, tokens, ops: p.ops }
+}
+
+/// The operation count `roots` would print with as one function's outputs: the measure by
+/// which derivation picks between equal forms of an object.
+pub fn op_total(g: &Graph, roots: &[Id]) -> usize {
+    let mut p = Printer::new(g, schedule(g, roots), Trig::Inline);
+    p.bindings();
+    print_value(&mut p, &Value::Vector(roots.to_vec()));
+    p.ops.total()
 }
 
 /// A `usize` literal.

@@ -7,6 +7,7 @@ use super::function::{emit, usize_lit, Arg, Emitted, Function, Value};
 use super::printer::ident;
 use crate::derive::Objects;
 use crate::model::Robot;
+use crate::Trig;
 
 /// The functions of a model, in the order they appear in the generated module.
 pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
@@ -266,11 +267,13 @@ fn str_array(items: impl Iterator<Item = String>) -> TokenStream {
 }
 
 /// Emits the whole module of `robot`.
-pub fn module(robot: &Robot, objects: &Objects) -> ModuleCode {
+pub fn module(robot: &Robot, objects: &Objects, trig: Trig) -> ModuleCode {
     let d = robot.dims();
     let param_names: Vec<String> = robot.params.iter().map(|p| p.name.clone()).collect();
-    let emitted: Vec<Emitted> =
-        functions(robot, objects).iter().map(|f| emit(&robot.graph, f, [d.nq, d.nm, d.mp], &param_names)).collect();
+    let emitted: Vec<Emitted> = functions(robot, objects)
+        .iter()
+        .map(|f| emit(&robot.graph, f, [d.nq, d.nm, d.mp], &param_names, trig))
+        .collect();
     let bodies = emitted.iter().map(|e| &e.tokens);
 
     let name = ident(&robot.name);

@@ -1,6 +1,6 @@
 //! Expression printing: a scheduled cone of nodes → `let` statements and inline expressions.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
@@ -8,6 +8,7 @@ use quote::quote;
 use super::ops::OpCount;
 use crate::expr::{Func, Graph, Id, Node, SymKind};
 use crate::optimize::Schedule;
+use crate::Trig;
 
 /// Binding strength of printed code: parentheses are added where a child binds looser.
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -44,11 +45,12 @@ pub struct Printer<'g> {
     pub ops: OpCount,
     temps: usize,
     uses_zero: bool,
+    trig: Trig,
 }
 
 impl<'g> Printer<'g> {
     /// A printer of the nodes `schedule` plans.
-    pub fn new(g: &'g Graph, schedule: Schedule) -> Printer<'g> {
+    pub fn new(g: &'g Graph, schedule: Schedule, trig: Trig) -> Printer<'g> {
         Printer {
             g,
             schedule,
@@ -57,6 +59,7 @@ impl<'g> Printer<'g> {
             ops: OpCount::default(),
             temps: 0,
             uses_zero: false,
+            trig,
         }
     }
 
@@ -78,6 +81,9 @@ impl<'g> Printer<'g> {
     /// `let` statements for every bound node, in topological order.
     pub fn bindings(&mut self) -> Vec<TokenStream> {
         let mut stmts = Vec::new();
+        if self.trig != Trig::Std {
+            self.batched_trig(&mut stmts);
+        }
         let cone = self.schedule.cone.clone();
         for id in cone {
             if !self.schedule.bound.contains(&id) || self.names.contains_key(&id) {
@@ -99,6 +105,81 @@ impl<'g> Printer<'g> {
             self.names.insert(id, name);
         }
         stmts
+    }
+
+    /// Every sine and cosine of the function from as few calls as their dependencies allow:
+    /// the angles that depend on no other sine or cosine in the first call, those that depend
+    /// on the first call's results in the second, and so on (one call in every shipped model).
+    /// Each call is preceded by the bindings its angles need.
+    fn batched_trig(&mut self, stmts: &mut Vec<TokenStream>) {
+        let cone = self.schedule.cone.clone();
+        // (angle, sin, cos) in topological order, and each node's nesting depth of trig calls.
+        let mut angles: Vec<(Id, Option<Id>, Option<Id>)> = Vec::new();
+        let mut depth: HashMap<Id, usize> = HashMap::new();
+        for &id in &cone {
+            let node = self.g.node(id);
+            let below = node.children().map(|c| depth.get(&c).copied().unwrap_or(0)).max().unwrap_or(0);
+            let trig = match *node {
+                Node::Call(Func::Sin, x) => Some((x, true)),
+                Node::Call(Func::Cos, x) => Some((x, false)),
+                _ => None,
+            };
+            depth.insert(id, below + usize::from(trig.is_some()));
+            if let Some((x, is_sin)) = trig {
+                let slot = match angles.iter().position(|a| a.0 == x) {
+                    Some(i) => i,
+                    None => {
+                        angles.push((x, None, None));
+                        angles.len() - 1
+                    }
+                };
+                if is_sin {
+                    angles[slot].1 = Some(id);
+                } else {
+                    angles[slot].2 = Some(id);
+                }
+            }
+        }
+        let levels = angles.iter().map(|a| depth[&a.0]).max().map_or(0, |m| m + 1);
+        let function = ident(if self.trig == Trig::Libm { "libm_sin_cos" } else { "sin_cos" });
+        for level in 0..levels {
+            let batch: Vec<_> = angles.iter().copied().filter(|a| depth[&a.0] == level).collect();
+            if batch.is_empty() {
+                continue;
+            }
+            // The bindings inside the angles' expressions, in topological order.
+            let mut needed = HashSet::new();
+            let mut stack: Vec<Id> = batch.iter().map(|a| a.0).collect();
+            while let Some(id) = stack.pop() {
+                if !self.names.contains_key(&id) && needed.insert(id) {
+                    stack.extend(self.g.node(id).children());
+                }
+            }
+            for &id in &cone {
+                if needed.contains(&id) && self.schedule.bound.contains(&id) && !self.names.contains_key(&id) {
+                    let code = self.expr(id).tokens;
+                    let name = self.fresh();
+                    stmts.push(quote! { let #name = #code; });
+                    self.names.insert(id, name);
+                }
+            }
+            let args: Vec<TokenStream> = batch.iter().map(|a| self.code(a.0).tokens).collect();
+            let mut pairs = Vec::new();
+            for &(_, sin, cos) in &batch {
+                self.ops.call("sin_cos");
+                let mut half = |node: Option<Id>| match node {
+                    Some(id) => {
+                        let name = self.fresh();
+                        self.names.insert(id, name.clone());
+                        quote!(#name)
+                    }
+                    None => quote!(_),
+                };
+                let (s, c) = (half(sin), half(cos));
+                pairs.push(quote!((#s, #c)));
+            }
+            stmts.push(quote! { let [#(#pairs),*] = ::nmm_runtime::trig::#function([#(#args),*]); });
+        }
     }
 
     /// The value of an output entry: a name, or the inline expression.

@@ -38,6 +38,8 @@ def show(name, values):
 
 
 show("f64 pio2", split(PIO2, 33, 3, 53))
+show("f64 pio2 one piece and rest", split(PIO2, 33, 1, 53))
+show("f32 pio2 one piece and rest", split(PIO2, 12, 1, 24))
 show("f32 pio2", split(PIO2, 12, 3, 24))
 
 two_over_pi = 2 / mp.pi

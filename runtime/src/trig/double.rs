@@ -4,6 +4,8 @@
 //! Straight-line code for |x| ≤ [`LIMIT`] (no table, no branch but the caller's range test),
 //! so a batch of angles vectorises; outside it the platform routine answers.
 
+use super::lanes::{two_diff, Lanes};
+
 /// Largest |x| the kernel reduces: |n| = |round(2x/π)| < 2^20 keeps n · P1 exact.
 pub const LIMIT: f64 = 1.6e6;
 
@@ -16,6 +18,11 @@ const P1: f64 = 1.570_796_326_734_125_6;
 const P2: f64 = 6.077_100_506_303_966e-11;
 const P3: f64 = 2.022_266_248_711_166_5e-21;
 const P3T: f64 = 8.478_427_660_368_9e-32;
+/// π/2 - P1 rounded: the one-step reduction's second piece.
+const P1T: f64 = 6.077_100_506_506_192e-11;
+/// The one-step reduction's error is below |n| · 2^-85; where |y| ≥ |n| · 2^-25 that is under
+/// 2^-60 of y, far inside half an ulp, and elsewhere the three-piece reduction is used.
+const ONE_STEP_MARGIN: f64 = 2.980_232_238_769_531_2e-8;
 
 // fdlibm's minimax coefficients (Sun Microsystems 1993, freely distributable): sin on
 // [-π/4, π/4] to 2^-58 relative, cos to 2^-58 absolute.
@@ -32,43 +39,84 @@ const C4: f64 = -2.755_731_435_139_066_3e-7;
 const C5: f64 = 2.087_572_321_298_175e-9;
 const C6: f64 = -1.135_964_755_778_819_5e-11;
 
-/// a - b as a rounded difference and its exact error (Knuth's two-sum: any magnitudes).
-#[inline(always)]
-fn two_diff(a: f64, b: f64) -> (f64, f64) {
-    let s = a - b;
-    let bb = a - s;
-    (s, (a - (s + bb)) - (b - bb))
-}
-
 /// (sin x, cos x) for |x| ≤ [`LIMIT`]; within an ulp of the correctly rounded values.
 #[inline(always)]
 pub fn kernel(x: f64) -> (f64, f64) {
+    let (s, c) = kernel_lanes(Lanes([x]));
+    (s.0[0], c.0[0])
+}
+
+/// [`kernel`] of `L` angles side by side.
+#[inline(always)]
+pub fn kernel_lanes<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>) {
     // x = n π/2 + (y + tail), |y| ≤ π/4 (a little more where rounding of 2x/π ties).
-    let n = (x * TWO_OVER_PI + TO_INT) - TO_INT;
+    // The shifted value's low bits hold n in two's complement, so n mod 4 needs no conversion.
+    let shifted = x * TWO_OVER_PI + TO_INT;
+    let n = shifted - TO_INT;
     let high = x - n * P1; // exact: n · P1 has 53 bits and lies within a factor 2 of x
+    let w = n * P1T;
+    let y = high - w;
+    let tail = (high - y) - w;
+    // One test for the batch (no early exit, which would split the lanes' code apart): near
+    // a multiple of π/2 the one step cancels too many bits.
+    let mut close = false;
+    for i in 0..L {
+        close |= y.0[i].abs() < n.0[i].abs() * ONE_STEP_MARGIN;
+    }
+    if close {
+        // The whole kernel again rather than a join before the polynomials, which would
+        // take the lanes out of their vector registers.
+        return three_pieces(high, n, shifted);
+    }
+    polynomials(y, tail, shifted)
+}
+
+/// The kernel from x - n π/2 = high - n (P2 + P3 + P3T), π/2 to 152 bits.
+#[cold]
+#[inline(never)]
+fn three_pieces<const L: usize>(
+    high: Lanes<f64, L>,
+    n: Lanes<f64, L>,
+    shifted: Lanes<f64, L>,
+) -> (Lanes<f64, L>, Lanes<f64, L>) {
     let (r, e1) = two_diff(high, n * P2);
     let (r, e2) = two_diff(r, n * P3);
     // Written as a negated difference so that x = -0 keeps its sign through y = r + rest.
     let rest = -(n * P3T - (e1 + e2));
     let y = r + rest;
-    let tail = (r - y) + rest;
+    polynomials(y, (r - y) + rest, shifted)
+}
 
+/// sin and cos of n π/2 + y + tail, |y| ≤ π/4 and |tail| ≤ ulp(y); `shifted` holds n in
+/// its low bits.
+#[inline(always)]
+fn polynomials<const L: usize>(
+    y: Lanes<f64, L>,
+    tail: Lanes<f64, L>,
+    shifted: Lanes<f64, L>,
+) -> (Lanes<f64, L>, Lanes<f64, L>) {
     let z = y * y;
     let w = z * z;
     // sin(y + tail) = y + y³ S(y²) + tail cos y, with cos y ≈ 1 - y²/2 inside the correction.
     let v = z * y;
-    let rs = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
-    let sin = y - ((z * (0.5 * tail - v * rs) - tail) - v * S1);
+    let rs = (z * (z * S4 + S3) + S2) + z * w * (z * S6 + S5);
+    let sin = y - ((z * (tail * 0.5 - v * rs) - tail) - v * S1);
     // cos(y + tail) = 1 - y²/2 + y⁴ C(y²) - y tail, with 1 - y²/2 split to keep its rounding.
-    let rc = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let half = 0.5 * z;
-    let one_minus = 1.0 - half;
-    let cos = one_minus + (((1.0 - one_minus) - half) + (z * rc - y * tail));
+    let rc = z * (z * (z * C3 + C2) + C1) + w * w * (z * (z * C6 + C5) + C4);
+    let half = z * 0.5;
+    let one = Lanes::splat(1.0);
+    let one_minus = one - half;
+    let cos = one_minus + (((one - one_minus) - half) + (z * rc - y * tail));
 
-    // Quadrant n mod 4: swap for odd n, negate both from the second half-turn on. The
-    // conversion is exact (|n| < 2^20); two's complement makes n & 3 the residue for n < 0.
-    let quadrant = n as i64;
-    let (sin, cos) = if quadrant & 1 == 0 { (sin, cos) } else { (cos, -sin) };
-    let flip = ((quadrant as u64 >> 1) & 1) << 63;
-    (f64::from_bits(sin.to_bits() ^ flip), f64::from_bits(cos.to_bits() ^ flip))
+    // Quadrant n mod 4: swap for odd n, negate both from the second half-turn on.
+    let (mut s, mut c) = (sin.0, cos.0);
+    for i in 0..L {
+        let quadrant = shifted.0[i].to_bits();
+        let odd = 0u64.wrapping_sub(quadrant & 1);
+        let (sb, cb) = (s[i].to_bits(), c[i].to_bits());
+        let flip = ((quadrant >> 1) & 1) << 63;
+        s[i] = f64::from_bits(((sb & !odd) | (cb & odd)) ^ flip);
+        c[i] = f64::from_bits(((cb & !odd) | ((sb ^ (1 << 63)) & odd)) ^ flip);
+    }
+    (Lanes(s), Lanes(c))
 }

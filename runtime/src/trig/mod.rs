@@ -19,7 +19,10 @@ use core::any::Any;
 use nalgebra::RealField;
 
 pub mod double;
+mod lanes;
 pub mod single;
+
+use lanes::Lanes;
 
 /// `a` as a `B` when `A` and `B` are the same type; a compile-time decision after inlining.
 #[inline(always)]
@@ -31,21 +34,69 @@ fn same<A: Any + Copy, B: Any + Copy>(a: A) -> Option<B> {
 /// `sin_cos` for any other type.
 #[inline(always)]
 pub fn sin_cos<T: RealField + Copy, const N: usize>(x: [T; N]) -> [(T, T); N] {
-    if let Some(r) = same::<_, [f64; N]>(x).and_then(|v| same(sin_cos_f64(v))) {
-        return r;
+    if let Some(v) = same::<_, [f64; N]>(x) {
+        if let Some(r) = same(sin_cos_f64(v)) {
+            return r;
+        }
     }
-    if let Some(r) = same::<_, [f32; N]>(x).and_then(|v| same(sin_cos_f32(v))) {
-        return r;
+    if let Some(v) = same::<_, [f32; N]>(x) {
+        if let Some(r) = same(sin_cos_f32(v)) {
+            return r;
+        }
     }
     x.map(|v| v.sin_cos())
 }
 
-/// (sin xᵢ, cos xᵢ) in f64: the inline kernel when every |xᵢ| ≤ [`double::LIMIT`], else
-/// angle by angle with the platform routine for the large and non-finite ones.
+/// A kernel over `L` lanes: a trait rather than a closure so that it is always inlined.
+trait Kernel<F, const L: usize> {
+    fn lanes(x: Lanes<F, L>) -> (Lanes<F, L>, Lanes<F, L>);
+}
+
+struct Double;
+struct Single;
+
+// `#[inline]`, not `#[inline(always)]`: forced into every generated function (f32 and f64) the
+// kernel made a release build of nmm's 14 models 30 % slower for a few instructions per group;
+// the optimizer inlines it where the caller is small and calls it where it is not.
+impl Kernel<f64, 2> for Double {
+    #[inline]
+    fn lanes(x: Lanes<f64, 2>) -> (Lanes<f64, 2>, Lanes<f64, 2>) {
+        double::kernel_lanes(x)
+    }
+}
+
+impl Kernel<f32, 4> for Single {
+    #[inline]
+    fn lanes(x: Lanes<f32, 4>) -> (Lanes<f32, 4>, Lanes<f32, 4>) {
+        single::kernel_lanes(x)
+    }
+}
+
+/// The kernel over `N` angles in groups of `L` lanes (the last group padded with zeros).
+#[inline(always)]
+fn in_groups<F: Copy + Default, K: Kernel<F, L>, const N: usize, const L: usize>(x: [F; N]) -> [(F, F); N] {
+    let mut out = [(F::default(), F::default()); N];
+    let mut start = 0;
+    while start < N {
+        let count = L.min(N - start);
+        let mut group = Lanes([F::default(); L]);
+        group.0[..count].copy_from_slice(&x[start..start + count]);
+        let (s, c) = K::lanes(group);
+        for k in 0..count {
+            out[start + k] = (s.0[k], c.0[k]);
+        }
+        start += L;
+    }
+    out
+}
+
+/// (sin xᵢ, cos xᵢ) in f64: the inline kernel, two angles per vector register, when every
+/// |xᵢ| ≤ [`double::LIMIT`], else angle by angle with the platform routine for the large and
+/// non-finite ones.
 #[inline(always)]
 pub fn sin_cos_f64<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
-    if x.iter().all(|v| v.abs() <= double::LIMIT) {
-        x.map(double::kernel)
+    if x.iter().fold(true, |inside, v| inside & (v.abs() <= double::LIMIT)) {
+        in_groups::<f64, Double, N, 2>(x)
     } else {
         x.map(double_outside)
     }
@@ -61,12 +112,13 @@ fn double_outside(x: f64) -> (f64, f64) {
     }
 }
 
-/// (sin xᵢ, cos xᵢ) in f32, with no double arithmetic at all: the inline kernel when every
-/// |xᵢ| ≤ [`single::LIMIT`], else angle by angle with a Payne–Hanek reduction for the large.
+/// (sin xᵢ, cos xᵢ) in f32, with no double arithmetic at all: the inline kernel, four angles
+/// per vector register where there are vector registers, when every |xᵢ| ≤
+/// [`single::LIMIT`], else angle by angle with a Payne–Hanek reduction for the large.
 #[inline(always)]
 pub fn sin_cos_f32<const N: usize>(x: [f32; N]) -> [(f32, f32); N] {
-    if x.iter().all(|v| v.abs() <= single::LIMIT) {
-        x.map(single::kernel)
+    if x.iter().fold(true, |inside, v| inside & (v.abs() <= single::LIMIT)) {
+        in_groups::<f32, Single, N, 4>(x)
     } else {
         x.map(single::sin_cos)
     }

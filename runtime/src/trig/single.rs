@@ -2,6 +2,8 @@
 //! soft-double routine: Cody–Waite reduction by π/2 in 12-bit pieces for |x| ≤ [`LIMIT`],
 //! Payne–Hanek reduction in integer arithmetic beyond, minimax polynomials on [-π/4, π/4].
 
+use super::lanes::{two_diff, Lanes};
+
 /// Largest |x| the Cody–Waite path reduces: |n| = |round(2x/π)| < 2^12 keeps n · Pk exact.
 pub const LIMIT: f32 = 6000.0;
 
@@ -30,17 +32,18 @@ const TWO_OVER_PI_BITS: [u32; 8] =
 /// π/2 · 2^62.
 const PIO2_FIXED: u64 = 0x6487_ed51_10b4_611a;
 
-#[inline(always)]
-fn two_diff(a: f32, b: f32) -> (f32, f32) {
-    let s = a - b;
-    let bb = a - s;
-    (s, (a - (s + bb)) - (b - bb))
-}
-
 /// (sin x, cos x) for |x| ≤ [`LIMIT`].
 #[inline(always)]
 pub fn kernel(x: f32) -> (f32, f32) {
-    let n = (x * TWO_OVER_PI + TO_INT) - TO_INT;
+    let (s, c) = kernel_lanes(Lanes([x]));
+    (s.0[0], c.0[0])
+}
+
+/// [`kernel`] of `L` angles side by side.
+#[inline(always)]
+pub fn kernel_lanes<const L: usize>(x: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f32, L>) {
+    let shifted = x * TWO_OVER_PI + TO_INT;
+    let n = shifted - TO_INT;
     let high = x - n * P1; // exact, as in the f64 kernel
     let (r, e1) = two_diff(high, n * P2);
     let (r, e2) = two_diff(r, n * P3);
@@ -48,22 +51,39 @@ pub fn kernel(x: f32) -> (f32, f32) {
     let rest = -(n * P3T - (e1 + e2));
     let y = r + rest;
     let tail = (r - y) + rest;
-    polynomials(y, tail, n as i32)
+    let mut quadrant = [0; L];
+    for (q, s) in quadrant.iter_mut().zip(&shifted.0) {
+        *q = s.to_bits();
+    }
+    polynomials(y, tail, quadrant)
 }
 
-/// sin and cos of n π/2 + y + tail, |y| ≤ π/4 and |tail| ≤ ulp(y).
+/// sin and cos of n π/2 + y + tail, |y| ≤ π/4 and |tail| ≤ ulp(y); `quadrant` holds n in its
+/// low bits.
 #[inline(always)]
-fn polynomials(y: f32, tail: f32, quadrant: i32) -> (f32, f32) {
+fn polynomials<const L: usize>(
+    y: Lanes<f32, L>,
+    tail: Lanes<f32, L>,
+    quadrant: [u32; L],
+) -> (Lanes<f32, L>, Lanes<f32, L>) {
     let z = y * y;
     let v = z * y;
-    let half = 0.5 * z;
+    let half = z * 0.5;
     // y + y³ S + tail (1 - y²/2), written as fdlibm does so that sin(-0) = -0.
-    let sin = y - ((half * tail - tail) - v * (S1 + z * (S2 + z * S3)));
-    let one_minus = 1.0 - half;
-    let cos = one_minus + (((1.0 - one_minus) - half) + (z * z * (C1 + z * (C2 + z * C3)) - y * tail));
-    let (sin, cos) = if quadrant & 1 == 0 { (sin, cos) } else { (cos, -sin) };
-    let flip = ((quadrant as u32 >> 1) & 1) << 31;
-    (f32::from_bits(sin.to_bits() ^ flip), f32::from_bits(cos.to_bits() ^ flip))
+    let sin = y - ((half * tail - tail) - v * ((z * (z * S3 + S2)) + S1));
+    let one = Lanes::splat(1.0);
+    let one_minus = one - half;
+    let cos = one_minus + (((one - one_minus) - half) + (z * z * (z * (z * C3 + C2) + C1) - y * tail));
+    // Swap for odd n, negate both from the second half-turn on.
+    let (mut s, mut c) = (sin.0, cos.0);
+    for i in 0..L {
+        let odd = 0u32.wrapping_sub(quadrant[i] & 1);
+        let (sb, cb) = (s[i].to_bits(), c[i].to_bits());
+        let flip = ((quadrant[i] >> 1) & 1) << 31;
+        s[i] = f32::from_bits(((sb & !odd) | (cb & odd)) ^ flip);
+        c[i] = f32::from_bits(((cb & !odd) | ((sb ^ (1 << 31)) & odd)) ^ flip);
+    }
+    (Lanes(s), Lanes(c))
 }
 
 /// (sin x, cos x) for any x: the kernel, Payne–Hanek for |x| > [`LIMIT`], NaN for ±∞ and NaN.
@@ -100,7 +120,7 @@ fn large(x: f32) -> (f32, f32) {
     let fraction = (product << (128 - point)) >> 64; // the top 64 bits after the point
                                                      // Round to the nearest quadrant: a fraction ≥ 1/2 becomes negative, n one up.
     let signed = fraction as u64 as i64;
-    let quadrant = integer.wrapping_add((signed < 0) as u32) as i32;
+    let quadrant = integer.wrapping_add((signed < 0) as u32);
     // y = signed · 2^-64 · π/2, multiplied in fixed point and split into two floats.
     let scaled = u128::from(signed.unsigned_abs()) * u128::from(PIO2_FIXED); // y · 2^126
     let high = scaled as f32;
@@ -110,7 +130,8 @@ fn large(x: f32) -> (f32, f32) {
     if signed < 0 {
         (y, tail) = (-y, -tail);
     }
-    let (sin, cos) = polynomials(y, tail, quadrant);
+    let (sin, cos) = polynomials(Lanes([y]), Lanes([tail]), [quadrant]);
+    let (sin, cos) = (sin.0[0], cos.0[0]);
     if x < 0.0 {
         (-sin, cos)
     } else {
