@@ -112,6 +112,61 @@ fn non_finite_inputs_give_an_error_not_nan_commands() {
 }
 
 #[test]
+fn every_input_of_laws_8_and_10_is_checked_on_the_output_side() {
+    // The steps check their outputs, not their inputs: each input, made non-finite alone,
+    // must still reach an output and be reported as the input's fault.
+    let model = Model::<f64>::default();
+    let q = SVector::<f64, 6>::from([0.1, 0.2, 0.3, 0.4, 0.5, 0.6]);
+    let law8 = Gradient {
+        gain: Vector2::repeat(0.5),
+        step: StepSize::Constant(1.0),
+        regularization: REG,
+        measure: Default::default(),
+    };
+    assert!(law8.step(&model, &q, &desired()).is_ok());
+    assert!(dynamic().step(&model, &q, &desired(), 1e-3).is_ok());
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        // 6 configuration entries, then t, ṫ and ẗ (2 each).
+        for i in 0..12 {
+            let (mut qq, mut dd) = (q, desired());
+            match i {
+                0..=5 => qq[i] = bad,
+                6..=7 => dd.t[i - 6] = bad,
+                8..=9 => dd.t_dot[i - 8] = bad,
+                _ => dd.t_ddot[i - 10] = bad,
+            }
+            if i < 10 {
+                assert_eq!(law8.step(&model, &qq, &dd), Err(ControlError::NonFiniteInput), "law 8, input {i}");
+            } else {
+                assert!(law8.step(&model, &qq, &dd).is_ok(), "law (8) does not use ẗ_d");
+            }
+            let mut law10 = dynamic();
+            assert_eq!(law10.step(&model, &qq, &dd, 1e-3), Err(ControlError::NonFiniteInput), "law 10, input {i}");
+            assert_eq!((law10.u_m, law10.u_p), (dynamic().u_m, dynamic().u_p));
+        }
+        for i in 0..10 {
+            let mut law10 = dynamic();
+            let mut dt = 1e-3;
+            match i {
+                0..=1 => law10.kp[i] = bad,
+                2..=3 => law10.kd[i - 2] = bad,
+                4..=5 => law10.dm[i - 4] = bad,
+                6 => law10.dp[0] = bad,
+                7..=8 => law10.u_m[i - 7] = bad,
+                _ => dt = bad,
+            }
+            // Bit patterns, so that a NaN in the state compares equal to itself.
+            let bits = |l: &Dynamic<f64, 2, 2, 1>| (l.u_m.map(f64::to_bits), l.u_p.map(f64::to_bits));
+            let state = bits(&law10);
+            assert_eq!(law10.step(&model, &q, &desired(), dt), Err(ControlError::NonFiniteInput), "law 10, gain {i}");
+            assert_eq!(bits(&law10), state, "a failed step leaves the state alone");
+        }
+        let bad_alpha = Gradient { step: StepSize::Constant(bad), ..law8 };
+        assert_eq!(bad_alpha.step(&model, &q, &desired()), Err(ControlError::NonFiniteInput));
+    }
+}
+
+#[test]
 fn law10_with_the_base_at_rest_uses_j_and_never_turns_the_wheels() {
     // With u_p = 0 the steering block of A vanishes and A collapses to J (Sect. IV).
     let model = Model::<f64>::default();

@@ -61,6 +61,12 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, con
         all_finite(&self.u_m) & all_finite(&self.u_p) & all_finite(&self.u_phi)
     }
 
+    /// Whether the inputs, the task and the error are all finite: the output-side check of
+    /// laws whose every input reaches one of them through arithmetic alone.
+    fn reported_finite(&self) -> bool {
+        self.finite() & all_finite(&self.task) & all_finite(&self.error)
+    }
+
     /// The command, or `NonFiniteCommand` if any input is NaN or infinite.
     fn checked(self) -> Result<Self, ControlError> {
         if self.finite() {
@@ -86,7 +92,34 @@ fn gram2<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>
     jm: &SMatrix<T, NT, NM>,
     jpgp: &SMatrix<T, NT, MP>,
 ) -> SMatrix<T, NT, NT> {
-    jm * jm.transpose() + jpgp * jpgp.transpose()
+    let mut g = SMatrix::zeros();
+    add_gram(&mut g, jm);
+    add_gram(&mut g, jpgp);
+    mirror(g)
+}
+
+/// Adds M Mᵀ to the upper triangle of `g`: a Gram matrix is symmetric, so half its
+/// products are never computed.
+fn add_gram<T: RealField + Copy, const R: usize, const C: usize>(g: &mut SMatrix<T, R, R>, m: &SMatrix<T, R, C>) {
+    for i in 0..R {
+        for j in i..R {
+            let mut sum = g[(i, j)];
+            for k in 0..C {
+                sum += m[(i, k)] * m[(j, k)];
+            }
+            g[(i, j)] = sum;
+        }
+    }
+}
+
+/// `g` with its lower triangle copied from the upper one.
+fn mirror<T: RealField + Copy, const R: usize>(mut g: SMatrix<T, R, R>) -> SMatrix<T, R, R> {
+    for i in 0..R {
+        for j in 0..i {
+            g[(i, j)] = g[(j, i)];
+        }
+    }
+    g
 }
 
 /// The velocity-level part shared by laws (5) and (8): e = t_d − t and
@@ -244,9 +277,8 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
     {
-        if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) {
-            return Err(ControlError::NonFiniteInput);
-        }
+        // No check up front: q reaches the task, t_d the error, ṫ_d, F and α the inputs, all
+        // by arithmetic, so a non-finite one shows in the outputs (checked at the end).
         let g = self.terms(model, q);
         let TaskVelocity { error, inverse: inv, u_m: task_m, u_p: task_p } =
             task_velocity(&g.f, &g.jm, &g.jpgp, desired, &self.gain, self.regularization);
@@ -285,7 +317,28 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
                 command(best)
             }
         };
-        cmd.checked()
+        if cmd.reported_finite() {
+            Ok(cmd)
+        } else {
+            Err(self.failure(q, desired))
+        }
+    }
+
+    /// Why a step failed: a non-finite input (ẗ_d is not one of law (8)'s) or else the
+    /// model or the inversion. Off the hot path.
+    #[cold]
+    #[inline(never)]
+    fn failure<const NQ: usize>(&self, q: &SVector<T, NQ>, desired: &Desired<T, NT>) -> ControlError {
+        let alpha_ok = match self.step {
+            StepSize::Constant(alpha) => alpha.is_finite(),
+            StepSize::LineSearch { max, shrink, dt, .. } => max.is_finite() & shrink.is_finite() & dt.is_finite(),
+        };
+        let used = all_finite(q) & all_finite(&desired.t) & all_finite(&desired.t_dot) & all_finite(&self.gain);
+        if used & alpha_ok {
+            ControlError::NonFiniteCommand
+        } else {
+            ControlError::NonFiniteInput
+        }
     }
 
     fn terms<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
@@ -457,15 +510,17 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
     {
-        let gains_ok = all_finite(&self.kp) & all_finite(&self.kd) & all_finite(&self.dm) & all_finite(&self.dp);
-        if !(all_finite(q) & desired_finite(desired) & gains_ok & dt.is_finite()) {
-            return Err(ControlError::NonFiniteInput);
-        }
+        // No check up front: every input reaches the task, the error, u_φ or the next state
+        // by arithmetic alone (0 · NaN is NaN), so the outputs are checked at the end.
         let k = model.acceleration_terms(q, &self.u_m, &self.u_p);
         let error = desired.t - k.f;
         let error_dot = desired.t_dot - (k.jm * self.u_m + k.jpgp * self.u_p);
         let r = desired.t_ddot + self.kd.component_mul(&error_dot) + self.kp.component_mul(&error) - k.b;
-        let gram = gram2(&k.jm, &k.jpgp) + k.a_phi * k.a_phi.transpose();
+        let mut gram = SMatrix::zeros();
+        add_gram(&mut gram, &k.jm);
+        add_gram(&mut gram, &k.jpgp);
+        add_gram(&mut gram, &k.a_phi);
+        let gram = mirror(gram);
         let inv = GramInverse::new(&gram, self.regularization);
         let (z_m, z_p) = (-self.dm.component_mul(&self.u_m), -self.dp.component_mul(&self.u_p));
         // A† r + z − A† A z, with A z = J_m z_m + J_p G_p z_p (z_φ = 0).
@@ -482,11 +537,25 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
             saturation: Saturation::none(),
         };
         let (next_m, next_p) = (self.u_m + du_m * dt, self.u_p + du_p * dt);
-        if !(cmd.finite() & all_finite(&next_m) & all_finite(&next_p)) {
-            return Err(ControlError::NonFiniteCommand);
+        if !(cmd.reported_finite() & all_finite(&next_m) & all_finite(&next_p)) {
+            return Err(self.failure(q, desired, dt));
         }
         (self.u_m, self.u_p) = (next_m, next_p);
         Ok(cmd)
+    }
+
+    /// Why a step failed: a non-finite input (q, a desired value, a gain, dt or the state)
+    /// or else the model or the inversion. Off the hot path.
+    #[cold]
+    #[inline(never)]
+    fn failure<const NQ: usize>(&self, q: &SVector<T, NQ>, desired: &Desired<T, NT>, dt: T) -> ControlError {
+        let gains = all_finite(&self.kp) & all_finite(&self.kd) & all_finite(&self.dm) & all_finite(&self.dp);
+        let state = all_finite(&self.u_m) & all_finite(&self.u_p);
+        if all_finite(q) & desired_finite(desired) & gains & state & dt.is_finite() {
+            ControlError::NonFiniteCommand
+        } else {
+            ControlError::NonFiniteInput
+        }
     }
 
     /// Law (10)+(11) within `limits` (SNS at acceleration level, see [`crate::limits`]): the
