@@ -6,7 +6,23 @@
 use std::collections::BTreeSet;
 
 fn main() {
-    let builder = nmm_codegen::Builder::new().model("models").registry("crate::models").derivative_tests("nmm::models");
+    // NMM_TRIG=inline|std|libm picks the trigonometry of nmm's own generated modules (a
+    // user's crate picks with `Builder::trig`); the firmware example compares them.
+    println!("cargo::rerun-if-env-changed=NMM_TRIG");
+    let trig = match std::env::var("NMM_TRIG").as_deref() {
+        Err(_) | Ok("inline") => nmm_codegen::Trig::Inline,
+        Ok("std") => nmm_codegen::Trig::Std,
+        Ok("libm") => nmm_codegen::Trig::Libm,
+        Ok(other) => {
+            println!("cargo::error=NMM_TRIG={other}: expected inline, std or libm");
+            return;
+        }
+    };
+    let builder = nmm_codegen::Builder::new()
+        .model("models")
+        .registry("crate::models")
+        .derivative_tests("nmm::models")
+        .trig(trig);
     builder.build();
     // Every built-in model's dimensions, and small arms on every base kind: (μ_m μ_φ μ_p σ_t).
     let mut dims = BTreeSet::new();

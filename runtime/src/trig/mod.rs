@@ -55,11 +55,12 @@ trait Kernel<F, const L: usize> {
 struct Double;
 struct Single;
 
-// `#[inline]`, not `#[inline(always)]`: forced into every generated function (f32 and f64) the
-// kernel made a release build of nmm's 14 models 30 % slower for a few instructions per group;
-// the optimizer inlines it where the caller is small and calls it where it is not.
+// The f64 kernel is forced inline: called out of line, its lanes go through memory (two
+// scalar stores read back as one vector stalls store forwarding), which made car_2r's `f`
+// take 65 ns instead of 22. The f32 kernel is left to the optimizer: on a microcontroller
+// one out-of-line copy is worth more than the call it saves.
 impl Kernel<f64, 2> for Double {
-    #[inline]
+    #[inline(always)]
     fn lanes(x: Lanes<f64, 2>) -> (Lanes<f64, 2>, Lanes<f64, 2>) {
         double::kernel_lanes(x)
     }
