@@ -95,6 +95,15 @@ def build(model, folded, prefix):
     z = ca.vertcat(-dm * um, -dpp * up, ca.SX.zeros(nphi))
     step = ca.mtimes(ainv, r) + z - ca.mtimes(ainv, ca.mtimes(a, z))
 
+    # One step of law (8) with a plain pseudoinverse and a constant step size α:
+    # (ū, u_φ) = (J̄†(ṫ_d + F e) + α (w̄ − J̄†J̄ w̄), α ∇_φ H), w̄ = (∇_m H, G_pᵀ ∇_p H).
+    # Inputs in law (10)'s positions: F where F_P is, α where D_p is.
+    gain, alpha = ca.SX.sym("f_gain", nt), ca.SX.sym("alpha")
+    jinv = ca.mtimes(jbar.T, ca.inv(ca.mtimes(jbar, jbar.T)))
+    wbar = ca.vertcat(grad_h[:nm], ca.mtimes(gp.T, grad_h[nm:nm + npose]))
+    ubar = ca.mtimes(jinv, tdd + gain * e) + alpha * (wbar - ca.mtimes(jinv, ca.mtimes(jbar, wbar)))
+    law8 = ca.vertcat(ubar, alpha * grad_h[nm + npose:])
+
     # Every function takes (q, u_m, u_p, p) so that one calling convention serves all.
     ins = [q, um, up, p]
     fns = [
@@ -108,6 +117,7 @@ def build(model, folded, prefix):
         ca.Function(prefix + "grad_h", ins, [grad_h]),
         ca.Function(prefix + "acceleration_terms", ins, [f, jm, ca.mtimes(jp, gp), a_phi, b]),
         ca.Function(prefix + "law10_step", ins + [td, tdd, tddd, kp, kd, dm, dpp], [step]),
+        ca.Function(prefix + "law8_step", ins + [td, tdd, tddd, gain, kd, dm, alpha], [law8]),
     ]
     return fns
 

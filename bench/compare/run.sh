@@ -4,7 +4,8 @@
 # on identical inputs. Needs python3 with casadi (installed here if missing) and a C compiler.
 #
 #   ./run.sh              the timing table
-#   ./run.sh --callgrind  also instructions per call of each side, from two callgrind runs
+#   ./run.sh --callgrind  also instructions per call of each side (nmm, CasADi and the hand-written
+#                         reference in src/hand.rs), from two callgrind runs
 #                         (1,000 and 3,000 calls; the difference cancels the set-up). Needs valgrind.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -18,12 +19,17 @@ if [[ "${1:-}" == "--callgrind" ]]; then
             | sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
     }
     echo
-    echo "| function | nmm instructions/call | CasADi instructions/call | ratio |"
-    echo "|---|---|---|---|"
-    for f in f jbar gp dgp_dphi a b h grad_h acceleration_terms law10_step; do
+    echo "| function | nmm instructions/call | CasADi instructions/call | hand-written instructions/call | nmm/CasADi | nmm/hand |"
+    echo "|---|---|---|---|---|---|"
+    for f in f jbar gp dgp_dphi a b h grad_h acceleration_terms law10_step law8_step; do
         per_call() { echo $(( ($(instructions "$1" "$f" 3000) - $(instructions "$1" "$f" 1000)) / 2000 )); }
         ours=$(per_call nmm)
         theirs=$(per_call casadi)
-        echo "| $f | $ours | $theirs | $(python3 -c "print(f'{$ours / $theirs:.2f}')") |"
+        hand=$(per_call hand)
+        if (( hand > 100 )); then
+            echo "| $f | $ours | $theirs | $hand | $(python3 -c "print(f'{$ours / $theirs:.2f}')") | $(python3 -c "print(f'{$ours / $hand:.2f}')") |"
+        else
+            echo "| $f | $ours | $theirs | - | $(python3 -c "print(f'{$ours / $theirs:.2f}')") | - |"
+        fi
     done
 fi

@@ -1,12 +1,14 @@
 //! Times nmm's generated functions for car_2r against CasADi's (SX → C, gcc -O3) on the same
 //! random inputs, interleaved round by round, and checks that both compute the same values.
 
+mod hand;
+
 use std::hint::black_box;
 use std::time::Instant;
 
 use nmm::models::car_2r;
 use nmm::runtime::nalgebra::{SVector, Vector2};
-use nmm::runtime::{Desired, Dynamic, Regularization};
+use nmm::runtime::{Desired, Dynamic, Gradient, Measure, Regularization, StepSize};
 
 type CasadiInt = i64;
 type Eval = unsafe extern "C" fn(*const *const f64, *mut *mut f64, *mut CasadiInt, *mut f64, i32) -> i32;
@@ -29,6 +31,7 @@ casadi! {
     casadi_grad_h, casadi_grad_h_work;
     casadi_acceleration_terms, casadi_acceleration_terms_work;
     casadi_law10_step, casadi_law10_step_work;
+    casadi_law8_step, casadi_law8_step_work;
 }
 
 /// One random input set, shared by both implementations.
@@ -36,7 +39,8 @@ struct Input {
     q: SVector<f64, 6>,
     u_m: SVector<f64, 2>,
     u_p: SVector<f64, 1>,
-    /// t_d, ṫ_d, ẗ_d, F_P, F_D (2 each), D_m (2), D_p (1).
+    /// t_d, ṫ_d, ẗ_d, F_P, F_D (2 each), D_m (2), D_p (1); law (8) takes F from F_P's place
+    /// and α from D_p's.
     law: [f64; 13],
 }
 
@@ -179,27 +183,32 @@ fn main() {
     let count: Option<(String, String, usize)> = match &args[..] {
         [flag, side, name, n] if flag == "--count" => Some((side.clone(), name.clone(), n.parse().expect("N calls"))),
         [] => None,
-        _ => panic!("usage: nmm-compare [--count nmm|casadi NAME N]"),
+        _ => panic!("usage: nmm-compare [--count nmm|casadi|hand NAME N]"),
     };
 
     if count.is_none() {
-        println!("| function | nmm ops | CasADi ops | nmm ns | CasADi ns | time ratio | max rel. difference |");
-        println!("|---|---|---|---|---|---|---|");
+        println!(
+            "| function | nmm ops | CasADi ops | nmm ns | CasADi ns | hand ns | nmm/CasADi time | nmm/hand time | max rel. difference |"
+        );
+        println!("|---|---|---|---|---|---|---|---|---|");
     }
     let ours_ops =
         |name: &str| NMM_OPS.iter().find(|(n, _)| *n == name).map_or("-".to_string(), |(_, c)| c.to_string());
 
     macro_rules! pair {
-        ($name:literal, $eval:ident, $work:ident, $outs:expr, |$x:ident| $ours:expr, |$o:ident| $flat:expr) => {{
+        ($name:literal, $eval:ident, $work:ident, $outs:expr, |$x:ident| $ours:expr, |$o:ident| $flat:expr
+         $(, hand: |$hx:ident| $hand:expr, |$ho:ident| $hflat:expr)?) => {{
             let mut c = Casadi::new($eval, $work, &$outs);
             if let Some((side, name, n)) = &count {
                 if name == $name {
                     for k in 0..*n {
                         let $x = black_box(&xs[k % xs.len()]);
-                        if side == "nmm" {
-                            black_box(&$ours);
-                        } else {
-                            black_box(c.call($x));
+                        match side.as_str() {
+                            "nmm" => drop(black_box(&$ours)),
+                            "casadi" => drop(black_box(c.call($x))),
+                            _ => {
+                                $(let $hx = $x; let _ = black_box(&$hand);)?
+                            }
                         }
                     }
                     return;
@@ -210,6 +219,7 @@ fn main() {
                     let $o = $ours;
                     c.call($x);
                     diff = diff.max(max_rel(&$flat, &c.out.concat()));
+                    $(let $hx = $x; let $ho = $hand; diff = diff.max(max_rel(&$hflat, &c.out.concat()));)?
                 }
                 // Time ours without the flattening (a heap copy): black_box(&o) makes the result
                 // reach memory, as CasADi's writes into its output buffers do.
@@ -221,35 +231,64 @@ fn main() {
                     },
                     |x| c.call(x),
                 );
+                #[allow(unused_mut, unused_assignments)]
+                let mut hand = ("-".to_string(), "-".to_string());
+                $(
+                    let (_, h, rh) = time(
+                        &xs,
+                        |$x| {
+                            black_box(&$ours);
+                            0.0
+                        },
+                        |$hx| {
+                            black_box(&$hand);
+                            0.0
+                        },
+                    );
+                    hand = (format!("{h:.1}"), format!("{rh:.2}"));
+                )?
                 println!(
-                    "| {} | {} | {} | {:.1} | {:.1} | {:.2} | {:.1e} |",
+                    "| {} | {} | {} | {:.1} | {:.1} | {} | {:.2} | {} | {:.1e} |",
                     $name,
                     ours_ops($name),
                     ops.get(concat!("casadi_", $name)),
                     a,
                     b,
+                    hand.0,
                     r,
+                    hand.1,
                     diff
                 );
             }
         }};
     }
 
-    pair!("f", casadi_f, casadi_f_work, [2], |x| car_2r::f(&x.q, &k), |o| o.as_slice().to_vec());
-    pair!("jbar", casadi_jbar, casadi_jbar_work, [6], |x| car_2r::jbar(&x.q, &k), |o| col_major(&o));
-    pair!("gp", casadi_gp, casadi_gp_work, [3], |x| car_2r::gp(&x.q, &k), |o| col_major(&o));
-    pair!("dgp_dphi", casadi_dgp_dphi, casadi_dgp_dphi_work, [3], |x| car_2r::dgp_dphi(&x.q, &k), |o| col_major(&o[0]));
-    pair!("a", casadi_a, casadi_a_work, [8], |x| car_2r::a(&x.q, &x.u_p, &k), |o| col_major(&o));
-    pair!("b", casadi_b, casadi_b_work, [2], |x| car_2r::b(&x.q, &x.u_m, &x.u_p, &k), |o| o.as_slice().to_vec());
-    pair!("h", casadi_h, casadi_h_work, [1], |x| car_2r::h(&x.q, &k), |o| vec![o]);
-    pair!("grad_h", casadi_grad_h, casadi_grad_h_work, [6], |x| car_2r::grad_h(&x.q, &k), |o| o.as_slice().to_vec());
+    let hp = &P;
+    pair!("f", casadi_f, casadi_f_work, [2], |x| car_2r::f(&x.q, &k), |o| o.as_slice().to_vec(),
+        hand: |x| hand::f(&x.q, hp), |o| o.as_slice().to_vec());
+    pair!("jbar", casadi_jbar, casadi_jbar_work, [6], |x| car_2r::jbar(&x.q, &k), |o| col_major(&o),
+        hand: |x| hand::jbar(&x.q, hp), |o| col_major(&o));
+    pair!("gp", casadi_gp, casadi_gp_work, [3], |x| car_2r::gp(&x.q, &k), |o| col_major(&o),
+        hand: |x| hand::gp(&x.q, hp), |o| col_major(&o));
+    pair!("dgp_dphi", casadi_dgp_dphi, casadi_dgp_dphi_work, [3], |x| car_2r::dgp_dphi(&x.q, &k), |o| col_major(&o[0]),
+        hand: |x| hand::dgp_dphi(&x.q, hp), |o| col_major(&o));
+    pair!("a", casadi_a, casadi_a_work, [8], |x| car_2r::a(&x.q, &x.u_p, &k), |o| col_major(&o),
+        hand: |x| hand::a(&x.q, &x.u_p, hp), |o| col_major(&o));
+    pair!("b", casadi_b, casadi_b_work, [2], |x| car_2r::b(&x.q, &x.u_m, &x.u_p, &k), |o| o.as_slice().to_vec(),
+        hand: |x| hand::b(&x.q, &x.u_m, &x.u_p, hp), |o| o.as_slice().to_vec());
+    pair!("h", casadi_h, casadi_h_work, [1], |x| car_2r::h(&x.q, &k), |o| vec![o],
+        hand: |x| hand::h(&x.q, hp), |o| vec![o]);
+    pair!("grad_h", casadi_grad_h, casadi_grad_h_work, [6], |x| car_2r::grad_h(&x.q, &k), |o| o.as_slice().to_vec(),
+        hand: |x| hand::grad_h(&x.q, hp), |o| o.as_slice().to_vec());
     pair!(
         "acceleration_terms",
         casadi_acceleration_terms,
         casadi_acceleration_terms_work,
         [2, 4, 2, 2, 2],
         |x| car_2r::acceleration_terms(&x.q, &x.u_m, &x.u_p, &k),
-        |o| [o.f.as_slice(), o.jm.as_slice(), o.jpgp.as_slice(), o.a_phi.as_slice(), o.b.as_slice()].concat()
+        |o| [o.f.as_slice(), o.jm.as_slice(), o.jpgp.as_slice(), o.a_phi.as_slice(), o.b.as_slice()].concat(),
+        hand: |x| hand::acceleration_terms(&x.q, &x.u_m, &x.u_p, hp),
+        |o| [o.0.as_slice(), o.1.as_slice(), o.2.as_slice(), o.3.as_slice(), o.4.as_slice()].concat()
     );
     // The whole law (10) step. Ours runs the runtime's Dynamic::step (NaN checks, the Gram
     // eigen-decomposition for σ_min and filtering, here with thresholds so small that it never
@@ -278,6 +317,30 @@ fn main() {
             // dt = 1 makes the state change equal to (u̇_m, u̇_p).
             let c = law.step(&model, &x.q, &d, 1.0).unwrap_or_else(|_| nmm::runtime::Command::stop());
             (law.u_m - x.u_m, law.u_p - x.u_p, c.u_phi)
+        },
+        |o| [o.0.as_slice(), o.1.as_slice(), o.2.as_slice()].concat()
+    );
+    // The whole law (8) step: Gradient::step with the fused gradient terms, a constant step
+    // size (law[12]) and the gain F (law[6..8]); CasADi's is the plain inverse J̄ᵀ(J̄ J̄ᵀ)⁻¹.
+    pair!(
+        "law8_step",
+        casadi_law8_step,
+        casadi_law8_step_work,
+        [5],
+        |x| {
+            let law = Gradient {
+                gain: Vector2::new(x.law[6], x.law[7]),
+                step: StepSize::Constant(x.law[12]),
+                regularization: reg,
+                measure: Measure::Manipulability,
+            };
+            let d = Desired {
+                t: Vector2::new(x.law[0], x.law[1]),
+                t_dot: Vector2::new(x.law[2], x.law[3]),
+                t_ddot: Vector2::new(x.law[4], x.law[5]),
+            };
+            let c = law.step(&model, &x.q, &d).unwrap_or_else(|_| nmm::runtime::Command::stop());
+            (c.u_m, c.u_p, c.u_phi)
         },
         |o| [o.0.as_slice(), o.1.as_slice(), o.2.as_slice()].concat()
     );
