@@ -66,12 +66,18 @@ impl Kernel<f64, 2> for Double {
     }
 }
 
-impl Kernel<f32, 4> for Single {
+impl Kernel<f32, SINGLE_LANES> for Single {
     #[inline]
-    fn lanes(x: Lanes<f32, 4>) -> (Lanes<f32, 4>, Lanes<f32, 4>) {
+    fn lanes(x: Lanes<f32, SINGLE_LANES>) -> (Lanes<f32, SINGLE_LANES>, Lanes<f32, SINGLE_LANES>) {
         single::kernel_lanes(x)
     }
 }
+
+/// Angles per call of the f32 kernel: four where a vector register holds four floats, one
+/// where there are none (a Cortex-M4F computes lanes one after another, and four copies of
+/// the kernel would only make the image larger).
+const SINGLE_LANES: usize =
+    if cfg!(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64")) { 4 } else { 1 };
 
 /// The kernel over `N` angles in groups of `L` lanes (the last group padded with zeros).
 #[inline(always)]
@@ -119,7 +125,7 @@ fn double_outside(x: f64) -> (f64, f64) {
 #[inline(always)]
 pub fn sin_cos_f32<const N: usize>(x: [f32; N]) -> [(f32, f32); N] {
     if x.iter().fold(true, |inside, v| inside & (v.abs() <= single::LIMIT)) {
-        in_groups::<f32, Single, N, 4>(x)
+        in_groups::<f32, Single, N, SINGLE_LANES>(x)
     } else {
         x.map(single::sin_cos)
     }
@@ -142,4 +148,32 @@ pub fn libm_sin_cos<T: RealField + Copy, const N: usize>(x: [T; N]) -> [(T, T); 
         return r;
     }
     x.map(|v| v.sin_cos())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The f32 kernel one lane at a time, as targets without vector registers run it.
+    struct OneLane;
+
+    impl Kernel<f32, 1> for OneLane {
+        fn lanes(x: Lanes<f32, 1>) -> (Lanes<f32, 1>, Lanes<f32, 1>) {
+            single::kernel_lanes(x)
+        }
+    }
+
+    #[test]
+    fn one_lane_and_four_lanes_give_the_same_bits() {
+        let mut x = [0.0f32; 5];
+        for k in 0..20_000 {
+            for (i, v) in x.iter_mut().enumerate() {
+                *v = (k as f32 * 0.731 + i as f32 * 17.3) % 6000.0 - 3000.0;
+            }
+            let one = in_groups::<f32, OneLane, 5, 1>(x);
+            let four = in_groups::<f32, Single, 5, SINGLE_LANES>(x);
+            let bits = |r: [(f32, f32); 5]| r.map(|(s, c)| (s.to_bits(), c.to_bits()));
+            assert_eq!(bits(one), bits(four), "at {x:?}");
+        }
+    }
 }
