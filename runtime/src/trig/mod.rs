@@ -3,8 +3,9 @@
 //! [`sin_cos`] is what generated modules call by default: for f64 and f32 it runs nmm's own
 //! kernels (Cody–Waite reduction and minimax polynomials, inlined and branch-free over the
 //! batch, so the angles of a function are reduced side by side in vector registers), for any
-//! other scalar the scalar's own `sin_cos`. The kernels agree with the correctly rounded
-//! values to within an ulp (tests/trig.rs). [`platform_sin_cos`] (the scalar's `sin_cos`:
+//! other scalar the scalar's own `sin_cos`. The f64 kernel is within an ulp of glibc's `sin`
+//! and `cos` for |x| ≤ 1e5, the f32 one within an ulp of the f64 value rounded to f32
+//! (tests/trig.rs). [`platform_sin_cos`] (the scalar's `sin_cos`:
 //! std, or libm without std) and [`libm_sin_cos`] are the builder's other choices.
 //!
 //! ```
@@ -55,10 +56,11 @@ trait Kernel<F, const L: usize> {
 struct Double;
 struct Single;
 
-// The f64 kernel is forced inline: called out of line, its lanes go through memory (two
-// scalar stores read back as one vector stalls store forwarding), which made car_2r's `f`
-// take 65 ns instead of 22. The f32 kernel is left to the optimizer: on a microcontroller
-// one out-of-line copy is worth more than the call it saves.
+// The kernels are forced inline where there are vector registers: called out of line, their
+// lanes go through memory (two scalar stores read back as one vector stall store forwarding),
+// which made car_2r's `f` take 65 ns instead of 22. Without vector registers (a Cortex-M4F)
+// the f32 kernel is left to the optimizer: one out-of-line copy is worth more there than the
+// call it saves.
 impl Kernel<f64, 2> for Double {
     #[inline(always)]
     fn lanes(x: Lanes<f64, 2>) -> (Lanes<f64, 2>, Lanes<f64, 2>) {
@@ -67,7 +69,8 @@ impl Kernel<f64, 2> for Double {
 }
 
 impl Kernel<f32, SINGLE_LANES> for Single {
-    #[inline]
+    #[cfg_attr(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"), inline(always))]
+    #[cfg_attr(not(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64")), inline)]
     fn lanes(x: Lanes<f32, SINGLE_LANES>) -> (Lanes<f32, SINGLE_LANES>, Lanes<f32, SINGLE_LANES>) {
         single::kernel_lanes(x)
     }
@@ -85,12 +88,10 @@ fn in_groups<F: Copy + Default, K: Kernel<F, L>, const N: usize, const L: usize>
     let mut out = [(F::default(), F::default()); N];
     let mut start = 0;
     while start < N {
-        let count = L.min(N - start);
-        let mut group = Lanes([F::default(); L]);
-        group.0[..count].copy_from_slice(&x[start..start + count]);
+        let group = Lanes(core::array::from_fn(|k| x.get(start + k).copied().unwrap_or_default()));
         let (s, c) = K::lanes(group);
-        for k in 0..count {
-            out[start + k] = (s.0[k], c.0[k]);
+        for (k, slot) in out.iter_mut().skip(start).take(L).enumerate() {
+            *slot = (s.0[k], c.0[k]);
         }
         start += L;
     }
