@@ -56,31 +56,69 @@ trait Kernel<F, const L: usize> {
 struct Double;
 struct Single;
 
-// The kernels are forced inline where there are vector registers: called out of line, their
-// lanes go through memory (two scalar stores read back as one vector stall store forwarding),
-// which made car_2r's `f` take 65 ns instead of 22. Without vector registers (a Cortex-M4F)
-// the f32 kernel is left to the optimizer: one out-of-line copy is worth more there than the
-// call it saves.
+// Each kernel is one out-of-line function taking its lanes as scalars, and the `lanes` that
+// calls it is inlined. Scalars travel in registers: a `Lanes` argument went through memory,
+// where two scalar stores read back as one vector stall store forwarding (car_2r's `f` took
+// 65 ns instead of 22); forced inline into every function instead, the kernel made nmm's
+// release build 80 % slower and a 13-angle batch slower than out of line (a loop of whole
+// inlined kernels is not unrolled: 1,300 instructions instead of 960).
 impl Kernel<f64, 2> for Double {
     #[inline(always)]
     fn lanes(x: Lanes<f64, 2>) -> (Lanes<f64, 2>, Lanes<f64, 2>) {
-        double::kernel_lanes(x)
+        let [s0, s1, c0, c1] = double_pair(x.0[0], x.0[1]);
+        (Lanes([s0, s1]), Lanes([c0, c1]))
     }
 }
 
-impl Kernel<f32, SINGLE_LANES> for Single {
-    #[cfg_attr(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"), inline(always))]
-    #[cfg_attr(not(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64")), inline)]
-    fn lanes(x: Lanes<f32, SINGLE_LANES>) -> (Lanes<f32, SINGLE_LANES>, Lanes<f32, SINGLE_LANES>) {
-        single::kernel_lanes(x)
+/// (sin a, sin b, cos a, cos b) by the f64 kernel.
+#[inline(never)]
+fn double_pair(a: f64, b: f64) -> [f64; 4] {
+    let (s, c) = double::kernel_lanes(Lanes([a, b]));
+    [s.0[0], s.0[1], c.0[0], c.0[1]]
+}
+
+/// Where a vector register holds four floats, the f32 kernel runs four angles per call.
+#[cfg(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"))]
+const SINGLE_LANES: usize = 4;
+
+#[cfg(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"))]
+impl Kernel<f32, 4> for Single {
+    #[inline(always)]
+    fn lanes(x: Lanes<f32, 4>) -> (Lanes<f32, 4>, Lanes<f32, 4>) {
+        let [s0, s1, s2, s3, c0, c1, c2, c3] = single_quad(x.0[0], x.0[1], x.0[2], x.0[3]);
+        (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]))
     }
 }
 
-/// Angles per call of the f32 kernel: four where a vector register holds four floats, one
-/// where there are none (a Cortex-M4F computes lanes one after another, and four copies of
-/// the kernel would only make the image larger).
-const SINGLE_LANES: usize =
-    if cfg!(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64")) { 4 } else { 1 };
+/// (sin a, …, sin d, cos a, …, cos d) by the f32 kernel.
+#[cfg(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"))]
+#[inline(never)]
+fn single_quad(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
+    let (s, k) = single::kernel_lanes(Lanes([a, b, c, d]));
+    [s.0[0], s.0[1], s.0[2], s.0[3], k.0[0], k.0[1], k.0[2], k.0[3]]
+}
+
+/// Without vector registers (a Cortex-M4F computes lanes one after another) one angle per
+/// call: four lanes would only make the kernel four times larger.
+#[cfg(not(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64")))]
+const SINGLE_LANES: usize = 1;
+
+#[cfg(not(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64")))]
+impl Kernel<f32, 1> for Single {
+    #[inline(always)]
+    fn lanes(x: Lanes<f32, 1>) -> (Lanes<f32, 1>, Lanes<f32, 1>) {
+        let [s, c] = single_one(x.0[0]);
+        (Lanes([s]), Lanes([c]))
+    }
+}
+
+/// (sin a, cos a) by the f32 kernel.
+#[cfg(not(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64")))]
+#[inline(never)]
+fn single_one(a: f32) -> [f32; 2] {
+    let (s, c) = single::kernel_lanes(Lanes([a]));
+    [s.0[0], c.0[0]]
+}
 
 /// The kernel over `N` angles in groups of `L` lanes (the last group padded with zeros).
 #[inline(always)]
@@ -88,10 +126,12 @@ fn in_groups<F: Copy + Default, K: Kernel<F, L>, const N: usize, const L: usize>
     let mut out = [(F::default(), F::default()); N];
     let mut start = 0;
     while start < N {
-        let group = Lanes(core::array::from_fn(|k| x.get(start + k).copied().unwrap_or_default()));
+        let group = Lanes(core::array::from_fn(|k| if start + k < N { x[start + k] } else { F::default() }));
         let (s, c) = K::lanes(group);
-        for (k, slot) in out.iter_mut().skip(start).take(L).enumerate() {
-            *slot = (s.0[k], c.0[k]);
+        for k in 0..L {
+            if start + k < N {
+                out[start + k] = (s.0[k], c.0[k]);
+            }
         }
         start += L;
     }
