@@ -4,7 +4,8 @@
 the worst-case stack of `control_step` (its frame plus the deepest chain of callees' frames,
 read from each prologue's push / vpush / sub sp; the code has no recursion and no dynamic
 stack), and which math and soft-float routines are linked. Exits with an error if the f32
-image links a soft-double helper (`__adddf3`, `__muldf3`, `__aeabi_f2d`, …).
+image links a soft-double helper (`__adddf3`, `__muldf3`, `__aeabi_f2d`, …) or libm's software
+`sqrtf`.
 
 Usage: size.py [ELF]   (default: target/thumbv7em-none-eabihf/release/firmware)
 """
@@ -115,7 +116,10 @@ def short_name(n):
 short = [short_name(n) for n in linked]
 print("math and soft-float routines: " + ", ".join(f"{s} {functions[n][1]} B" for s, n in zip(short, linked)))
 
-# The f32 image must not compute in double: libm's sincosf did, through these helpers.
+# The f32 image must not compute in double (libm's sincosf did, through these helpers) nor
+# take square roots in software (libm's sqrtf) where the FPU has vsqrt.f32.
 double = [s for s in short if s in ("__adddf3", "__muldf3", "__aeabi_f2d", "__aeabi_dadd", "__aeabi_dmul")]
 if double:
     sys.exit(f"size.py: soft-double helpers linked into the f32 image: {', '.join(double)}")
+if "sqrtf" in short:
+    sys.exit("size.py: libm's software sqrtf is linked; the FPU's vsqrt.f32 should be used")

@@ -3,7 +3,9 @@
 //! `#![no_std]`, no heap, no panics in a control step. Generated models implement
 //! [`Kinematics`]; the laws are generic over it and over the scalar (f32 or f64).
 #![no_std]
-#![forbid(unsafe_code)]
+// One audited exception, `sqrt::fpu` (the FPU's square root by inline assembly on hard-float
+// ARM), allows it locally.
+#![deny(unsafe_code)]
 #![deny(missing_docs)]
 
 #[cfg(feature = "std")]
@@ -15,6 +17,7 @@ mod kinematics;
 pub mod laws;
 pub mod limits;
 pub mod pinv;
+pub mod sqrt;
 pub mod trajectory;
 pub mod trig;
 

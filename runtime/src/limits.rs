@@ -12,6 +12,7 @@
 //! the largest s ∈ [0, 1] it finds. No iteration count depends on the data beyond the number
 //! of inputs, nothing allocates, and the result never leaves the box.
 
+use crate::sqrt::sqrt;
 use nalgebra::{RealField, SMatrix, SVector};
 
 use crate::pinv::{GramInverse, InversionReport, Regularization};
@@ -157,8 +158,8 @@ impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> L
             let room_down = (next - self.arm_min[i]).max(T::zero());
             // Speeds from which one can still stop in the room left, and that do not cross the
             // end of the range within the next step.
-            let v_hi = v.min((two * a * room_up).sqrt()).min(room_up / dt);
-            let v_lo = -(v.min((two * a * room_down).sqrt()).min(room_down / dt));
+            let v_hi = v.min(sqrt(two * a * room_up)).min(room_up / dt);
+            let v_lo = -(v.min(sqrt(two * a * room_down)).min(room_down / dt));
             (lo.m[i], hi.m[i]) = accel(u_m[i], v_lo, v_hi, a);
         }
         for i in 0..MP {

@@ -10,6 +10,7 @@
 //!
 //! Working on the σ × σ Gram matrix keeps everything fixed-size and allocation-free.
 
+use crate::sqrt::sqrt;
 use nalgebra::{RealField, SMatrix, SVector};
 
 /// How a pseudoinverse is regularised near singularities.
@@ -42,8 +43,8 @@ impl<T: RealField + Copy> Regularization<T> {
             Regularization::Filtering { epsilon, lambda_max } => {
                 let a = T::one() - (lambda_max * lambda_max) / (epsilon * epsilon);
                 let edge = T::one() / epsilon;
-                if a > T::zero() && lambda_max / a.sqrt() < epsilon {
-                    edge.max(T::one() / (two * lambda_max * a.sqrt()))
+                if a > T::zero() && lambda_max / sqrt(a) < epsilon {
+                    edge.max(T::one() / (two * lambda_max * sqrt(a)))
                 } else {
                     edge
                 }
@@ -80,7 +81,7 @@ impl<T: RealField + Copy> InversionReport<T> {
         }
         // λ_min = det / λ_max, λ_max = m + sqrt(m² − det): no cancellation when λ_min is small.
         let m = self.smallest;
-        let large = m + (m * m - self.gram_det).max(T::zero()).sqrt();
+        let large = m + sqrt((m * m - self.gram_det).max(T::zero()));
         if large > T::zero() {
             (self.gram_det / large).max(T::zero())
         } else {
@@ -90,7 +91,7 @@ impl<T: RealField + Copy> InversionReport<T> {
 
     /// Smallest singular value of M.
     pub fn sigma_min(&self) -> T {
-        self.sigma_min_squared().sqrt()
+        sqrt(self.sigma_min_squared())
     }
 
     /// det M Mᵀ.
@@ -100,7 +101,7 @@ impl<T: RealField + Copy> InversionReport<T> {
 
     /// sqrt(det M Mᵀ), the product of the singular values.
     pub fn sqrt_det(&self) -> T {
-        self.gram_det().sqrt()
+        sqrt(self.gram_det())
     }
 }
 
@@ -135,9 +136,9 @@ pub fn symmetric_eigen<T: RealField + Copy, const N: usize>(m: &SMatrix<T, N, N>
                     continue;
                 }
                 let theta = (a[(q, q)] - a[(p, p)]) / (two * a[(p, q)]);
-                let t = theta.signum() / (theta.abs() + (theta * theta + T::one()).sqrt());
+                let t = theta.signum() / (theta.abs() + sqrt(theta * theta + T::one()));
                 let t = if theta == T::zero() { T::one() } else { t };
-                let c = T::one() / (t * t + T::one()).sqrt();
+                let c = T::one() / sqrt(t * t + T::one());
                 let s = t * c;
                 for k in 0..N {
                     let (akp, akq) = (a[(k, p)], a[(k, q)]);
@@ -191,7 +192,7 @@ impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
         let mut smallest = T::max_value().unwrap_or(T::one());
         let mut det = T::one();
         for i in 0..N {
-            let sigma = values[i].sqrt();
+            let sigma = sqrt(values[i]);
             smallest = smallest.min(values[i]);
             det *= values[i];
             let delta = damping(reg, sigma);
@@ -239,7 +240,7 @@ impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
     /// G + Δ for a 2×2 Gram matrix (a, b; b, c), and whether Δ ≠ 0.
     fn damped_2(a: T, b: T, c: T, mean: T, reg: Regularization<T>) -> (T, T, T, bool) {
         let half: T = nalgebra::convert(0.5);
-        let radius = ((a - c) * half * ((a - c) * half) + b * b).sqrt();
+        let radius = sqrt((a - c) * half * ((a - c) * half) + b * b);
         let (small, large) = ((mean - radius).max(T::zero()), (mean + radius).max(T::zero()));
         let (d_small, d_large) = (damping_squared(reg, small), damping_squared(reg, large));
         let filtered = d_small > T::zero() || d_large > T::zero();
@@ -253,7 +254,7 @@ impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
                 if r0.0 * r0.0 + r0.1 * r0.1 >= r1.0 * r1.0 + r1.1 * r1.1 { (-r0.1, r0.0) } else { (-r1.1, r1.0) };
             let norm2 = vx * vx + vy * vy;
             let (vx, vy) = if norm2 > T::zero() {
-                let n = norm2.sqrt();
+                let n = sqrt(norm2);
                 (vx / n, vy / n)
             } else {
                 (T::one(), T::zero())

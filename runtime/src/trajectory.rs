@@ -1,5 +1,6 @@
 //! Desired task trajectories t_d(t) with their first two derivatives.
 
+use crate::sqrt::sqrt;
 use nalgebra::{RealField, SVector};
 
 /// Desired value, velocity and acceleration at one instant.
@@ -40,7 +41,7 @@ pub fn trapezoid_phases<T: RealField + Copy>(length: T, peak_speed: T, accelerat
     if coast >= T::zero() {
         (accel_time, coast)
     } else {
-        ((length / acceleration).sqrt(), T::zero())
+        (sqrt(length / acceleration), T::zero())
     }
 }
 
@@ -63,13 +64,13 @@ impl<T: RealField + Copy, const NT: usize> Line<T, NT> {
     /// The segment travelled at `peak_speed` with `acceleration`; the coast time follows
     /// from the length (a triangular profile if the segment is too short to reach the peak).
     pub fn from_speed(start: SVector<T, NT>, end: SVector<T, NT>, peak_speed: T, acceleration: T) -> Self {
-        let (accel_time, coast_time) = trapezoid_phases((end - start).norm(), peak_speed, acceleration);
+        let (accel_time, coast_time) = trapezoid_phases(sqrt((end - start).norm_squared()), peak_speed, acceleration);
         Line { start, end, accel_time, coast_time }
     }
 
     /// Peak speed and acceleration of the profile.
     pub fn peak(&self) -> (T, T) {
-        let length = (self.end - self.start).norm();
+        let length = sqrt((self.end - self.start).norm_squared());
         let v = length / (self.accel_time + self.coast_time);
         (v, v / self.accel_time)
     }
@@ -80,7 +81,7 @@ impl<T: RealField + Copy, const NT: usize> Line<T, NT> {
         let half: T = nalgebra::convert(0.5);
         let (ta, tc) = (self.accel_time, self.coast_time);
         let total = ta + tc + ta;
-        let length = (self.end - self.start).norm();
+        let length = sqrt((self.end - self.start).norm_squared());
         if time <= T::zero() {
             (T::zero(), T::zero(), T::zero())
         } else if time < ta {
@@ -99,7 +100,7 @@ impl<T: RealField + Copy, const NT: usize> Line<T, NT> {
 impl<T: RealField + Copy, const NT: usize> Trajectory<T, NT> for Line<T, NT> {
     fn at(&self, time: T) -> Desired<T, NT> {
         let delta = self.end - self.start;
-        let length = delta.norm();
+        let length = sqrt(delta.norm_squared());
         let dir = if length > T::zero() { delta / length } else { SVector::zeros() };
         let (s, v, a) = self.profile(time);
         Desired { t: self.start + dir * s, t_dot: dir * v, t_ddot: dir * a }

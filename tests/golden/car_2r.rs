@@ -419,10 +419,11 @@ pub mod car_2r {
         let t12 = t2 - t7 * t10;
         let t13 = t7 * (d + t11);
         let t14 = t12 * t13 - (t10 * t11 + t8 * t9);
-        ((t10 * t10 + t9 * t9 + t12 * t12) * (t11 * t11 + t8 * t8 + t13 * t13)
-            - t14 * t14)
-            .abs()
-            .sqrt()
+        ::nmm_runtime::sqrt::sqrt(
+            ((t10 * t10 + t9 * t9 + t12 * t12) * (t11 * t11 + t8 * t8 + t13 * t13)
+                - t14 * t14)
+                .abs(),
+        )
     }
     /// Gradient ∇_q H over (theta1, theta2, x, y, theta, phi), 6×1.
     ///
@@ -460,7 +461,7 @@ pub mod car_2r {
         let t18 = t12 * t12 + t9 * t9 + t15 * t15;
         let t19 = t16 * t18 - t17 * t17;
         let t20 = t19.abs();
-        let t21 = t19 / t20 * (c_0_5 / t20.sqrt());
+        let t21 = t19 / t20 * (c_0_5 / ::nmm_runtime::sqrt::sqrt(t20));
         let t22 = t17 * t21;
         let t23 = t18 * t21;
         let t24 = t16 * t21;
@@ -503,15 +504,16 @@ pub mod car_2r {
         let t9 = l2 * t5;
         let t10 = l1 * t3 + t9;
         let t11 = l1 * t4 + t8;
-        let t12 = (t2 * t2 + t7 * t7).sqrt();
+        let t12 = ::nmm_runtime::sqrt::sqrt(t2 * t2 + t7 * t7);
         let t13 = t7 / t12;
         let t14 = t2 / t12 - t10 * t13;
         let t15 = (d + t11) * t13;
         let t16 = t14 * t15 - (t10 * t11 + t8 * t9);
-        ((t10 * t10 + t9 * t9 + t14 * t14) * (t11 * t11 + t8 * t8 + t15 * t15)
-            - t16 * t16)
-            .abs()
-            .sqrt()
+        ::nmm_runtime::sqrt::sqrt(
+            ((t10 * t10 + t9 * t9 + t14 * t14) * (t11 * t11 + t8 * t8 + t15 * t15)
+                - t16 * t16)
+                .abs(),
+        )
     }
     /// Gradient ∇_q H̃ of the bounded manipulability over (theta1, theta2, x, y, theta, phi), 6×1.
     ///
@@ -542,7 +544,7 @@ pub mod car_2r {
         let t11 = l1 * t3 + t10;
         let t12 = l1 * t4 + t9;
         let t13 = d + t12;
-        let t14 = (t2 * t2 + t8 * t8).sqrt();
+        let t14 = ::nmm_runtime::sqrt::sqrt(t2 * t2 + t8 * t8);
         let t15 = t2 / t14;
         let t16 = t8 / t14;
         let t17 = t15 - t11 * t16;
@@ -552,7 +554,7 @@ pub mod car_2r {
         let t21 = t12 * t12 + t9 * t9 + t18 * t18;
         let t22 = t19 * t21 - t20 * t20;
         let t23 = t22.abs();
-        let t24 = t22 / t23 * (c_0_5 / t23.sqrt());
+        let t24 = t22 / t23 * (c_0_5 / ::nmm_runtime::sqrt::sqrt(t23));
         let t25 = t20 * t24;
         let t26 = t21 * t24;
         let t27 = t19 * t24;
@@ -730,7 +732,7 @@ pub mod car_2r {
         let t26 = t18 * t18 + t13 * t13 + t23 * t23;
         let t27 = t24 * t26 - t25 * t25;
         let t28 = t27.abs();
-        let t29 = t28.sqrt();
+        let t29 = ::nmm_runtime::sqrt::sqrt(t28);
         let t30 = t27 / t28 * (c_0_5 / t29);
         let t31 = t25 * t30;
         let t32 = t26 * t30;
@@ -796,7 +798,7 @@ pub mod car_2r {
         let t19 = d + t18;
         let t20 = t4 * t19 - t16;
         let t21 = t17 + t3 * t19;
-        let t22 = (t2 * t2 + t10 * t10).sqrt();
+        let t22 = ::nmm_runtime::sqrt::sqrt(t2 * t2 + t10 * t10);
         let t23 = t2 / t22;
         let t24 = t10 / t22;
         let t25 = t23 - t15 * t24;
@@ -806,7 +808,7 @@ pub mod car_2r {
         let t29 = t18 * t18 + t13 * t13 + t26 * t26;
         let t30 = t27 * t29 - t28 * t28;
         let t31 = t30.abs();
-        let t32 = t31.sqrt();
+        let t32 = ::nmm_runtime::sqrt::sqrt(t31);
         let t33 = t30 / t31 * (c_0_5 / t32);
         let t34 = t28 * t33;
         let t35 = t29 * t33;

@@ -331,6 +331,13 @@ impl<'g> Printer<'g> {
                 let (y, x) = (self.atom(y), self.code(x).tokens);
                 Code { tokens: quote!(#y.atan2(#x)), prec: Prec::Atom }
             }
+            // The runtime's √ is the FPU's instruction on hard-float ARM, where the scalar's
+            // own would be a software routine.
+            Node::Call(Func::Sqrt, a) => {
+                self.ops.call(Func::Sqrt.name());
+                let x = self.code(a).tokens;
+                Code { tokens: quote!(::nmm_runtime::sqrt::sqrt(#x)), prec: Prec::Atom }
+            }
             Node::Call(f, a) => {
                 self.ops.call(f.name());
                 let x = self.atom(a);
@@ -338,7 +345,7 @@ impl<'g> Printer<'g> {
                     Func::Sin => "sin",
                     Func::Cos => "cos",
                     Func::Tan => "tan",
-                    Func::Sqrt => "sqrt",
+                    Func::Sqrt => unreachable!("printed above"),
                     Func::Exp => "exp",
                     Func::Ln => "ln",
                     Func::Abs => "abs",
