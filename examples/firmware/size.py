@@ -123,3 +123,6 @@ if double:
     sys.exit(f"size.py: soft-double helpers linked into the f32 image: {', '.join(double)}")
 if "sqrtf" in short:
     sys.exit("size.py: libm's software sqrtf is linked; the FPU's vsqrt.f32 should be used")
+if "vsqrt.f32" not in disassembly:
+    sys.exit("size.py: no vsqrt.f32 in the image: the FPU's square root is not used")
+print(f"FPU square roots (vsqrt.f32): {disassembly.count('vsqrt.f32')}")
