@@ -210,7 +210,7 @@ pub fn derive(robot: &mut Robot) -> Objects {
         parts.extend(grad0);
         parts
     };
-    let body = BodyFrame::new(g, &pose, &params);
+    let body = BodyFrame::new(g, &pose, &at_origin, &params);
     let [f, jm, jpgp, a_phi, b] = body.choose(
         g,
         [Mat { rows: f.len(), cols: 1, data: f }, jm, jpgp, a_phi, Mat { rows: b.len(), cols: 1, data: b }],
@@ -333,13 +333,12 @@ struct Planar {
 const JUDGES: [&[usize]; 8] = [&[0], &[1], &[1, 2], &[1, 2, 3], &[4], &[0, 1, 2], &[0, 1, 2, 3, 4], &[0, 1, 2, 5]];
 
 impl<'p> BodyFrame<'p> {
-    fn new(g: &mut Graph, pose: &[Id], params: &'p [f64]) -> Self {
+    fn new(g: &mut Graph, pose: &[Id], at_origin: &HashMap<Sym, Id>, params: &'p [f64]) -> Self {
         let [x, y, theta, ..] = *pose else {
             return BodyFrame { frame: None, params };
         };
         let (c, s) = (g.call(Func::Cos, theta), g.call(Func::Sin, theta));
-        let at_origin = pose.iter().map(|&p| (sym_of(g, p), g.zero())).collect();
-        BodyFrame { frame: Some(Planar { position: (x, y), rotation: (c, s), at_origin }), params }
+        BodyFrame { frame: Some(Planar { position: (x, y), rotation: (c, s), at_origin: at_origin.clone() }), params }
     }
 
     /// (f, J_m, J_p G_p, A_φ, b), each in the body-frame form (built at p = 0, turned by
