@@ -98,17 +98,8 @@ pub enum TrajectorySpec {
     },
 }
 
-/// Who respects the model's limits in a run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum LimitMode {
-    /// Nobody: the paper's law on an unlimited robot (the default).
-    #[default]
-    None,
-    /// The simulated robot saturates at its bounds whatever the (paper's) law commands.
-    Actuators,
-    /// The law respects them (SNS, `step_limited`), and so does the robot.
-    Law,
-}
+/// Who respects the model's limits in a run (the closed loop's own setting).
+pub use nmm_runtime::closed_loop::LimitMode;
 
 /// One variable's limits given in a scenario, over the model's.
 #[derive(Clone, Debug, PartialEq, Default)]

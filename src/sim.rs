@@ -4,13 +4,14 @@
 //! Rows go to a [`Sink`] as they are made, so a run needs the same memory whatever its
 //! duration: `nmm run` streams them to `log.csv`; [`Log`] keeps them in memory (tests).
 
+use nmm_runtime::closed_loop::{Applied, ClosedLoop, Law};
 use nmm_runtime::nalgebra::{convert, RealField, SVector};
 use nmm_runtime::{
-    Circle, Command, Desired, Dynamic, Fixed, Gradient, Inputs, Kinematics, Limits, Line, Measure, Pseudoinverse,
-    Regularization, StepSize, Trajectory,
+    Circle, Desired, Dynamic, Fixed, Gradient, Kinematics, Limits, Line, Measure, Pseudoinverse, Regularization,
+    StepSize, Trajectory,
 };
 
-use crate::scenario::{LawSpec, LimitMode, LimitsSpec, Scenario, TrajectorySpec};
+use crate::scenario::{LawSpec, LimitsSpec, Scenario, TrajectorySpec};
 
 /// Where a simulation's rows go.
 pub trait Sink {
@@ -56,12 +57,6 @@ fn f64_of<T: RealField + Copy>(x: T) -> f64 {
     x.to_subset().unwrap_or(f64::NAN)
 }
 
-enum Law<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> {
-    Pseudoinverse(Pseudoinverse<T, NT>),
-    Gradient(Gradient<T, NT>),
-    Dynamic(Dynamic<T, NT, NM, MP>),
-}
-
 /// Runs `scenario` on `model` in the scalar type `T`, every row to `sink`; the names of q, u
 /// and t head the columns. Dimensions were
 /// checked when the scenario was loaded.
@@ -97,7 +92,7 @@ where
         crate::scenario::FilterSpec::Damped { lambda } => Regularization::Damped { lambda: convert(lambda) },
     };
     let dt: T = convert(scenario.step);
-    let mut law: Law<T, NT, NM, MP> = match &scenario.law {
+    let law: Law<T, NT, NM, MP> = match &scenario.law {
         LawSpec::Pseudoinverse { gain } => Law::Pseudoinverse(Pseudoinverse { gain: vector(gain), regularization }),
         LawSpec::Gradient { gain, alpha, line_search, bounded } => {
             let step = match line_search {
@@ -135,12 +130,9 @@ where
         TrajectorySpec::Fixed { point } => Box::new(Fixed { point: vector(point) }),
     };
     let limits = limits_of::<T, _, NQ, NT, NM, NP, NPHI, MP>(model, &scenario.limits, configuration, inputs);
-    let mode = scenario.limits.mode;
-    let mut q: SVector<T, NQ> = vector(&scenario.initial);
-    if let Law::Dynamic(d) = &mut law {
-        d.initialize(model, &q, &trajectory.at(T::zero()).t_dot)
-            .map_err(|e| format!("initialisation failed: {e:?}"))?;
-    }
+    let dynamic = matches!(law, Law::Dynamic(_));
+    let mut robot = ClosedLoop { law, limits, mode: scenario.limits.mode, period: dt, q: vector(&scenario.initial) };
+    robot.initialize(model, &trajectory.at(T::zero()).t_dot).map_err(|e| format!("initialisation failed: {e:?}"))?;
 
     let mut columns = vec!["t".to_string()];
     columns.extend(configuration.iter().map(|s| s.to_string()));
@@ -150,7 +142,6 @@ where
     columns.extend(task.iter().map(|s| format!("e_{s}")));
     columns
         .extend(["e_norm", "H", "sigma_min", "filtered", "failed", "saturated", "clamped", "scale"].map(String::from));
-    let dynamic = matches!(law, Law::Dynamic(_));
     if dynamic {
         columns.push("sqrt_det_aat".into());
     }
@@ -161,30 +152,8 @@ where
     for k in 0..=steps {
         let time: T = convert(k as f64 * scenario.step);
         let desired: Desired<T, NT> = trajectory.at(time);
-        let result = match (&mut law, mode) {
-            (Law::Pseudoinverse(l), LimitMode::Law) => l.step_limited(model, &q, &desired, &limits, dt),
-            (Law::Gradient(l), LimitMode::Law) => l.step_limited(model, &q, &desired, &limits, dt),
-            (Law::Dynamic(l), LimitMode::Law) => l.step_limited(model, &q, &desired, dt, &limits),
-            (Law::Pseudoinverse(l), _) => l.step(model, &q, &desired),
-            (Law::Gradient(l), _) => l.step(model, &q, &desired),
-            (Law::Dynamic(l), _) => l.step(model, &q, &desired, dt),
-        };
-        let failed = result.is_err();
-        let cmd: Command<T, NT, NM, MP, NPHI> = result.unwrap_or_else(|_| {
-            let task = model.task(&q);
-            Command { task, error: desired.t - task, ..Command::stop() }
-        });
-        // A limited robot delivers what its actuators can, whatever the law commanded.
-        let mut cmd = cmd;
-        let mut clamped = 0u32;
-        if mode != LimitMode::None {
-            let q_m = SVector::<T, NM>::from_fn(|i, _| q[i]);
-            let phi = SVector::<T, NPHI>::from_fn(|i, _| q[NM + NP + i]);
-            let asked = Inputs { m: cmd.u_m, p: cmd.u_p, phi: cmd.u_phi };
-            let got = limits.actuate(&q_m, &phi, &asked, dt);
-            clamped = (0..NM + MP + NPHI).filter(|&i| got.get(i) != asked.get(i)).count() as u32;
-            (cmd.u_m, cmd.u_p, cmd.u_phi) = (got.m, got.p, got.phi);
-        }
+        let Applied { command: cmd, failed, clamped } = robot.control(model, &desired);
+        let q = robot.q;
         let h = model.h(&q);
         row.clear();
         row.push(f64_of(time));
@@ -208,7 +177,7 @@ where
         if k == steps {
             break;
         }
-        q = advance(model, &q, &cmd, dt);
+        robot.advance(model, &Applied { command: cmd, failed, clamped });
     }
     Ok(())
 }
@@ -255,36 +224,9 @@ where
     l
 }
 
-/// One RK4 step of q̇ = (u_m, G_p(q) u_p, u_φ) with the command held (zero-order hold).
-pub fn advance<
-    T,
-    M,
-    const NQ: usize,
-    const NT: usize,
-    const NM: usize,
-    const NP: usize,
-    const NPHI: usize,
-    const MP: usize,
->(
-    model: &M,
-    q: &SVector<T, NQ>,
-    c: &Command<T, NT, NM, MP, NPHI>,
-    dt: T,
-) -> SVector<T, NQ>
-where
-    T: RealField + Copy,
-    M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
-{
-    let half: T = convert(0.5);
-    let sixth: T = convert(1.0 / 6.0);
-    let two: T = convert(2.0);
-    let f = |q: &SVector<T, NQ>| model.configuration_rate(q, &c.u_m, &c.u_p, &c.u_phi);
-    let k1 = f(q);
-    let k2 = f(&(q + k1 * (dt * half)));
-    let k3 = f(&(q + k2 * (dt * half)));
-    let k4 = f(&(q + k3 * dt));
-    q + (k1 + k2 * two + k3 * two + k4) * (dt * sixth)
-}
+/// One RK4 step of q̇ = (u_m, G_p(q) u_p, u_φ) with the command held (zero-order hold): the
+/// closed loop's plant.
+pub use nmm_runtime::closed_loop::rk4 as advance;
 
 /// Runs a scenario on any model and keeps every row in memory.
 pub fn run(model: &dyn crate::registry::Model, s: &Scenario, scalar: crate::registry::Scalar) -> Result<Log, String> {

@@ -7,14 +7,27 @@ stack), and which math and soft-float routines are linked. Exits with an error i
 image links a soft-double helper (`__adddf3`, `__muldf3`, `__aeabi_f2d`, …) or libm's software
 `sqrtf`.
 
-Usage: size.py [ELF]   (default: target/thumbv7em-none-eabihf/release/firmware)
+Usage: size.py [ELF] [--step NAME]... [--mcpu CPU] [--f64]
+  ELF      default: target/thumbv7em-none-eabihf/release/firmware
+  --step   a control-step function to report (default: control_step); one line each,
+           `step NAME code BYTES stack BYTES`, for qemu.sh
+  --mcpu   the core to disassemble for (cortex-m7 for the double-precision image)
+  --f64    a double-precision image: the f32 checks (vsqrt.f32 present) are not made
 """
+import argparse
 import glob
 import re
 import subprocess
 import sys
 
-elf = sys.argv[1] if len(sys.argv) > 1 else "target/thumbv7em-none-eabihf/release/firmware"
+parser = argparse.ArgumentParser()
+parser.add_argument("elf", nargs="?", default="target/thumbv7em-none-eabihf/release/firmware")
+parser.add_argument("--step", action="append")
+parser.add_argument("--mcpu", default="cortex-m4")
+parser.add_argument("--f64", action="store_true")
+options = parser.parse_args()
+elf = options.elf
+steps = options.step or ["control_step"]
 sysroot = subprocess.run(["rustc", "--print", "sysroot"], capture_output=True, text=True, check=True).stdout.strip()
 tools = glob.glob(f"{sysroot}/lib/rustlib/*/bin/llvm-objdump")
 if not tools:
@@ -36,7 +49,7 @@ for line in subprocess.run([objdump, "-h", elf], capture_output=True, text=True,
 
 # Per function: the stack its prologue reserves, and whom it calls.
 frame, calls, current = {}, {}, None
-disassembly = subprocess.run([objdump, "-d", "--no-show-raw-insn", elf], capture_output=True, text=True, check=True).stdout
+disassembly = subprocess.run([objdump, "-d", f"--mcpu={options.mcpu}", "--no-show-raw-insn", elf], capture_output=True, text=True, check=True).stdout
 for line in disassembly.splitlines():
     m = re.match(r"^[0-9a-f]{8} <(.+)>:$", line)
     if m:
@@ -60,6 +73,11 @@ for line in disassembly.splitlines():
         if op in ("sub", "sub.w", "subw") and sub:
             frame[current] += int(sub.group(1), 0)
             continue
+        # str rX, [sp, #-n]! pushes one register.
+        pre = re.match(r"r\d+, \[sp, #-(0x[0-9a-f]+|\d+)\]!", args)
+        if op in ("str", "str.w") and pre:
+            frame[current] += int(pre.group(1), 0)
+            continue
         if op in ("add", "mov") and "r7" in args:
             continue
         in_prologue = False
@@ -71,10 +89,17 @@ for line in disassembly.splitlines():
         calls[current].add(target.group(1))
 
 
-def stack(f, seen=()):
+def deepest(f, seen=()):
+    """The worst-case stack below a call of `f` and the chain of calls that needs it."""
     if f in seen:
         sys.exit(f"size.py: recursion through {f}")
-    return frame.get(f, 0) + max((stack(c, seen + (f,)) for c in calls.get(f, ())), default=0)
+    below = [deepest(c, seen + (f,)) for c in calls.get(f, ())]
+    depth, chain = max(below, default=(0, []))
+    return frame.get(f, 0) + depth, [f] + chain
+
+
+def stack(f):
+    return deepest(f)[0]
 
 
 def reachable(f, out):
@@ -85,13 +110,8 @@ def reachable(f, out):
     return out
 
 
-step = reachable("control_step", set())
-step_text = sum(functions.get(f, (0, 0))[1] for f in step)
 print(f"image: .text {sections.get('.text', 0)} bytes; flash (.vector_table + .text + .rodata + .data) "
       f"{sum(sections.get(s, 0) for s in ('.vector_table', '.text', '.rodata', '.data'))} bytes")
-print(f"control_step: {functions['control_step'][1]} bytes of .text; with everything it calls {step_text} bytes "
-      f"({len(step)} functions)")
-print(f"control_step stack: {stack('control_step')} bytes worst case (own frame {frame['control_step']} bytes)")
 linked = sorted(n for n in functions if re.search(r"(sin|cos|sqrt|__aeabi_[a-z0-9]+|__(add|mul|sub|div)[sd]f3)", n))
 def short_name(n):
     """The last path segment of a mangled name: `sincosf`, `__adddf3`."""
@@ -114,6 +134,16 @@ def short_name(n):
 
 
 short = [short_name(n) for n in linked]
+for name in steps:
+    if name not in functions:
+        sys.exit(f"size.py: no function {name} in {elf}")
+    step = reachable(name, set())
+    step_text = sum(functions.get(f, (0, 0))[1] for f in step)
+    print(f"{name}: {functions[name][1]} bytes of .text; with everything it calls {step_text} bytes "
+          f"({len(step)} functions)")
+    print(f"{name} stack: {stack(name)} bytes worst case (own frame {frame[name]} bytes)")
+    print(f"{name} deepest calls: " + " > ".join(f"{short_name(c)} {frame.get(c, 0)}" for c in deepest(name)[1]))
+    print(f"step {name} code {step_text} stack {stack(name)}")
 print("math and soft-float routines: " + ", ".join(f"{s} {functions[n][1]} B" for s, n in zip(short, linked)))
 
 # The f32 image must not compute in double (libm's sincosf did, through these helpers) nor
@@ -123,6 +153,8 @@ if double:
     sys.exit(f"size.py: soft-double helpers linked into the f32 image: {', '.join(double)}")
 if "sqrtf" in short:
     sys.exit("size.py: libm's software sqrtf is linked; the FPU's vsqrt.f32 should be used")
+if options.f64:
+    sys.exit(0)
 if "vsqrt.f32" not in disassembly:
     sys.exit("size.py: no vsqrt.f32 in the image: the FPU's square root is not used")
 print(f"FPU square roots (vsqrt.f32): {disassembly.count('vsqrt.f32')}")

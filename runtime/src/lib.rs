@@ -13,6 +13,7 @@ extern crate std;
 
 pub use nalgebra;
 
+pub mod closed_loop;
 mod kinematics;
 pub mod laws;
 pub mod limits;

@@ -355,7 +355,51 @@ pub fn saturate<T: RealField + Copy, const NT: usize, const NM: usize, const MP:
     hi: &Inputs<T, NM, MP, NPHI>,
     regularization: Regularization<T>,
 ) -> Saturated<T, NM, MP, NPHI> {
-    sns(map, y, z, lo, hi, regularization, true)
+    match sns(map, y, z, lo, hi, regularization) {
+        Ok(met) => met,
+        Err(mut short) => {
+            // The greedy choice of held inputs may stop short of the largest feasible scale:
+            // that one is found exactly by a linear program, and the command is the SNS
+            // solution of the task scaled to it when SNS realises it whole, else the
+            // program's own command.
+            if let Some((s_lp, w_lp)) = largest_scale(map, y, lo, hi) {
+                if s_lp > short.scale + nalgebra::convert(1e-9) {
+                    let again = sns(map, &(y * s_lp), z, lo, hi, regularization).unwrap_or_else(|s| s.finish(lo, hi));
+                    let whole = again.saturation.scale >= T::one();
+                    (short.scale, short.command) = (s_lp, if whole { again.command } else { w_lp });
+                }
+            }
+            short.finish(lo, hi)
+        }
+    }
+}
+
+/// Where SNS cannot meet the task whole: the best scale its greedy choice of held inputs
+/// found, those inputs, the (clamped) command and the inversion that gave it.
+struct Shortfall<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> {
+    scale: T,
+    held: u64,
+    command: Inputs<T, NM, MP, NPHI>,
+    inversion: InversionReport<T>,
+}
+
+impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> Shortfall<T, NM, MP, NPHI> {
+    /// The command, with the inputs at a bound that the solve did not hold (clamped)
+    /// reported as saturated too.
+    fn finish(self, lo: &Inputs<T, NM, MP, NPHI>, hi: &Inputs<T, NM, MP, NPHI>) -> Saturated<T, NM, MP, NPHI> {
+        let (w, mut clamped) = (self.command, self.held);
+        for i in 0..NM + MP + NPHI {
+            let x = w.get(i);
+            if x <= lo.get(i) || x >= hi.get(i) {
+                clamped |= 1 << i;
+            }
+        }
+        Saturated {
+            command: w,
+            saturation: Saturation { scale: self.scale, saturated: clamped },
+            inversion: self.inversion,
+        }
+    }
 }
 
 fn sns<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize>(
@@ -365,8 +409,7 @@ fn sns<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, c
     lo: &Inputs<T, NM, MP, NPHI>,
     hi: &Inputs<T, NM, MP, NPHI>,
     regularization: Regularization<T>,
-    optimal: bool,
-) -> Saturated<T, NM, MP, NPHI> {
+) -> Result<Saturated<T, NM, MP, NPHI>, Shortfall<T, NM, MP, NPHI>> {
     let n = NM + MP + NPHI;
     // Thresholds relative to the scalar's precision: f64's, or f32's on a microcontroller.
     let eps: T = precision::<T>(1e-12, 10.0);
@@ -391,11 +434,11 @@ fn sns<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, c
     for _ in 0..=n {
         let w = b.add(&a.scale(scale));
         if w.within(lo, hi, tol) {
-            return Saturated {
+            return Ok(Saturated {
                 command: w.clamp(lo, hi),
                 saturation: Saturation { scale, saturated: mask },
                 inversion: report,
-            };
+            });
         }
         // The largest s ≤ 1 that keeps every free input in the box, and the violated input
         // that runs into its bound at the smallest scale: the one to hold next.
@@ -442,30 +485,10 @@ fn sns<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, c
         }
         scale = T::one();
     }
-    // The task cannot be met within the box. The greedy choice of held inputs may stop
-    // short of the largest feasible scale: that one is found exactly by a linear program, and
-    // the command is the SNS solution of the task scaled to it when SNS realises it whole,
-    // else the program's own command.
-    let (mut s, m, h) = best.unwrap_or((T::zero(), 0, Inputs::zeros()));
+    // The task cannot be met within the box: the best scale seen.
+    let (s, m, h) = best.unwrap_or((T::zero(), 0, Inputs::zeros()));
     let (a, b, report) = solve(m, &h);
-    let mut w = b.add(&a.scale(s)).clamp(lo, hi);
-    if let Some((s_lp, w_lp)) = if optimal { largest_scale(map, y, lo, hi) } else { None } {
-        if s_lp > s + nalgebra::convert(1e-9) {
-            // SNS again on the task scaled to s_lp; its command if it meets that task whole.
-            let again = sns(map, &(y * s_lp), z, lo, hi, regularization, false);
-            let whole = again.saturation.scale >= T::one();
-            (s, w) = (s_lp, if whole { again.command } else { w_lp });
-        }
-    }
-    // Inputs at a bound that the solve did not hold were clamped: report them too.
-    let mut clamped = m;
-    for i in 0..n {
-        let x = w.get(i);
-        if x <= lo.get(i) || x >= hi.get(i) {
-            clamped |= 1 << i;
-        }
-    }
-    Saturated { command: w, saturation: Saturation { scale: s, saturated: clamped }, inversion: report }
+    Err(Shortfall { scale: s, held: m, command: b.add(&a.scale(s)).clamp(lo, hi), inversion: report })
 }
 
 /// Largest task size and number of inputs [`largest_scale`] solves for; beyond them it gives

@@ -45,6 +45,11 @@ mod fpu {
                 options(pure, nomem, nostack, preserves_flags)
             );
         }
+        // A deliberately wrong root, one ulp high, for the emulated firmware's check that a
+        // broken square root makes the chip differ from the host (`qemu.sh`); never set in
+        // a normal build.
+        #[cfg(nmm_mutate_sqrt)]
+        let bits = bits + 1;
         f32::from_bits(bits)
     }
 }

@@ -1,5 +1,7 @@
-//! car_2r under law (10)+(11) in f32 at 1 kHz: SysTick sets the period, each tick runs one
-//! control step and integrates the robot model in place of reading encoders and driving motors.
+//! car_2r under law (10)+(11) in f32 at 1 kHz on an STM32F4-class Cortex-M4F: SysTick sets the
+//! period, each tick runs one control step and integrates the robot model in place of
+//! reading encoders and driving motors. The case and the loop are the library's, the ones the
+//! emulated runs check against the PC (`./qemu.sh`).
 #![no_std]
 #![no_main]
 
@@ -7,26 +9,26 @@ use core::panic::PanicInfo;
 
 use cortex_m::peripheral::{syst::SystClkSource, Peripherals};
 use cortex_m_rt::entry;
-use nmm::models::car_2r;
-use nmm::runtime::nalgebra::SVector;
-use nmm::runtime::{Command, ControlError, Desired, Dynamic, Kinematics, Line, Regularization, Trajectory};
+use firmware::{Car2r, CarLoop};
+use nmm::runtime::closed_loop::{Applied, LimitMode};
+use nmm::runtime::Desired;
+use nmm::runtime::Dynamic;
 
-/// Core clock (Hz) and control period: 1 kHz on a 168 MHz part.
+/// Core clock (Hz): 1 kHz control on a 168 MHz part.
 const CLOCK_HZ: u32 = 168_000_000;
-const DT: f32 = 1e-3;
-
-type Step = Result<Command<f32, 2, 2, 1, 1>, ControlError>;
 
 /// One control step: the function whose size and stack the README reports.
 #[inline(never)]
 #[no_mangle]
 pub fn control_step(
-    law: &mut Dynamic<f32, 2, 2, 1>,
-    robot: &car_2r::Model<f32>,
-    q: &SVector<f32, 6>,
+    robot: &mut CarLoop<Dynamic<f32, 2, 2, 1>, f32>,
+    model: &Car2r<f32>,
     desired: &Desired<f32, 2>,
-) -> Step {
-    law.step(robot, q, desired, DT)
+) -> Applied<f32, 2, 2, 1, 1> {
+    // This image runs the paper's law unlimited: said here, next to the inlined step, so
+    // that the limited laws' code is left out.
+    robot.mode = LimitMode::None;
+    robot.control(model, desired)
 }
 
 #[entry]
@@ -37,33 +39,22 @@ fn main() -> ! {
     p.SYST.clear_current();
     p.SYST.enable_counter();
 
-    let robot = car_2r::Model::<f32>::default();
-    let line =
-        Line { start: SVector::from([1.0, -1.0]), end: SVector::from([-2.0, 4.2]), accel_time: 11.0, coast_time: 4.0 };
-    let mut law = Dynamic {
-        kp: SVector::repeat(1.0),
-        kd: SVector::repeat(2.0),
-        dm: SVector::repeat(1.0),
-        dp: SVector::repeat(1.0),
-        regularization: Regularization::Filtering { epsilon: 0.2, lambda_max: 0.2 },
-        u_m: SVector::zeros(),
-        u_p: SVector::zeros(),
-    };
-    let mut q = SVector::<f32, 6>::zeros();
-    if law.initialize(&robot, &q, &line.at(0.0).t_dot).is_err() {
-        halt();
-    }
-    let mut k: u32 = 0;
-    loop {
-        while !p.SYST.has_wrapped() {}
-        let cmd = match control_step(&mut law, &robot, &q, &line.at(k as f32 * DT)) {
-            Ok(cmd) => cmd,
-            // A failed step commands zero velocities, as the law's documentation asks.
-            Err(_) => Command::stop(),
-        };
-        q += robot.configuration_rate(&q, &cmd.u_m, &cmd.u_p, &cmd.u_phi) * DT;
-        k = k.wrapping_add(1);
-    }
+    // The paper's case under law (10)+(11), unlimited.
+    let (model, mut robot, line) = firmware::paper::<_, f32>(firmware::dynamic(), false);
+    let ran = firmware::run(
+        &model,
+        &mut robot,
+        &line,
+        u32::MAX,
+        |robot, model, desired| {
+            while !p.SYST.has_wrapped() {}
+            control_step(robot, model, desired)
+        },
+        |_, _| {},
+    );
+    // A failed step commands zero velocities (the loop does); only a failed start ends here.
+    let _ = ran;
+    halt()
 }
 
 /// Stops the core; the robot's drives are expected to stop on a missing command.
