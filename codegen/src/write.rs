@@ -142,6 +142,11 @@ impl Builder {
                 })?;
             }
         }
+        check_runtime_path(&self.options.runtime).map_err(|message| Error {
+            file: "build.rs".to_string(),
+            path: "runtime_path".to_string(),
+            message,
+        })?;
         check_module_path(self.nmm.strip_prefix("::").unwrap_or(&self.nmm)).map_err(|message| Error {
             file: "build.rs".to_string(),
             path: "nmm_path".to_string(),
@@ -222,6 +227,24 @@ fn check_module_path(path: &str) -> std::result::Result<(), String> {
     } else {
         Err(format!("`{path}` is not a module path like `my_crate::models`"))
     }
+}
+
+/// A path that names the runtime crate from any module of the user's crate: `::name…`
+/// (an extern crate) or `crate::…` (a re-export in the crate itself). `self`, `super` and
+/// `Self` would name the generated module's neighbours, and `::crate` or `::self` nothing.
+fn check_runtime_path(path: &str) -> std::result::Result<(), String> {
+    let (absolute, rest) = match path.strip_prefix("::") {
+        Some(rest) => (true, rest),
+        None => (false, path),
+    };
+    let first = rest.split("::").next().unwrap_or("");
+    let refused = matches!(first, "self" | "super" | "Self") || (absolute && first == "crate");
+    if !crate::emit::rebase::is_path(rest) || refused || !(absolute || first == "crate") {
+        return Err(format!(
+            "`{path}` cannot name the runtime crate from generated code: give `::nmm_runtime`, `::nmm::runtime` or `crate::path::to::runtime`"
+        ));
+    }
+    Ok(())
 }
 
 fn include_file(models: &[(Generated, String)]) -> String {

@@ -156,3 +156,27 @@ fn the_trig_option_chooses_the_routine() {
     let totals = |g: &nmm_codegen::Generated| g.ops.iter().map(|(n, o)| (*n, o.total())).collect::<Vec<_>>();
     assert_eq!(totals(&std), totals(&inline));
 }
+
+#[test]
+fn a_runtime_path_that_cannot_name_a_crate_is_refused_in_one_line() {
+    let dir = std::env::temp_dir().join(format!("nmm_runtime_path_{}", std::process::id()));
+    for bad in ["::self", "self::nmm_runtime", "super::runtime", "::crate::runtime", "nmm runtime", ""] {
+        let err = nmm_codegen::Builder::new()
+            .model("../models/car_2r.json")
+            .out_dir(&dir)
+            .runtime_path(bad)
+            .generate()
+            .err()
+            .unwrap_or_else(|| panic!("`{bad}` was accepted"));
+        let message = err.to_string();
+        assert!(message.contains("cannot name the runtime crate") && !message.contains('\n'), "{message}");
+    }
+    for good in ["::nmm_runtime", "::nmm::runtime", "crate::rt"] {
+        nmm_codegen::Builder::new()
+            .model("../models/car_2r.json")
+            .out_dir(&dir)
+            .runtime_path(good)
+            .generate()
+            .unwrap_or_else(|e| panic!("`{good}`: {e}"));
+    }
+}

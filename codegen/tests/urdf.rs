@@ -70,3 +70,53 @@ fn units_follow_the_joint_types_the_base_and_the_task() {
     let custom = load("../models/car_2r_custom.json");
     assert!(custom.task_units.iter().all(|u| u.is_empty()), "{:?}", custom.task_units);
 }
+
+/// The pose `f` of a one-joint URDF arm on a car-like base with the given `<axis xyz>` and
+/// `mount_rpy`, at a few configurations.
+fn one_joint_pose(axis: &str, mount_rpy: [f64; 3]) -> Vec<Vec<f64>> {
+    static RUN: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let run = RUN.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("nmm_urdf_numbers_{}_{run}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = format!(
+        r#"<robot name="r"><link name="base"/><link name="tip"/>
+        <joint name="j" type="continuous"><parent link="base"/><child link="tip"/><origin xyz="0.1 0.2 0.3"/><axis xyz="{axis}"/></joint>
+        <link name="tool"/><joint name="t" type="fixed"><parent link="tip"/><child link="tool"/><origin xyz="0.5 0 0"/></joint></robot>"#
+    );
+    std::fs::write(dir.join("arm.urdf"), urdf).unwrap();
+    let model = serde_json::json!({
+        "name": "numbers",
+        "arm": { "kind": "urdf", "urdf": "arm.urdf", "root": "base", "tip": "tool", "mount_rpy": mount_rpy },
+        "base": { "kind": "car_like", "drive": "front", "wheelbase": 1 },
+        "task": { "kind": "spatial_pose" }
+    });
+    let file = dir.join("numbers.json");
+    let program = nmm_codegen::interpret::Program::load(file.to_str().unwrap(), &model.to_string())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let f = program.function("f").unwrap();
+    let params = program.param_values();
+    [0.0, 0.7, -2.1].iter().map(|&q1| f.eval(&[q1, 0.3, -0.2, 0.4, 0.1], &[], &[], &params)).collect()
+}
+
+#[test]
+fn an_axis_too_long_for_its_norm_is_the_same_axis() {
+    // 0 0 1e200 squared overflows: normalised by its largest component it is z.
+    let unit = one_joint_pose("0 0 1", [0.0; 3]);
+    assert_eq!(one_joint_pose("0 0 1e200", [0.0; 3]), unit);
+    // A joint that does not turn about z would give another pose.
+    assert_ne!(one_joint_pose("0 1 0", [0.0; 3]), unit);
+}
+
+#[test]
+fn a_huge_mount_angle_is_applied_as_written_not_snapped_to_a_quarter_turn() {
+    // 1e17 is an f64 with no fraction: it used to be taken for a multiple of π/2.
+    let written = one_joint_pose("0 0 1", [0.0, 0.0, 1e17]);
+    let snapped = one_joint_pose("0 0 1", [0.0, 0.0, 0.0]);
+    assert_ne!(written, snapped);
+    // Its yaw turns the tool point about the mount's z: cos and sin of 1e17 as f64 computes them.
+    let (c, s) = (1e17f64.cos(), 1e17f64.sin());
+    let turned = one_joint_pose("0 0 1", [0.0, 0.0, s.atan2(c)]);
+    for (a, b) in written.iter().flatten().zip(turned.iter().flatten()) {
+        assert!((a - b).abs() < 1e-9, "{a} against {b}");
+    }
+}

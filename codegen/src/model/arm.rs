@@ -26,13 +26,23 @@ pub(super) struct Pose {
     pub origin: [Id; 3],
 }
 
+/// Largest number of quarter turns an angle may have to be snapped to one: beyond it an f64
+/// has no fraction left to compare (at 2^10 quarter turns its spacing is 2e-13 of a turn).
+pub const MAX_QUARTER_TURNS: f64 = 1024.0;
+
+/// `Some(k)` if `angle` is k·π/2 within 1e-12 of a quarter turn and |k| ≤
+/// [`MAX_QUARTER_TURNS`]; a larger angle is applied as written.
+pub(super) fn quarter_turns(angle: f64) -> Option<i64> {
+    let quarter = angle / std::f64::consts::FRAC_PI_2;
+    (quarter.abs() <= MAX_QUARTER_TURNS && (quarter - quarter.round()).abs() < 1e-12).then(|| quarter.round() as i64)
+}
+
 /// cos and sin of an angle; at constant multiples of π/2 exactly 0 and ±1, so that a twist
 /// α = π/2 written in decimals leaves no 6e-17 terms in the generated code.
 pub(super) fn cos_sin(g: &mut Graph, angle: Id) -> (Id, Id) {
     if let Some(v) = g.as_const(angle) {
-        let quarter = v / std::f64::consts::FRAC_PI_2;
-        if (quarter - quarter.round()).abs() < 1e-12 {
-            let (c, s) = match (quarter.round() as i64).rem_euclid(4) {
+        if let Some(k) = quarter_turns(v) {
+            let (c, s) = match k.rem_euclid(4) {
                 0 => (1.0, 0.0),
                 1 => (0.0, 1.0),
                 2 => (-1.0, 0.0),

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use serde_json::Value;
 
 use super::json::{closest, Cursor};
-use super::robot::{Param, Robot, Sketch, Var, Wheel};
+use super::robot::{Output, Param, Robot, Sketch, Var, Wheel};
 use crate::error::Result;
 use crate::expr::parse::parse;
 use crate::expr::{Graph, Id, SymKind};
@@ -113,6 +113,17 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         None => l.limits_none(),
     };
 
+    log_columns(&root, &l, &task)?;
+    let inputs = l.arm_inputs.len() + l.drive_inputs.len() + l.steer_inputs.len();
+    if inputs > MAX_INPUTS {
+        return Err(root.error_at(
+            "arm",
+            format!(
+                "{inputs} inputs (arm joints, driving and steering inputs): the limited laws (SNS) handle at most {MAX_INPUTS}"
+            ),
+        ));
+    }
+
     let angle = ["heading_ee", "yaw_ee", "pitch_ee", "roll_ee"];
     let task_units = task
         .iter()
@@ -160,6 +171,50 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         input_units,
         task_units,
     })
+}
+
+/// Most inputs (μ_m + μ_p + μ_φ) a model may have: the limited laws (SNS) track which inputs
+/// they hold at a bound in one 64-bit word.
+pub const MAX_INPUTS: usize = 64;
+
+/// The columns every run's `log.csv` has besides the model's own: its summary reads them.
+pub const LOG_COLUMNS: [&str; 10] =
+    ["t", "e_norm", "H", "sigma_min", "filtered", "failed", "saturated", "clamped", "scale", "sqrt_det_aat"];
+
+/// Refuses a model whose names would make two `log.csv` columns alike: each configuration
+/// variable, input and task coordinate is a column, and so are `<task>_d`, `e_<task>` and
+/// [`LOG_COLUMNS`]; a joint named `failed` would otherwise be read as the failed-step flag.
+fn log_columns(root: &Cursor<'_>, l: &Loader<'_>, task: &[Output]) -> Result<()> {
+    let mut seen: HashMap<String, String> = HashMap::new();
+    for c in LOG_COLUMNS {
+        seen.insert(c.to_string(), "a column every run logs".to_string());
+    }
+    let section = |v: &Var, field: &'static str, what: &'static str| (v.name.clone(), field, what);
+    let vars = l
+        .arm
+        .iter()
+        .map(|v| section(v, "arm", "arm joint"))
+        .chain(l.pose.iter().map(|v| section(v, "base", "pose variable")))
+        .chain(l.steering.iter().map(|v| section(v, "base", "steering angle")))
+        .chain(l.arm_inputs.iter().map(|v| section(v, "arm", "arm input")))
+        .chain(l.drive_inputs.iter().map(|v| section(v, "base", "driving input")))
+        .chain(l.steer_inputs.iter().map(|v| section(v, "base", "steering input")));
+    let tasks = task.iter().flat_map(|o| {
+        [
+            (o.name.clone(), "task", "task coordinate"),
+            (format!("{}_d", o.name), "task", "desired task coordinate"),
+            (format!("e_{}", o.name), "task", "task error"),
+        ]
+    });
+    for (name, field, what) in vars.chain(tasks) {
+        if let Some(other) = seen.get(&name) {
+            return Err(
+                root.error_at(field, format!("`{name}` ({what}) names the same log.csv column as {other}: rename it"))
+            );
+        }
+        seen.insert(name.clone(), format!("the {what} `{name}`"));
+    }
+    Ok(())
 }
 
 /// Longest name of a model, parameter, joint, input or task coordinate.

@@ -242,12 +242,20 @@ fn chain_joint<'t>(j: &Joint<'t>, at: &dyn Fn(roxmltree::Node, &str, String) -> 
     let mut axis = [1.0, 0.0, 0.0];
     if motion != Motion::Fixed {
         let a = triple(axis_node, "xyz", axis)?;
-        let norm = a.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if norm == 0.0 {
-            return Err(err(axis_node.unwrap_or(j.node), "<axis xyz=\"0 0 0\">: a moving joint needs an axis".into()));
+        // Scaled by the largest component before the norm, so that 0 0 1e200 neither
+        // overflows nor 1e-200 underflows.
+        let largest = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if largest < MIN_AXIS {
+            let written = axis_node.and_then(|n| n.attribute("xyz")).unwrap_or("1 0 0");
+            return Err(err(
+                axis_node.unwrap_or(j.node),
+                format!("<axis xyz=\"{written}\">: no component reaches {MIN_AXIS:e}: a moving joint needs an axis"),
+            ));
         }
+        let scaled = a.map(|v| v / largest);
+        let norm = scaled.iter().map(|v| v * v).sum::<f64>().sqrt();
         // Exactly the written axis when it is already a unit vector (0 0 1, 0 -1 0, …).
-        axis = if norm == 1.0 { a } else { a.map(|v| v / norm) };
+        axis = if norm == 1.0 { scaled } else { scaled.map(|v| v / norm) };
     }
     let (mut range, mut velocity) = (None, None);
     if let Some(limit) = child(j.node, "limit").filter(|_| motion != Motion::Fixed) {
@@ -255,19 +263,45 @@ fn chain_joint<'t>(j: &Joint<'t>, at: &dyn Fn(roxmltree::Node, &str, String) -> 
             limit.attribute(name).map(|s| number(s).map_err(|m| err(limit, format!("<limit {name}>: {m}")))).transpose()
         };
         let (lower, upper) = (value("lower")?, value("upper")?);
+        // The URDF spec's defaults are lower = upper = 0: a joint that cannot move. Rather
+        // than lock it or drop the limits silently, nmm asks for the range.
         if j.kind != "continuous" {
             match (lower, upper) {
                 (Some(lo), Some(hi)) if lo < hi => range = Some((lo, hi)),
                 (Some(lo), Some(hi)) if lo > hi => {
                     return Err(err(limit, format!("<limit>: lower {lo} is above upper {hi}")));
                 }
-                _ => {}
+                (Some(lo), Some(_)) => {
+                    return Err(err(
+                        limit,
+                        format!("<limit>: lower and upper are both {lo}: the joint could not move"),
+                    ));
+                }
+                (lo, hi) => {
+                    let missing = if lo.is_none() && hi.is_none() {
+                        "lower and upper"
+                    } else if lo.is_none() {
+                        "lower"
+                    } else {
+                        "upper"
+                    };
+                    return Err(err(
+                        limit,
+                        format!(
+                            "<limit>: no {missing} (the URDF default 0 would leave the {} joint no range): give both",
+                            j.kind
+                        ),
+                    ));
+                }
             }
         }
         velocity = value("velocity")?.filter(|&v| v > 0.0);
     }
     Ok(ChainJoint { name: j.name.to_string(), motion, xyz, rpy, axis, range, velocity })
 }
+
+/// Smallest largest component of a joint axis: below it the direction is refused.
+pub const MIN_AXIS: f64 = 1e-9;
 
 fn number(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {

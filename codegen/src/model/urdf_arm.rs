@@ -131,6 +131,15 @@ impl Loader<'_> {
         let mut variables = self.arm.iter().map(|v| v.node);
         for joint in &joints {
             pending = pending.then(&Rigid::origin(joint.xyz, joint.rpy));
+            if !pending.finite() {
+                return Err(c.error_at(
+                    "urdf",
+                    format!(
+                        "URDF joint `{}`: its <origin> with the fixed ones before it is not finite (an offset near 1e308 overflows)",
+                        joint.name
+                    ),
+                ));
+            }
             if joint.motion == Motion::Fixed {
                 continue;
             }
@@ -199,6 +208,10 @@ impl Rigid {
         Rigid { rotation: product(&product(&rz, &ry), &rx), translation: xyz }
     }
 
+    fn finite(&self) -> bool {
+        self.rotation.iter().flatten().chain(&self.translation).all(|v| v.is_finite())
+    }
+
     /// This transform followed by `inner` (given in this one's frame): this ∘ inner.
     fn then(&self, inner: &Rigid) -> Rigid {
         let r = &self.rotation;
@@ -227,9 +240,8 @@ fn product(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
 
 /// cos and sin, exactly 0 and ±1 at multiples of π/2 (as [`super::arm::cos_sin`]).
 fn cos_sin(angle: f64) -> (f64, f64) {
-    let quarter = angle / std::f64::consts::FRAC_PI_2;
-    if (quarter - quarter.round()).abs() < 1e-12 {
-        return match (quarter.round() as i64).rem_euclid(4) {
+    if let Some(k) = super::arm::quarter_turns(angle) {
+        return match k.rem_euclid(4) {
             0 => (1.0, 0.0),
             1 => (0.0, 1.0),
             2 => (-1.0, 0.0),
