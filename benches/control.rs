@@ -50,7 +50,7 @@ fn law8_step(b: Bencher) {
 #[divan::bench(sample_size = 3200)]
 fn law8_line_search_step(b: Bencher) {
     let (model, qs, d) = (Model::<f64>::default(), configurations(), desired());
-    let step = StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 4, dt: 1e-3 };
+    let step = StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 4, horizon: 1e-3, sufficient: 0.5 };
     let law = Gradient { gain: Vector2::repeat(0.5), step, regularization: REG, measure: Default::default() };
     let mut i = 0;
     b.bench_local(|| {

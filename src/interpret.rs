@@ -213,13 +213,21 @@ impl Model for Interpreted {
         Ok(Sketch::from_flat(&flat, s.body.is_some(), s.wheels.len(), s.links.len()))
     }
 
-    fn simulate(&self, s: &Scenario, scalar: Scalar, sink: &mut dyn Sink) -> Result<(), String> {
+    fn can_simulate(&self, scalar: Scalar) -> Result<(), String> {
         if scalar == Scalar::F32 {
             return Err(format!(
                 "{}: f32 runs need the generated code (the interpreter evaluates in f64); add the model to a crate's models and rebuild",
                 self.name()
             ));
         }
+        if !simulable(self.dims) {
+            return Err(cannot_simulate(self));
+        }
+        Ok(())
+    }
+
+    fn simulate(&self, s: &Scenario, scalar: Scalar, sink: &mut dyn Sink) -> Result<(), String> {
+        self.can_simulate(scalar)?;
         simulate_dispatch(self, s, sink)
     }
 }
@@ -351,12 +359,32 @@ fn simulate_dispatch(m: &Interpreted, s: &Scenario, sink: &mut dyn Sink) -> Resu
         }};
     }
     include!(concat!(env!("OUT_DIR"), "/nmm_interpreter_dims.rs"));
-    Err(format!(
+    Err(cannot_simulate(m))
+}
+
+/// Whether the dimensions are among those the interpreter's simulation is instantiated for.
+fn simulable(d: Dims) -> bool {
+    macro_rules! collect {
+        ($(($nm:literal $nphi:literal $mp:literal $nt:literal))*) => {{
+            $(
+                if d.np == 3 && (d.nm, d.nphi, d.mp, d.nt) == ($nm, $nphi, $mp, $nt) {
+                    return true;
+                }
+            )*
+        }};
+    }
+    include!(concat!(env!("OUT_DIR"), "/nmm_interpreter_dims.rs"));
+    false
+}
+
+fn cannot_simulate(m: &Interpreted) -> String {
+    let d = m.dims;
+    format!(
         "{}: the interpreter cannot simulate these dimensions (μ_m = {}, μ_φ = {}, μ_p = {}, σ_t = {}; it can: every built-in model's and arms of 1–4 joints on every base kind with σ_t = 2 or 3); add the model to a crate's models to run it as generated code",
         m.name(),
         d.nm,
         d.nphi,
         d.mp,
         d.nt
-    ))
+    )
 }

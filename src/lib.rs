@@ -44,6 +44,8 @@ pub mod check;
 pub mod interpret;
 pub mod models;
 #[cfg(feature = "std")]
+pub mod output;
+#[cfg(feature = "std")]
 pub mod plot;
 #[cfg(feature = "std")]
 pub mod registry;
@@ -55,3 +57,5 @@ pub mod scenario;
 pub mod sim;
 #[cfg(feature = "std")]
 pub mod summary;
+#[cfg(feature = "std")]
+pub mod thin;

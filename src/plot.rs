@@ -591,6 +591,11 @@ fn side(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), St
 /// for a spatial arm.
 pub fn figures(dir: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
     register_font()?;
+    // The plotting library opens the files itself: whatever is there (a link to elsewhere
+    // included) is removed first, so that it writes new files in `dir`.
+    for name in ["errors.png", "inputs.png", "motion.png", "side.png"] {
+        crate::output::clear(&dir.join(name))?;
+    }
     // The plotting library asserts on what it cannot draw; such a run still has its log and
     // summary, so a figure that cannot be drawn is an error message, not an abort.
     let draw = || -> Result<(), String> {

@@ -74,6 +74,12 @@ pub trait Model {
     fn eval(&self, p: &Point, scalar: Scalar) -> Result<Objects, String>;
     /// Drawing geometry at q, in f64.
     fn sketch(&self, q: &[f64]) -> Result<Sketch, String>;
+    /// Whether [`Model::simulate`] can run this model in `scalar` (generated code runs any
+    /// scenario; the interpreter has limits), so that a run is refused before it starts.
+    fn can_simulate(&self, scalar: Scalar) -> Result<(), String> {
+        let _ = scalar;
+        Ok(())
+    }
     /// Runs a scenario (validated for this model), every logged row to `sink`.
     fn simulate(
         &self,
@@ -170,6 +176,9 @@ pub struct Entry {
     pub file: &'static str,
     /// The generated source of the module, where the registry includes it.
     pub generated: Option<&'static str>,
+    /// The operation counts of its functions as `nmm ops` prints them, where the registry
+    /// includes them.
+    pub ops: Option<&'static str>,
     /// Dimensions in the paper's notation.
     pub dims: Dims,
     /// Names of q in order.
@@ -291,11 +300,15 @@ pub fn flat<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, 
 }
 
 /// The [`Entry`] of the generated module `$m` (a module name in scope), read from `$file`,
-/// with its source `$generated` (`Option<&'static str>`). The builder's registry file calls
-/// it once per model; it can be used in a `static`.
+/// with its source `$generated` (`Option<&'static str>`) and, optionally, its operation
+/// counts as `nmm ops` prints them (`Option<&'static str>`). The builder's registry file
+/// calls it once per model; it can be used in a `static`.
 #[macro_export]
 macro_rules! registry_entry {
-    ($m:ident, $file:expr, $generated:expr) => {{
+    ($m:ident, $file:expr, $generated:expr) => {
+        $crate::registry_entry!($m, $file, $generated, None)
+    };
+    ($m:ident, $file:expr, $generated:expr, $ops:expr) => {{
         fn eval<T: $crate::runtime::nalgebra::RealField + Copy>(
             p: &$crate::registry::Point,
         ) -> Result<$crate::registry::Objects, String> {
@@ -367,6 +380,7 @@ macro_rules! registry_entry {
             name: $m::NAME,
             file: $file,
             generated: $generated,
+            ops: $ops,
             dims: $crate::registry::Dims { nq: $m::NQ, nm: $m::NM, np: $m::NP, nphi: $m::NPHI, mp: $m::MP, nt: $m::NT },
             configuration: &$m::CONFIGURATION,
             inputs: &$m::INPUTS,

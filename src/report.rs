@@ -149,6 +149,7 @@ fn groups(log: &Log, entry: &dyn Model) -> Vec<(String, String, Vec<String>)> {
     add("manipulability", &["H", "sigma_min"], &["", ""], &same);
     add("√det AAᵀ (law (10))", &["sqrt_det_aat"], &[""], &same);
     add("task scale s (limits)", &["scale"], &[""], &same);
+    add("step size α (law (8))", &["alpha"], &[""], &same);
     for g in &mut out {
         g.2.retain(|c| log.columns.iter().any(|l| l == c));
     }
@@ -222,10 +223,26 @@ pub fn page(log: &Log, entry: &dyn Model, run: &Run) -> Result<String, String> {
 
     frames(&mut data, log, entry, &t)?;
     let _ = write!(data, ",\"summary\":{}}}", run.summary);
-    // The data sits in a script element: a `</` in a name must not end it.
-    let data = data.replace("</", "<\\/");
-    let title = html_escape(run.title);
-    Ok(TEMPLATE.replace("__TITLE__", &title).replace("__DATA__", &data))
+    // The data sits in a script element: no `<` may open a tag or end it there. Every `<` is
+    // inside a JSON string, where `\u003c` is the same character.
+    let data = data.replace('<', "\\u003c");
+    Ok(fill(TEMPLATE, &html_escape(run.title), &data))
+}
+
+/// The template with its placeholders replaced in one pass over the template, so that text
+/// from the data (a scenario named `__DATA__`) is never taken for a placeholder.
+fn fill(template: &str, title: &str, data: &str) -> String {
+    let mut out = String::with_capacity(template.len() + data.len());
+    let mut rest = template;
+    loop {
+        let next = ["__TITLE__", "__DATA__"].iter().filter_map(|p| rest.find(p).map(|i| (i, *p))).min();
+        let Some((i, placeholder)) = next else { break };
+        out.push_str(&rest[..i]);
+        out.push_str(if placeholder == "__TITLE__" { title } else { data });
+        rest = &rest[i + placeholder.len()..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// The animation's frames and the views' bounds and paths.
@@ -330,14 +347,27 @@ fn bounds(points: &[(f64, f64)]) -> [f64; 4] {
     [b[0] - pad, b[1] + pad, b[2] - pad, b[3] + pad]
 }
 
+/// `s` with every byte but unreserved URL characters (letters, digits, `-`, `.`, `_`, `~`)
+/// written as `%XX`.
+fn percent_encode(s: &str) -> String {
+    s.bytes()
+        .map(|b| {
+            if b.is_ascii_alphanumeric() || b"-._~".contains(&b) {
+                (b as char).to_string()
+            } else {
+                format!("%{b:02X}")
+            }
+        })
+        .collect()
+}
+
 fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
 /// Writes `report.html` of a run into `dir`.
 pub fn write(dir: &Path, log: &Log, entry: &dyn Model, run: &Run) -> Result<(), String> {
-    let path = dir.join("report.html");
-    std::fs::write(&path, page(log, entry, run)?).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    crate::output::write(&dir.join("report.html"), page(log, entry, run)?.as_bytes())
 }
 
 /// Writes `index.html` into `dir`: one row per run folder (name, its summary, links to its
@@ -351,11 +381,24 @@ pub fn index(dir: &Path, runs: &[(String, serde_json::Value)]) -> Result<(), Str
     };
     for (name, s) in runs {
         let n = html_escape(name);
+        // Links are relative paths (`./…`, so no folder name reads as a scheme such as
+        // `javascript:`), percent-encoded, and only to files that are there.
+        let link =
+            |file: &str| dir.join(name).join(file).is_file().then(|| format!("./{}/{file}", percent_encode(name)));
+        let (report, motion, errors) = (link("report.html"), link("motion.png"), link("errors.png"));
+        let named = report.as_ref().map_or(n.clone(), |r| format!("<a href=\"{r}\">{n}</a>"));
+        let picture = |src: &Option<String>, width: u32, alt: &str| {
+            src.as_ref().map_or(String::new(), |src| format!("<img src=\"{src}\" width=\"{width}\" alt=\"{alt}\">"))
+        };
+        let (motion, errors) = (picture(&motion, 240, "motion"), picture(&errors, 420, "errors"));
+        let motion = match &report {
+            Some(r) if !motion.is_empty() => format!("<a href=\"{r}\">{motion}</a>"),
+            _ => motion,
+        };
         let _ = writeln!(
             rows,
-            "<tr><td><a href=\"{n}/report.html\">{n}</a></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
-             <td><a href=\"{n}/report.html\"><img src=\"{n}/motion.png\" width=\"240\" alt=\"motion\"></a></td>\
-             <td><img src=\"{n}/errors.png\" width=\"420\" alt=\"errors\"></td></tr>",
+            "<tr><td>{named}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+             <td>{motion}</td><td>{errors}</td></tr>",
             cell(s, "model"),
             cell(s, "law"),
             cell(s, "rms_error"),
@@ -368,36 +411,43 @@ pub fn index(dir: &Path, runs: &[(String, serde_json::Value)]) -> Result<(), Str
     let html = format!(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>nmm runs</title>\n<style>body {{ font: 14px system-ui, sans-serif; margin: 16px; }} td, th {{ border: 1px solid #ccc; padding: 4px 8px; }} table {{ border-collapse: collapse; }}</style></head>\n<body><h1>nmm runs</h1>\n<table><tr><th>run</th><th>model</th><th>law</th><th>rms e</th><th>final e</th><th>min H</th><th>lost at</th><th>failed</th><th>motion</th><th>errors</th></tr>\n{rows}</table></body></html>\n"
     );
-    let path = dir.join("index.html");
-    std::fs::write(&path, html).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    crate::output::write(&dir.join("index.html"), html.as_bytes())
 }
 
-/// Reads a `log.csv` written by `nmm run`.
+/// The rows of a `log.csv` written by `nmm run` that its report is drawn from: thinned as the
+/// run thinned them ([`crate::thin::Thinned`]), read line by line, so memory stays bounded
+/// whatever the length of the log (one pass counts the rows, one keeps them).
 pub fn read_log(path: &Path) -> Result<Log, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut lines = text.lines();
-    let columns: Vec<String> =
-        lines.next().ok_or_else(|| format!("{}: empty", path.display()))?.split(',').map(str::to_string).collect();
-    let mut rows = Vec::new();
-    for (i, line) in lines.enumerate() {
-        let row: Vec<f64> = line
-            .split(',')
-            .map(|x| {
-                x.trim()
-                    .parse::<f64>()
-                    .map_err(|_| format!("{}: line {}: `{x}` is not a number", path.display(), i + 2))
-            })
-            .collect::<Result<_, _>>()?;
-        if row.len() != columns.len() {
-            return Err(format!(
-                "{}: line {}: {} values for {} columns",
-                path.display(),
-                i + 2,
-                row.len(),
-                columns.len()
-            ));
+    use std::io::BufRead;
+    let shown = path.display();
+    let open = || {
+        let meta = std::fs::metadata(path).map_err(|e| format!("{shown}: {e}"))?;
+        if !meta.is_file() {
+            return Err(format!("{shown}: not a regular file"));
         }
-        rows.push(row);
+        std::fs::File::open(path).map(std::io::BufReader::new).map_err(|e| format!("{shown}: {e}"))
+    };
+    let mut rows = 0usize;
+    let mut lines = open()?.lines();
+    let header = lines.next().ok_or_else(|| format!("{shown}: empty"))?.map_err(|e| format!("{shown}: {e}"))?;
+    for line in lines {
+        line.map_err(|e| format!("{shown}: {e}"))?;
+        rows += 1;
     }
-    Ok(Log { columns, rows })
+    let columns: Vec<String> = header.split(',').map(str::to_string).collect();
+    let mut thinned = crate::thin::Thinned::new(rows);
+    crate::sim::Sink::columns(&mut thinned, &columns)?;
+    let mut row = Vec::with_capacity(columns.len());
+    for (i, line) in open()?.lines().skip(1).enumerate() {
+        let line = line.map_err(|e| format!("{shown}: {e}"))?;
+        row.clear();
+        for x in line.split(',') {
+            row.push(x.trim().parse::<f64>().map_err(|_| format!("{shown}: line {}: `{x}` is not a number", i + 2))?);
+        }
+        if row.len() != columns.len() {
+            return Err(format!("{shown}: line {}: {} values for {} columns", i + 2, row.len(), columns.len()));
+        }
+        crate::sim::Sink::row(&mut thinned, &row)?;
+    }
+    Ok(thinned.finish())
 }

@@ -6,6 +6,20 @@ use nmm_codegen::Result;
 
 use crate::registry::{find, Dims};
 
+/// Law (8)'s line search (see `nmm_runtime::StepSize::LineSearch`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LineSearchSpec {
+    /// Factor α shrinks by at each try, in (0, 1).
+    pub shrink: f64,
+    /// How many α are tried, 1 to 32.
+    pub tries: u8,
+    /// The horizon H is predicted over, s. Required: over one control period H is all but
+    /// linear in α and the search would always keep the largest.
+    pub horizon: f64,
+    /// Armijo's constant, in (0, 1); 0.5 if not given.
+    pub sufficient: f64,
+}
+
 /// A control law and its gains (diagonals of the gain matrices).
 #[derive(Clone, Debug, PartialEq)]
 pub enum LawSpec {
@@ -20,8 +34,8 @@ pub enum LawSpec {
         gain: Vec<f64>,
         /// Step size α (the largest one with a line search).
         alpha: f64,
-        /// Shrink factor and tries of a line search.
-        line_search: Option<(f64, u8)>,
+        /// The line search, if α is chosen each step.
+        line_search: Option<LineSearchSpec>,
         /// Whether the null-space term ascends the bounded manipulability H̃ instead of H.
         bounded: bool,
     },
@@ -248,6 +262,16 @@ fn positive(c: Cursor<'_>) -> Result<f64> {
     }
 }
 
+/// A number strictly between 0 and 1.
+fn fraction(c: Cursor<'_>, what: &str) -> Result<f64> {
+    let v = c.number()?;
+    if v > 0.0 && v < 1.0 {
+        Ok(v)
+    } else {
+        Err(c.error(format!("{what} must be between 0 and 1 (exclusive), found {v}")))
+    }
+}
+
 fn nonnegative(c: Cursor<'_>) -> Result<f64> {
     let v = c.number()?;
     if v >= 0.0 {
@@ -302,8 +326,10 @@ fn law(c: Cursor<'_>, d: Dims) -> Result<LawSpec> {
         "gradient" => {
             c.only(&["kind", "gain", "alpha", "line_search", "measure"])?;
             let line_search = c.optional("line_search", |l| {
-                l.only(&["shrink", "tries"])?;
-                let shrink = l.field("shrink", positive)?;
+                l.only(&["shrink", "tries", "horizon", "sufficient"])?;
+                let shrink = l.field("shrink", |v| fraction(v, "shrink"))?;
+                let horizon = l.field("horizon", positive)?;
+                let sufficient = l.optional("sufficient", |v| fraction(v, "sufficient"))?.unwrap_or(0.5);
                 let tries = l.field("tries", |t| {
                     let n = t.number()?;
                     if (1.0..=32.0).contains(&n) && n.fract() == 0.0 {
@@ -312,7 +338,7 @@ fn law(c: Cursor<'_>, d: Dims) -> Result<LawSpec> {
                         Err(t.error("must be a whole number from 1 to 32"))
                     }
                 })?;
-                Ok((shrink, tries))
+                Ok(LineSearchSpec { shrink, tries, horizon, sufficient })
             })?;
             let bounded = c
                 .optional("measure", |m| match m.str()? {

@@ -97,9 +97,13 @@ where
         LawSpec::Gradient { gain, alpha, line_search, bounded } => {
             let step = match line_search {
                 None => StepSize::Constant(convert(*alpha)),
-                Some((shrink, tries)) => {
-                    StepSize::LineSearch { max: convert(*alpha), shrink: convert(*shrink), tries: *tries, dt }
-                }
+                Some(l) => StepSize::LineSearch {
+                    max: convert(*alpha),
+                    shrink: convert(l.shrink),
+                    tries: l.tries,
+                    horizon: convert(l.horizon),
+                    sufficient: convert(l.sufficient),
+                },
             };
             let measure = if *bounded { Measure::Bounded } else { Measure::Manipulability };
             Law::Gradient(Gradient { gain: vector(gain), step, regularization, measure })
@@ -145,6 +149,10 @@ where
     if dynamic {
         columns.push("sqrt_det_aat".into());
     }
+    let gradient = matches!(robot.law, Law::Gradient(_));
+    if gradient {
+        columns.push("alpha".into());
+    }
     sink.columns(&columns)?;
     let mut row = Vec::with_capacity(columns.len());
 
@@ -172,6 +180,9 @@ where
         row.push(if failed { f64::NAN } else { f64_of(cmd.saturation.scale) });
         if dynamic {
             row.push(if failed { f64::NAN } else { f64_of(cmd.inversion.sqrt_det()) });
+        }
+        if gradient {
+            row.push(if failed { f64::NAN } else { f64_of(cmd.step_size) });
         }
         sink.row(&row)?;
         if k == steps {

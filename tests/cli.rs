@@ -335,3 +335,61 @@ fn a_long_run_streams_its_log_in_bounded_memory() {
     assert!(csv.lines().last().unwrap().starts_with("1000,"), "the last row is kept");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_scenario_the_interpreter_cannot_run_is_refused_before_any_run_starts() {
+    // A five-joint planar arm: the interpreter's simulation is instantiated for 1–4 joints.
+    let dir = std::env::temp_dir().join(format!("nmm_refuse_first_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut model: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string("models/car_2r.json").unwrap()).unwrap();
+    model["name"] = "five".into();
+    model["arm"]["joints"] = (1..=5).map(|i| serde_json::json!({ "name": format!("q{i}"), "length": 0.3 })).collect();
+    model.as_object_mut().unwrap().remove("limits");
+    std::fs::write(dir.join("five.json"), model.to_string()).unwrap();
+    let scenario = serde_json::json!({
+        "model": "five.json",
+        "law": { "kind": "dynamic", "kp": 1.0, "kd": 2.0, "dm": 1.0, "dp": 1.0 },
+        "filter": { "kind": "filtering", "epsilon": 0.2, "lambda_max": 0.2 },
+        "trajectory": { "kind": "fixed", "point": [1.0, 0.5] },
+        "duration": 1.0,
+        "step": 0.001
+    });
+    std::fs::write(dir.join("five_law10.json"), scenario.to_string()).unwrap();
+    let out = dir.join("out");
+    let o = nmm(
+        &[
+            "run",
+            "scenarios/paper_law8.json",
+            dir.join("five_law10.json").to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "",
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert!(err.contains("five_law10: five: the interpreter cannot simulate") && err.lines().count() == 1, "{err}");
+    assert!(!out.exists(), "a run was written before the refusal");
+}
+
+#[test]
+fn the_built_in_models_and_the_case_study_work_from_any_folder() {
+    // As after `cargo install`: the working folder holds none of the repository's files.
+    let dir = std::env::temp_dir().join(format!("nmm_elsewhere_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_nmm")).args(args).current_dir(&dir).output().unwrap();
+    let ops = run(&["ops", "car_2r"]);
+    assert!(ops.status.success(), "{}", text(&ops.stderr));
+    let here = nmm(&["ops", "car_2r"], "");
+    assert_eq!(text(&ops.stdout), text(&here.stdout), "the built listing differs from one made from the file");
+    assert!(text(&ops.stdout).contains("acceleration_terms"));
+    let bare = run(&[]);
+    assert!(bare.status.success(), "{}", text(&bare.stderr));
+    for name in ["paper_law5", "paper_law8", "paper_law8_alpha025", "paper_law10"] {
+        assert!(dir.join("out").join(name).join("report.html").is_file(), "{name} not run");
+    }
+    assert!(dir.join("out/index.html").is_file());
+}

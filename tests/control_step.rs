@@ -61,7 +61,7 @@ fn a_step_of_each_law_allocates_nothing() {
     };
     let law8ls = Gradient {
         gain: Vector2::repeat(0.5),
-        step: StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 4, dt: 1e-3 },
+        step: StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 4, horizon: 1e-3, sufficient: 0.5 },
         regularization: REG,
         measure: Default::default(),
     };
@@ -205,7 +205,7 @@ where
     };
     let law8ls = Gradient {
         gain: SVector::<f64, NT>::repeat(0.5),
-        step: StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 4, dt: 1e-3 },
+        step: StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 4, horizon: 1e-3, sufficient: 0.5 },
         regularization: nmm::runtime::Regularization::Damped { lambda: 0.05 },
         measure: Default::default(),
     };

@@ -49,7 +49,7 @@ const NAMES: &[&str] = &[
     "name",
     "x1",
     "e",
-    "t",
+    // (`t` is the log's time column: the loader refuses it as a variable's name.)
     "c",
     "zero_x",
     "data",

@@ -1,4 +1,5 @@
-//! The paper's Sect. V-A observations, pinned on our runs of its four scenarios, in f64 and
+//! The paper's Sect. V-A observations, pinned on our runs of its four scenarios (and of law (8)
+//! with the line search the paper asks for), in f64 and
 //! in f32. Tolerances are explained where they are set.
 
 use nmm::registry::find;
@@ -71,6 +72,27 @@ fn law8_alpha025(f32: bool) {
     assert!(s.max_input.iter().all(|(_, v)| *v < 2.0), "{:?}", s.max_input);
 }
 
+fn law8_line_search(f32: bool) {
+    // The paper leaves α "to be determined via line search techniques". From α = 0.25, where
+    // the robot nears the singularity at 14 s and filtering engages (above), a line search
+    // over α ∈ {1, 0.5, 0.25} keeps H above where filtering engages (σ_min ≥ ε = 0.2 all
+    // along) without degrading the tracking.
+    let (log, s) = run("scenarios/paper_law8_line_search.json", f32);
+    let (_, constant) = run("scenarios/paper_law8_alpha025.json", f32);
+    assert_eq!(s.first_filtered, None, "filtering engaged at {:?}", s.first_filtered);
+    assert!(s.min_h > 1.0 && s.min_h > 4.0 * constant.min_h, "min H {} against {}", s.min_h, constant.min_h);
+    assert!(s.rms_error <= constant.rms_error + 1e-4, "rms e {} against {}", s.rms_error, constant.rms_error);
+    assert!(s.final_error < 1e-3);
+    assert!(s.max_input.iter().all(|(_, v)| *v < 2.0), "{:?}", s.max_input);
+    // α is chosen, not constant: each of the three values is taken at some steps.
+    let alpha = log.column("alpha").unwrap();
+    for a in [1.0, 0.5, 0.25] {
+        let n = alpha.iter().filter(|&&x| x == a).count();
+        assert!(n >= 10, "α = {a} at only {n} steps");
+    }
+    assert!(alpha.iter().all(|x| [1.0, 0.5, 0.25].contains(x)), "an α outside the bracket");
+}
+
 fn law10(f32: bool) {
     let (log, s) = run("scenarios/paper_law10.json", f32);
     // sqrt(det A Aᵀ) stays away from zero while the base moves (|v| > 0.05): above 0.5.
@@ -102,6 +124,11 @@ fn law8_with_alpha_025_nears_a_singularity_at_14s_and_filtering_bounds_it() {
 }
 
 #[test]
+fn law8_line_search_chooses_alpha_and_keeps_away_from_the_singularity_of_alpha_025() {
+    law8_line_search(false);
+}
+
+#[test]
 fn law10_keeps_a_regular_and_brings_velocities_to_zero() {
     law10(false);
 }
@@ -111,5 +138,6 @@ fn the_same_four_runs_in_f32_reach_the_same_conclusions() {
     law5(true);
     law8_alpha1(true);
     law8_alpha025(true);
+    law8_line_search(true);
     law10(true);
 }

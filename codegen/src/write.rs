@@ -261,8 +261,9 @@ fn registry_file(models: &[(Generated, String)], nmm: &str, paths: &str) -> Stri
     s.push_str(&format!("pub static REGISTRY: &[{nmm}::registry::Entry] = &[\n"));
     for (g, file) in models {
         s.push_str(&format!(
-            "    {{\n        use {paths}::{name} as model;\n        {nmm}::registry_entry!(model, {file:?}, Some(include_str!(\"{MODULE_DIR}/{name}.rs\")))\n    }},\n",
-            name = g.name
+            "    {{\n        use {paths}::{name} as model;\n        {nmm}::registry_entry!(model, {file:?}, Some(include_str!(\"{MODULE_DIR}/{name}.rs\")), Some({ops:?}))\n    }},\n",
+            name = g.name,
+            ops = crate::emit::ops::listing(&g.ops),
         ));
     }
     s.push_str("];\n");

@@ -39,6 +39,9 @@ pub struct Command<T: RealField + Copy, const NT: usize, const NM: usize, const 
     /// What the limits did (`step_limited`): the task scale and the inputs held at a bound.
     /// The paper's laws (`step`) report scale 1 and nothing held.
     pub saturation: Saturation<T>,
+    /// α, the step size of law (8)'s null-space term (chosen by the line search if it has
+    /// one); 0 for laws (5) and (10).
+    pub step_size: T,
 }
 
 impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize>
@@ -54,6 +57,7 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, con
             error: SVector::zeros(),
             inversion: InversionReport::none(),
             saturation: Saturation::none(),
+            step_size: T::zero(),
         }
     }
 
@@ -178,6 +182,7 @@ impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
             error: tv.error,
             inversion: tv.inverse.report,
             saturation: Saturation::none(),
+            step_size: T::zero(),
         };
         cmd.checked()
     }
@@ -217,6 +222,7 @@ impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
             error,
             inversion: s.inversion,
             saturation: s.saturation,
+            step_size: T::zero(),
         };
         cmd.checked()
     }
@@ -227,9 +233,15 @@ impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
 pub enum StepSize<T> {
     /// A constant α (the paper's runs use α = 1 and α = 0.25).
     Constant(T),
-    /// Backtracking line search (the paper's \[16\]): starting from `max`, α is shrunk by
-    /// `shrink` up to `tries` times, keeping the α whose predicted configuration after one
-    /// control period `dt` has the largest H.
+    /// Backtracking line search with an Armijo condition on the measure, as the paper asks
+    /// ("α to be determined via line search techniques"). With u(α) the command for α and
+    /// q(α) = q + τ q̇(u(α)) the configuration it reaches over the horizon τ: α = max,
+    /// max·shrink, max·shrink², … (`tries` values) until
+    /// H(q(α)) − H(q(0)) ≥ c τ w·(u(α) − u(0)) with w·(u(α) − u(0)) > 0, where w =
+    /// (∇_m H, G_pᵀ ∇_p H, ∇_φ H) is H's gradient in the inputs, so the right-hand side is
+    /// c times the increase H's first-order model predicts. If no α passes, the smallest is
+    /// taken. Each try costs one evaluation of the measure (the `h` function, or the bounded
+    /// one's gradient terms), plus one for u(0).
     LineSearch {
         /// The largest α tried.
         max: T,
@@ -237,8 +249,10 @@ pub enum StepSize<T> {
         shrink: T,
         /// How many α are tried.
         tries: u8,
-        /// The control period, s.
-        dt: T,
+        /// The horizon τ over which H is predicted, s (at least the control period).
+        horizon: T,
+        /// Armijo's constant c in (0, 1): the share of the predicted increase required.
+        sufficient: T,
     },
 }
 
@@ -300,22 +314,11 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
             error,
             inversion: inv.report,
             saturation: Saturation::none(),
+            step_size: alpha,
         };
         let cmd = match self.step {
             StepSize::Constant(alpha) => command(alpha),
-            StepSize::LineSearch { max, shrink, tries, dt } => {
-                let (mut alpha, mut best, mut best_h) = (max, max, -T::one());
-                for _ in 0..tries.max(1) {
-                    let c = command(alpha);
-                    let next = q + model.configuration_rate(q, &c.u_m, &c.u_p, &c.u_phi) * dt;
-                    let h = self.measure_at(model, &next);
-                    if h.is_finite() && h > best_h {
-                        (best, best_h) = (alpha, h);
-                    }
-                    alpha *= shrink;
-                }
-                command(best)
-            }
+            StepSize::LineSearch { .. } => self.line_search(model, q, &(w_m, w_p, w_phi), command),
         };
         if cmd.reported_finite() {
             Ok(cmd)
@@ -331,7 +334,9 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
     fn failure<const NQ: usize>(&self, q: &SVector<T, NQ>, desired: &Desired<T, NT>) -> ControlError {
         let alpha_ok = match self.step {
             StepSize::Constant(alpha) => alpha.is_finite(),
-            StepSize::LineSearch { max, shrink, dt, .. } => max.is_finite() & shrink.is_finite() & dt.is_finite(),
+            StepSize::LineSearch { max, shrink, horizon, sufficient, .. } => {
+                max.is_finite() & shrink.is_finite() & horizon.is_finite() & sufficient.is_finite()
+            }
         };
         let used = all_finite(q) & all_finite(&desired.t) & all_finite(&desired.t_dot) & all_finite(&self.gain);
         if used & alpha_ok {
@@ -353,6 +358,44 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
             Measure::Manipulability => model.gradient_terms(q),
             Measure::Bounded => model.bounded_gradient_terms(q),
         }
+    }
+
+    /// The command of [`StepSize::LineSearch`]'s rule; `command(α)` gives u(α), `w` is H's
+    /// gradient in the inputs. The command's `step_size` is the α chosen.
+    #[allow(clippy::type_complexity)]
+    fn line_search<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+        &self,
+        model: &M,
+        q: &SVector<T, NQ>,
+        w: &(SVector<T, NM>, SVector<T, MP>, SVector<T, NPHI>),
+        command: impl Fn(T) -> Command<T, NT, NM, MP, NPHI>,
+    ) -> Command<T, NT, NM, MP, NPHI>
+    where
+        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    {
+        let StepSize::LineSearch { max, shrink, tries, horizon, sufficient } = self.step else {
+            return command(T::zero());
+        };
+        let ahead = |c: &Command<T, NT, NM, MP, NPHI>| {
+            self.measure_at(model, &(q + model.configuration_rate(q, &c.u_m, &c.u_p, &c.u_phi) * horizon))
+        };
+        let still = command(T::zero());
+        let base = ahead(&still);
+        let mut alpha = max;
+        let mut last = still;
+        for _ in 0..tries.max(1) {
+            let c = command(alpha);
+            let predicted =
+                (w.0.dot(&(c.u_m - still.u_m)) + w.1.dot(&(c.u_p - still.u_p)) + w.2.dot(&(c.u_phi - still.u_phi)))
+                    * horizon;
+            let h = ahead(&c);
+            if predicted > T::zero() && h.is_finite() && h - base >= sufficient * predicted {
+                return c;
+            }
+            last = c;
+            alpha *= shrink;
+        }
+        last
     }
 
     fn measure_at<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
@@ -416,23 +459,12 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
                 error,
                 inversion: s.inversion,
                 saturation: s.saturation,
+                step_size: alpha,
             }
         };
         let cmd = match self.step {
             StepSize::Constant(alpha) => command(alpha),
-            StepSize::LineSearch { max, shrink, tries, dt } => {
-                let (mut alpha, mut best, mut best_h) = (max, command(max), -T::one());
-                for _ in 0..tries.max(1) {
-                    let c = command(alpha);
-                    let next = q + model.configuration_rate(q, &c.u_m, &c.u_p, &c.u_phi) * dt;
-                    let h = self.measure_at(model, &next);
-                    if h.is_finite() && h > best_h {
-                        (best, best_h) = (c, h);
-                    }
-                    alpha *= shrink;
-                }
-                best
-            }
+            StepSize::LineSearch { .. } => self.line_search(model, q, &(w.m, w.p, w.phi), command),
         };
         cmd.checked()
     }
@@ -535,6 +567,7 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
             error,
             inversion: inv.report,
             saturation: Saturation::none(),
+            step_size: T::zero(),
         };
         let (next_m, next_p) = (self.u_m + du_m * dt, self.u_p + du_p * dt);
         if !(cmd.reported_finite() & all_finite(&next_m) & all_finite(&next_p)) {
@@ -610,6 +643,7 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
             error,
             inversion: s.inversion,
             saturation: s.saturation,
+            step_size: T::zero(),
         };
         let (next_m, next_p) = (self.u_m + s.command.m * dt, self.u_p + s.command.p * dt);
         if !(cmd.finite() & all_finite(&next_m) & all_finite(&next_p)) {

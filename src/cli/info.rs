@@ -46,23 +46,14 @@ pub fn codegen(target: &Target) -> Result<(), String> {
     print(&generate(target)?.code)
 }
 
-/// Prints the operation count of every generated function.
+/// Prints the operation count of every generated function: for a registered model the
+/// listing its build made (so it works away from the source tree), for a file one made now.
 pub fn ops(target: &Target) -> Result<(), String> {
-    let g = generate(target)?;
-    let mut calls: Vec<&str> = g.ops.iter().flat_map(|(_, o)| o.calls.keys().copied()).collect();
-    calls.sort_unstable();
-    calls.dedup();
-    let mut out = format!("{:<20} {:>6} {:>5} {:>5} {:>5} {:>5}", "function", "total", "add", "mul", "div", "neg");
-    for c in &calls {
-        out.push_str(&format!(" {c:>8}"));
-    }
-    out.push('\n');
-    for (name, o) in &g.ops {
-        out.push_str(&format!("{name:<20} {:>6} {:>5} {:>5} {:>5} {:>5}", o.total(), o.add, o.mul, o.div, o.neg));
-        for c in &calls {
-            out.push_str(&format!(" {:>8}", o.calls.get(c).copied().unwrap_or(0)));
+    if let Target::Builtin(name) = target {
+        if let Some(listing) = builtin(name)?.ops {
+            return print(listing);
         }
-        out.push('\n');
     }
-    print(&out)
+    let g = generate(target)?;
+    print(&nmm_codegen::emit::ops::listing(&g.ops))
 }

@@ -13,9 +13,12 @@ fn is_run(dir: &Path) -> bool {
 /// Writes `report.html` of the run in `dir`; returns its name and summary for an index.
 fn report(dir: &Path, model_override: Option<&Path>) -> Result<(String, serde_json::Value), String> {
     let shown = dir.display();
-    let summary: serde_json::Value = match std::fs::read_to_string(dir.join("summary.json")) {
-        Ok(text) => serde_json::from_str(&text).map_err(|e| format!("{shown}/summary.json: {e}"))?,
-        Err(_) => serde_json::json!({}),
+    let summary_file = dir.join("summary.json");
+    let summary: serde_json::Value = if std::fs::symlink_metadata(&summary_file).is_ok() {
+        let text = nmm::output::read_summary(&summary_file)?;
+        serde_json::from_str(&text).map_err(|e| format!("{shown}/summary.json: {e}"))?
+    } else {
+        serde_json::json!({})
     };
     let source = match (model_override, summary.get("model").and_then(|m| m.as_str())) {
         (Some(m), _) => m.display().to_string(),

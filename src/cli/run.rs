@@ -1,6 +1,7 @@
 //! `nmm run SCENARIO... [--out DIR] [--f32] [--log-every N]`, and the default run of the
 //! paper's four scenarios. Rows stream to `log.csv` and the summary as they are made; the
-//! figures get at most [`PLOT_ROWS`] rows, so memory stays bounded whatever the duration.
+//! figures get at most `nmm::thin::PLOT_ROWS` rows, so memory stays bounded whatever the
+//! duration.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -8,8 +9,9 @@ use std::path::{Path, PathBuf};
 
 use nmm::registry::Scalar;
 use nmm::scenario::{is_model_file, parse_with, Scenario};
-use nmm::sim::{Log, Sink};
+use nmm::sim::Sink;
 use nmm::summary::{Summarizer, Summary};
+use nmm::thin::Thinned;
 
 use super::{model, print, Loaded, Outcome, RunOptions, Target};
 
@@ -21,8 +23,23 @@ pub const PAPER: [&str; 4] = [
     "scenarios/paper_law10.json",
 ];
 
-/// Largest number of rows the figures are drawn from (a 30 s run at 1 kHz fits whole).
-pub const PLOT_ROWS: usize = 40_000;
+/// The paper's runs as the binary was built with them: bare `nmm` runs them in any folder.
+const PAPER_TEXT: [&str; 4] = [
+    include_str!("../../scenarios/paper_law5.json"),
+    include_str!("../../scenarios/paper_law8.json"),
+    include_str!("../../scenarios/paper_law8_alpha025.json"),
+    include_str!("../../scenarios/paper_law10.json"),
+];
+
+/// A scenario's text: the file's, or for one of [`PAPER`] that is not there (the binary run
+/// away from the source tree) the text it was built with.
+fn scenario_text(file: &Path) -> Result<String, String> {
+    let built = PAPER.iter().position(|p| Path::new(p) == file).map(|i| PAPER_TEXT[i]);
+    match built {
+        Some(text) if std::fs::symlink_metadata(file).is_err() => Ok(text.to_string()),
+        _ => nmm_codegen::write::read_model(file).map_err(|e| e.to_string()),
+    }
+}
 
 /// Largest scenario file read.
 const MAX_SCENARIO_BYTES: u64 = 1 << 20;
@@ -38,7 +55,7 @@ pub struct ScenarioRun {
 /// Reads a scenario; a `model` that is a file path is resolved relative to the scenario file.
 fn load(file: &Path) -> Result<ScenarioRun, String> {
     let shown = file.display().to_string();
-    let text = nmm_codegen::write::read_model(file).map_err(|e| e.to_string())?;
+    let text = scenario_text(file)?;
     if text.len() as u64 > MAX_SCENARIO_BYTES {
         return Err(format!("{shown}: larger than {MAX_SCENARIO_BYTES} bytes"));
     }
@@ -84,7 +101,7 @@ struct Csv {
 
 impl Csv {
     fn create(path: PathBuf, every: u64) -> Result<Csv, String> {
-        let file = std::fs::File::create(&path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let file = nmm::output::create(&path)?;
         Ok(Csv {
             out: std::io::BufWriter::new(file),
             path,
@@ -134,16 +151,11 @@ impl Sink for Csv {
     }
 }
 
-/// Every row to the summary and the CSV, every `stride`-th row (and the last) to the figures.
+/// Every row to the summary and the CSV, and to the figures as [`Thinned`] keeps them.
 struct Tee<'a> {
     summary: &'a mut Summarizer,
     csv: Option<&'a mut Csv>,
-    plot: &'a mut Log,
-    stride: usize,
-    seen: usize,
-    /// The last row when the figures did not keep it (reused).
-    last: Vec<f64>,
-    pending: bool,
+    plot: &'a mut Thinned,
 }
 
 impl Sink for Tee<'_> {
@@ -159,16 +171,7 @@ impl Sink for Tee<'_> {
         if let Some(csv) = self.csv.as_deref_mut() {
             csv.row(row)?;
         }
-        let k = self.seen;
-        self.seen += 1;
-        self.pending = k.checked_rem(self.stride) != Some(0);
-        if self.pending {
-            self.last.clear();
-            self.last.extend_from_slice(row);
-            Ok(())
-        } else {
-            self.plot.row(row)
-        }
+        self.plot.row(row)
     }
 }
 
@@ -190,11 +193,14 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
     let runs: Vec<ScenarioRun> = files.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
     let out = options.out.clone().unwrap_or_else(|| PathBuf::from("out"));
     let scalar = if options.f32 { Scalar::F32 } else { Scalar::F64 };
+    // Every scenario is checked before the first runs: a run refused later would leave the
+    // earlier ones without their table and index.
     let mut names = std::collections::HashSet::new();
     for r in &runs {
         if !names.insert(r.scenario.name.clone()) {
             return Err(format!("two scenarios are named `{}`: each run needs its own folder", r.scenario.name));
         }
+        r.model.get().can_simulate(scalar).map_err(|e| format!("{}: {e}", r.scenario.name))?;
     }
     let mut table = String::new();
     let _ = writeln!(
@@ -227,22 +233,11 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
             Output::Everything => Some(Csv::create(dir.join("log.csv"), options.log_every)?),
             Output::Figures => None,
         };
-        let mut plot = Log::default();
         let steps = (s.duration / s.step).round() as usize + 1;
-        let mut tee = Tee {
-            summary: &mut summarizer,
-            csv: csv.as_mut(),
-            plot: &mut plot,
-            stride: steps.div_ceil(PLOT_ROWS).max(1),
-            seen: 0,
-            last: Vec::new(),
-            pending: false,
-        };
+        let mut thinned = Thinned::new(steps);
+        let mut tee = Tee { summary: &mut summarizer, csv: csv.as_mut(), plot: &mut thinned };
         m.simulate(s, scalar, &mut tee).map_err(|e| format!("{}: {e}", s.name))?;
-        if tee.pending {
-            let last = std::mem::take(&mut tee.last);
-            tee.plot.rows.push(last);
-        }
+        let plot = thinned.finish();
         if let Some(csv) = csv {
             csv.finish()?;
         }
@@ -258,7 +253,7 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
                 map.insert("law".into(), s.law.name().into());
             }
             let text = serde_json::to_string_pretty(&json).map_err(|err| err.to_string())?;
-            std::fs::write(dir.join("summary.json"), text).map_err(|err| format!("cannot write summary: {err}"))?;
+            nmm::output::write(&dir.join("summary.json"), text.as_bytes())?;
             nmm::report::write(&dir, &plot, m, &nmm::report::Run { title: &title, summary: &json })?;
             reports.push((s.name.clone(), json));
         }

@@ -41,3 +41,24 @@ impl fmt::Display for OpCount {
         Ok(())
     }
 }
+
+/// The operation counts of a module's functions as `nmm ops` prints them: one row per
+/// function (total, adds, muls, divs, negations, then each math function called).
+pub fn listing(ops: &[(&str, OpCount)]) -> String {
+    let mut calls: Vec<&str> = ops.iter().flat_map(|(_, o)| o.calls.keys().copied()).collect();
+    calls.sort_unstable();
+    calls.dedup();
+    let mut out = format!("{:<20} {:>6} {:>5} {:>5} {:>5} {:>5}", "function", "total", "add", "mul", "div", "neg");
+    for c in &calls {
+        out.push_str(&format!(" {c:>8}"));
+    }
+    out.push('\n');
+    for (name, o) in ops {
+        out.push_str(&format!("{name:<20} {:>6} {:>5} {:>5} {:>5} {:>5}", o.total(), o.add, o.mul, o.div, o.neg));
+        for c in &calls {
+            out.push_str(&format!(" {:>8}", o.calls.get(c).copied().unwrap_or(0)));
+        }
+        out.push('\n');
+    }
+    out
+}

@@ -178,8 +178,8 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
 pub const MAX_INPUTS: usize = 64;
 
 /// The columns every run's `log.csv` has besides the model's own: its summary reads them.
-pub const LOG_COLUMNS: [&str; 10] =
-    ["t", "e_norm", "H", "sigma_min", "filtered", "failed", "saturated", "clamped", "scale", "sqrt_det_aat"];
+pub const LOG_COLUMNS: [&str; 11] =
+    ["t", "e_norm", "H", "sigma_min", "filtered", "failed", "saturated", "clamped", "scale", "sqrt_det_aat", "alpha"];
 
 /// Refuses a model whose names would make two `log.csv` columns alike: each configuration
 /// variable, input and task coordinate is a column, and so are `<task>_d`, `e_<task>` and
