@@ -120,3 +120,68 @@ fn a_huge_mount_angle_is_applied_as_written_not_snapped_to_a_quarter_turn() {
         assert!((a - b).abs() < 1e-9, "{a} against {b}");
     }
 }
+
+/// Loads a model whose arm is `urdf` (its chain from `base` to `tip`) on a car-like base.
+fn load_urdf(tag: &str, urdf: &str, tip: &str, task: &str) -> Result<nmm_codegen::model::Robot, String> {
+    let dir = std::env::temp_dir().join(format!("nmm_urdf_{tag}_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("arm.urdf"), urdf).unwrap();
+    let model = serde_json::json!({
+        "name": "big",
+        "arm": { "kind": "urdf", "urdf": "arm.urdf", "root": "base", "tip": tip },
+        "base": { "kind": "car_like", "drive": "front", "wheelbase": 1 },
+        "task": { "kind": task }
+    });
+    let file = dir.join("big.json");
+    nmm_codegen::model::load(file.to_str().unwrap(), &model.to_string()).map_err(|e| e.to_string())
+}
+
+#[test]
+fn a_urdf_nested_100000_deep_is_refused_before_the_xml_parser_recurses() {
+    let depth = 100_000;
+    let urdf = format!(
+        "<robot name=\"r\"><link name=\"base\"/><link name=\"tip\"/>{}{}<joint name=\"j\" type=\"continuous\"><parent link=\"base\"/><child link=\"tip\"/></joint></robot>",
+        "<x a='>'>".repeat(depth),
+        "</x>".repeat(depth)
+    );
+    let err = load_urdf("deep", &urdf, "tip", "spatial_position").expect_err("accepted");
+    assert!(err.contains(":1: elements nested more than 256 deep"), "{err}");
+    // Quoted `>`, comments and self-closing tags are not nesting: 200 of each pass.
+    let fine = format!(
+        "<robot name=\"r\"><!-- <a><b> --><link name=\"base\"/><link name=\"tip\"/>{}{}<joint name=\"j\" type=\"continuous\"><parent link=\"base\"/><child link=\"tip\"/></joint></robot>",
+        "<x a='>'><y/>".repeat(200),
+        "</x>".repeat(200)
+    );
+    load_urdf("shallow", &fine, "tip", "spatial_position").unwrap();
+}
+
+#[test]
+fn a_urdf_with_150000_side_branches_is_read_in_linear_time() {
+    // The chain base → tip, and 150,000 links hanging off base on joints of their own.
+    let mut urdf = String::from("<robot name=\"r\"><link name=\"base\"/><link name=\"tip\"/>");
+    urdf.push_str("<joint name=\"j\" type=\"continuous\"><parent link=\"base\"/><child link=\"tip\"/></joint>");
+    for i in 0..150_000 {
+        urdf.push_str(&format!("<link name=\"l{i}\"/><joint name=\"s{i}\" type=\"fixed\"><parent link=\"base\"/><child link=\"l{i}\"/></joint>"));
+    }
+    urdf.push_str("</robot>");
+    let start = std::time::Instant::now();
+    let robot = load_urdf("wide", &urdf, "tip", "spatial_position").unwrap();
+    assert_eq!(robot.arm.len(), 1);
+    // Linear look-ups take well under a second here; the quadratic ones took 542 s.
+    assert!(start.elapsed().as_secs() < 60, "{:?}", start.elapsed());
+}
+
+#[test]
+fn a_200_joint_chain_is_refused_at_load_with_one_line() {
+    let mut urdf = String::from("<robot name=\"r\"><link name=\"l0\"/>");
+    for i in 1..=200 {
+        urdf.push_str(&format!(
+            "<link name=\"l{i}\"/><joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/><origin xyz=\"0 0 0.1\"/><axis xyz=\"0 1 1\"/><limit lower=\"-1\" upper=\"1\"/></joint>",
+            i - 1
+        ));
+    }
+    urdf.push_str("</robot>");
+    let urdf = urdf.replace("\"l0\"", "\"base\"");
+    let err = load_urdf("long", &urdf, "l200", "spatial_pose").expect_err("accepted");
+    assert!(err.contains("arm joints") && !err.contains('\n'), "{err}");
+}

@@ -114,6 +114,15 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
     };
 
     log_columns(&root, &l, &task)?;
+    if l.arm.len() > MAX_ARM_JOINTS {
+        return Err(root.error_at(
+            "arm",
+            format!(
+                "{} moving arm joints: at most {MAX_ARM_JOINTS} (generation grows as about n^2.4: a 30-joint spatial-pose chain takes 19 s and 735 MB, 45 joints 64 s and 1.6 GB)",
+                l.arm.len()
+            ),
+        ));
+    }
     let inputs = l.arm_inputs.len() + l.drive_inputs.len() + l.steer_inputs.len();
     if inputs > MAX_INPUTS {
         return Err(root.error_at(
@@ -172,6 +181,11 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         task_units,
     })
 }
+
+/// Most moving arm joints a model may have: beyond them generating the code takes minutes
+/// and gigabytes (measured with `nmm ops` on random spatial-pose URDF chains: 30 joints 19 s
+/// and 735 MB, 45 joints 64 s and 1.6 GB), more than any controller of this kind needs.
+pub const MAX_ARM_JOINTS: usize = 32;
 
 /// Most inputs (μ_m + μ_p + μ_φ) a model may have: the limited laws (SNS) track which inputs
 /// they hold at a bound in one 64-bit word.

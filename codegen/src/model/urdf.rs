@@ -5,13 +5,16 @@
 //! `<mimic>`. Visual, collision, inertial, transmission and gazebo elements are ignored. Every
 //! refusal names the URDF file and line, the element (`joint "panda_joint4"`) and the problem.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use super::json::closest;
 
 /// Largest URDF file read (the biggest of example-robot-data is about 1 MB).
 pub const MAX_URDF_BYTES: u64 = 16 << 20;
+/// Deepest nesting of elements read (a URDF nests three deep: robot, joint, origin); the XML
+/// parser recurses per level, so deeper files are refused before it runs.
+pub const MAX_URDF_DEPTH: usize = 256;
 
 /// How a joint of the chain moves its child.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -79,6 +82,9 @@ pub type Refusal = (&'static str, String);
 /// names the model field it concerns: `urdf` (the file), `root` or `tip`.
 pub fn chain(shown: &str, text: &str, root: &str, tip: &str) -> Result<Chain, Refusal> {
     let urdf = |m: String| ("urdf", m);
+    if let Some(line) = too_deep(text, MAX_URDF_DEPTH) {
+        return Err(urdf(format!("{shown}:{line}: elements nested more than {MAX_URDF_DEPTH} deep")));
+    }
     let doc = roxmltree::Document::parse(text).map_err(|e| urdf(format!("{shown}: not well-formed XML: {e}")))?;
     let at = |node: roxmltree::Node, what: &str, message: String| {
         let line = doc.text_pos_at(node.range().start).row;
@@ -93,50 +99,111 @@ pub fn chain(shown: &str, text: &str, root: &str, tip: &str) -> Result<Chain, Re
         )));
     }
 
+    // Sets and maps, not lists: a URDF with 150,000 links is read in linear time.
     let mut links: Vec<&str> = Vec::new();
+    let mut declared: HashSet<&str> = HashSet::new();
     for node in robot.children().filter(|n| n.has_tag_name("link")) {
         let name = node.attribute("name").ok_or_else(|| urdf(at(node, "<link>", "has no name".into())))?;
-        if links.contains(&name) {
+        if !declared.insert(name) {
             return Err(urdf(at(node, &format!("link \"{name}\""), "is declared twice".into())));
         }
         links.push(name);
     }
     let mut joints: Vec<Joint> = Vec::new();
+    let mut seen = Seen { names: HashSet::new(), parent_of: HashMap::new() };
     for node in robot.children().filter(|n| n.has_tag_name("joint")) {
-        joints.push(joint(node, &links, &joints, &at).map_err(urdf)?);
+        let j = joint(node, &declared, &seen, &at).map_err(urdf)?;
+        seen.names.insert(j.name);
+        seen.parent_of.insert(j.child, j.name);
+        joints.push(j);
     }
     chain_from(shown, links, joints, root, tip, &at)
+}
+
+/// The joints read so far: their names, and the joint each child link hangs from.
+struct Seen<'t> {
+    names: HashSet<&'t str>,
+    parent_of: HashMap<&'t str, &'t str>,
+}
+
+/// The line of the first element nested deeper than `limit`, if one is: a scan of the tags
+/// (comments, processing instructions, declarations and CDATA skipped, quoted attribute
+/// values read over) that needs no recursion.
+fn too_deep(text: &str, limit: usize) -> Option<usize> {
+    let b = text.as_bytes();
+    let (mut i, mut depth) = (0usize, 0usize);
+    let skip_past =
+        |from: usize, end: &[u8]| b[from..].windows(end.len()).position(|w| w == end).map(|p| from + p + end.len());
+    while i < b.len() {
+        if b[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        if b[i..].starts_with(b"<!--") {
+            i = skip_past(i + 4, b"-->").unwrap_or(b.len());
+        } else if b[i..].starts_with(b"<![CDATA[") {
+            i = skip_past(i + 9, b"]]>").unwrap_or(b.len());
+        } else if b[i..].starts_with(b"<?") || b[i..].starts_with(b"<!") {
+            i = skip_past(i + 2, b">").unwrap_or(b.len());
+        } else if b[i..].starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            i = skip_past(i + 2, b">").unwrap_or(b.len());
+        } else {
+            // An opening tag: to its `>`, over quoted values; `/>` closes it at once.
+            let start = i;
+            let mut quote = None;
+            i += 1;
+            while i < b.len() {
+                match (quote, b[i]) {
+                    (None, b'"' | b'\'') => quote = Some(b[i]),
+                    (Some(q), c) if c == q => quote = None,
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                i += 1;
+            }
+            let closed = i > 0 && i < b.len() && b[i - 1] == b'/';
+            if !closed {
+                depth += 1;
+                if depth > limit {
+                    return Some(1 + b[..start].iter().filter(|&&c| c == b'\n').count());
+                }
+            }
+            i += 1;
+        }
+    }
+    None
 }
 
 /// One top-level `<joint>`: its name, type and links, which must be declared, and each link
 /// the child of one joint at most.
 fn joint<'t>(
     node: roxmltree::Node<'t, 't>,
-    links: &[&str],
-    joints: &[Joint<'t>],
+    links: &HashSet<&str>,
+    seen: &Seen<'t>,
     at: &dyn Fn(roxmltree::Node, &str, String) -> String,
 ) -> Result<Joint<'t>, String> {
     {
         let name = node.attribute("name").ok_or_else(|| at(node, "<joint>", "has no name".into()))?;
         let what = format!("joint \"{name}\"");
-        if joints.iter().any(|j| j.name == name) {
+        if seen.names.contains(name) {
             return Err(at(node, &what, "is declared twice".into()));
         }
         let kind = node.attribute("type").ok_or_else(|| at(node, &what, "has no type".into()))?;
         let link_of = |tag: &str| -> Result<&str, String> {
             let element = child(node, tag).ok_or_else(|| at(node, &what, format!("has no <{tag}>")))?;
             let link = element.attribute("link").ok_or_else(|| at(element, &what, format!("<{tag}> has no link")))?;
-            if !links.contains(&link) {
+            if !links.contains(link) {
                 return Err(at(element, &what, format!("its {tag} link \"{link}\" is not declared")));
             }
             Ok(link)
         };
         let (parent, child) = (link_of("parent")?, link_of("child")?);
-        if let Some(other) = joints.iter().find(|j| j.child == child) {
+        if let Some(other) = seen.parent_of.get(child) {
             return Err(at(
                 node,
                 &what,
-                format!("link \"{child}\" is already the child of joint \"{}\" (a URDF is a tree)", other.name),
+                format!("link \"{child}\" is already the child of joint \"{other}\" (a URDF is a tree)"),
             ));
         }
         Ok(Joint { node, name, kind, parent, child })
@@ -169,6 +236,7 @@ fn chain_from(
     // Up from the tip through each link's parent joint until the root.
     let parent_joint: HashMap<&str, &Joint> = joints.iter().map(|j| (j.child, j)).collect();
     let mut path: Vec<&Joint> = Vec::new();
+    let mut on_path: HashSet<&str> = HashSet::new();
     let mut link = tip;
     while link != root {
         let Some(joint) = parent_joint.get(link) else {
@@ -176,7 +244,7 @@ fn chain_from(
                 "{shown}: the tip link \"{tip}\" is not below the root link \"{root}\" (going up from the tip ends at \"{link}\")"
             )));
         };
-        if path.iter().any(|j| j.name == joint.name) {
+        if !on_path.insert(joint.name) {
             return Err((
                 "urdf",
                 at(joint.node, &format!("joint \"{}\"", joint.name), "closes a cycle of links".into()),
