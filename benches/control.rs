@@ -50,7 +50,8 @@ fn law8_step(b: Bencher) {
 #[divan::bench(sample_size = 3200)]
 fn law8_line_search_step(b: Bencher) {
     let (model, qs, d) = (Model::<f64>::default(), configurations(), desired());
-    let step = StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 4, horizon: 1e-3, sufficient: 0.5 };
+    // As scenarios/paper_law8_line_search.json: α ∈ {1, 0.5, 0.25}, H predicted 0.5 s ahead.
+    let step = StepSize::LineSearch { max: 1.0, shrink: 0.5, tries: 3, horizon: 0.5, sufficient: 0.5 };
     let law = Gradient { gain: Vector2::repeat(0.5), step, regularization: REG, measure: Default::default() };
     let mut i = 0;
     b.bench_local(|| {

@@ -115,16 +115,22 @@ impl Summarizer {
 impl Sink for Summarizer {
     fn columns(&mut self, columns: &[String]) -> Result<(), String> {
         let find = |n: &str| columns.iter().position(|c| c == n).ok_or_else(|| format!("the log has no column `{n}`"));
+        // The run's own columns are the first (`t`) and the last ones: found there, so that
+        // no variable's column is read for them (the loader also refuses such names).
+        let own = |n: &str| columns.iter().rposition(|c| c == n).ok_or_else(|| format!("the log has no column `{n}`"));
+        if columns.first().map(String::as_str) != Some("t") {
+            return Err("the log's first column is not `t`".to_string());
+        }
         self.index = Indices {
-            t: find("t")?,
-            e: find("e_norm")?,
-            h: find("H")?,
-            filtered: find("filtered")?,
-            failed: find("failed")?,
-            sqrt_det: find("sqrt_det_aat").ok(),
-            saturated: find("saturated").ok(),
-            clamped: find("clamped").ok(),
-            scale: find("scale").ok(),
+            t: 0,
+            e: own("e_norm")?,
+            h: own("H")?,
+            filtered: own("filtered")?,
+            failed: own("failed")?,
+            sqrt_det: own("sqrt_det_aat").ok(),
+            saturated: own("saturated").ok(),
+            clamped: own("clamped").ok(),
+            scale: own("scale").ok(),
             inputs: self.inputs.iter().map(|n| find(n)).collect::<Result<_, _>>()?,
             drive: self.drive.iter().map(|n| find(n)).collect::<Result<_, _>>()?,
             steering: self.steering.iter().map(|n| find(n)).collect::<Result<_, _>>()?,

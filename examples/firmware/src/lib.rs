@@ -48,17 +48,17 @@ pub struct Case {
 /// The Cortex-M4F cases: the paper's case study (car_2r, its line, 30 s at 1 kHz, f32)
 /// under each law, unlimited and within the model's limits.
 pub const M4F: [Case; 6] = [
-    case("car_2r_law5", "car_2r", PaperLaw::Pseudoinverse, false, 1_540, 536),
+    case("car_2r_law5", "car_2r", PaperLaw::Pseudoinverse, false, 1_540, 510),
     case("car_2r_law5_limited", "car_2r", PaperLaw::Pseudoinverse, true, 4_664, 3_740),
-    case("car_2r_law8", "car_2r", PaperLaw::Gradient, false, 1_540, 748),
-    case("car_2r_law8_limited", "car_2r", PaperLaw::Gradient, true, 3_256, 3_880),
-    case("car_2r_law10", "car_2r", PaperLaw::Dynamic, false, 1_496, 598),
+    case("car_2r_law8", "car_2r", PaperLaw::Gradient, false, 1_584, 818),
+    case("car_2r_law8_limited", "car_2r", PaperLaw::Gradient, true, 3_256, 3_968),
+    case("car_2r_law10", "car_2r", PaperLaw::Dynamic, false, 1_496, 589),
     case("car_2r_law10_limited", "car_2r", PaperLaw::Dynamic, true, 3_696, 3_784),
 ];
 
 /// The Cortex-M7 case: justin_7dof (7 joints, two steered wheels, a spatial line), law (10)
 /// within its limits, f64.
-pub const M7: [Case; 1] = [case("justin_7dof_law10_limited", "justin_7dof", PaperLaw::Dynamic, true, 69_828, 10_705)];
+pub const M7: [Case; 1] = [case("justin_7dof_law10_limited", "justin_7dof", PaperLaw::Dynamic, true, 69_872, 10_705)];
 
 const fn case(
     name: &'static str,

@@ -92,7 +92,7 @@ mod steps {
 #[cfg(feature = "m7")]
 mod steps {
     use super::*;
-    use firmware::{Justin, JustinLoop};
+    use firmware::Justin;
     use nmm::runtime::Dynamic;
     type D = Dynamic<f64, 3, 7, 1>;
     control_step!(justin_7dof_law10_limited, Justin<f64>, D, f64, 12, 3, 7, 2, LimitMode::Law);
