@@ -125,6 +125,15 @@ pub fn run(model: &dyn Model, check: Check, config: &Config) -> Result<Report, S
     Ok(Report { check, worst: ctx.worst, skipped })
 }
 
+/// Runs `check` at the given points instead of random ones (`config.points` and
+/// `config.seed` are not used): for configurations a user wants checked, such as those near
+/// a representation singularity.
+pub fn run_at(model: &dyn Model, check: Check, points: &[Point], config: &Config) -> Result<Report, String> {
+    let mut ctx = Ctx { model, config, worst: Vec::new() };
+    let skipped = ctx.run_points(check, points.to_vec())?;
+    Ok(Report { check, worst: ctx.worst, skipped })
+}
+
 /// Runs every check on a model.
 pub fn run_all(model: &dyn Model, config: &Config) -> Result<Vec<Report>, String> {
     Check::ALL.iter().map(|&c| run(model, c, config)).collect()
@@ -311,6 +320,12 @@ pub fn d2(f: impl Fn(f64) -> Vec<f64>, h: f64) -> Vec<f64> {
     (0..z.len()).map(|i| (-m2[i] + 16.0 * m1[i] - 30.0 * z[i] + 16.0 * p1[i] - p2[i]) / (12.0 * h * h)).collect()
 }
 
+/// Richardson extrapolation of two fourth-order differences at steps h (`coarse`) and h/2
+/// (`fine`): their O(h⁴) error terms cancel.
+pub fn richardson(coarse: &[f64], fine: &[f64]) -> Vec<f64> {
+    fine.iter().zip(coarse).map(|(f, c)| f + (f - c) / 15.0).collect()
+}
+
 /// Error of `got` against `want`, relative to the size of `want` but never below an
 /// absolute scale of 1 (entries that are exactly zero do not make it blow up); NaN anywhere
 /// is an infinite error.
@@ -418,18 +433,47 @@ impl Ctx<'_> {
         self.compare(object, got, want, p, tol)
     }
 
+    /// `got` against a finite difference, `difference(h)` at step `h` (fourth order). Where
+    /// that misses the bound, the difference may be what is inaccurate (large higher
+    /// derivatives: near a pole of G_p, or near pitch ±π/2 for an Euler-angle task), so it is
+    /// refined by Richardson extrapolation, D(h/2) + (D(h/2) − D(h))/15, an O(h⁶) estimate,
+    /// and `got` is held to that: the check fails on a wrong derivative, not on a step too
+    /// coarse for the point.
+    fn check_difference(
+        &mut self,
+        object: &'static str,
+        got: &[f64],
+        difference: impl Fn(f64) -> Vec<f64>,
+        h: f64,
+        p: &Point,
+    ) -> Result<(), String> {
+        let tol = self.config.tol;
+        let coarse = difference(h);
+        if worst_entry(got, &coarse).0 <= tol {
+            return self.compare(object, got, &coarse, p, tol);
+        }
+        let fine = difference(h / 2.0);
+        let refined = richardson(&coarse, &fine);
+        self.compare(object, got, &refined, p, tol)
+    }
+
     fn points(&self, check: Check) -> Result<Vec<Point>, String> {
         let mut rng = Rng::new(check.seed().wrapping_add(self.config.seed));
         (0..self.config.points).map(|_| random_point(self.model, &mut rng)).collect()
     }
 
     fn run(&mut self, check: Check) -> Result<Option<String>, String> {
+        let points = if check == Check::SinglePrecision { Vec::new() } else { self.points(check)? };
+        self.run_points(check, points)
+    }
+
+    fn run_points(&mut self, check: Check, points: Vec<Point>) -> Result<Option<String>, String> {
         let m = self.model;
         let d = m.dims();
         if check == Check::SinglePrecision {
             return self.single_precision();
         }
-        for p in self.points(check)? {
+        for p in points {
             let o = eval(m, &p)?;
             match check {
                 Check::TaskJacobians => {
@@ -442,10 +486,10 @@ impl Ctx<'_> {
                         }
                     };
                     for k in 0..d.nm {
-                        self.check("J_m", &column(&o.jm, k), &d1(shifted(k), H1), &p)?;
+                        self.check_difference("J_m", &column(&o.jm, k), |h| d1(shifted(k), h), H1, &p)?;
                     }
                     for k in 0..d.np {
-                        self.check("J_p", &column(&o.jp, k), &d1(shifted(d.nm + k), H1), &p)?;
+                        self.check_difference("J_p", &column(&o.jp, k), |h| d1(shifted(d.nm + k), h), H1, &p)?;
                     }
                 }
                 Check::Jbar => {
@@ -456,34 +500,38 @@ impl Ctx<'_> {
                         } else {
                             (vec![0.0; d.nm], unit(d.mp, k - d.nm))
                         };
-                        let fd = d1(|s| moved_task(m, &p.q, &u_m, &u_p, &zero_phi, s), H1);
-                        self.check("J̄", &column(&o.jbar, k), &fd, &p)?;
+                        let fd = |h| d1(|s| moved_task(m, &p.q, &u_m, &u_p, &zero_phi, s), h);
+                        self.check_difference("J̄", &column(&o.jbar, k), fd, H1, &p)?;
                     }
                 }
                 Check::DgpDphi => {
                     for j in 0..d.nphi {
-                        let fd = d1(
-                            |s| {
-                                let mut q = p.q.clone();
-                                q[d.nm + d.np + j] += s;
-                                eval(m, &Point { q, ..p.clone() })
-                                    .map_or_else(|_| vec![f64::NAN; d.np * d.mp], |o| o.gp.concat())
-                            },
-                            H1,
-                        );
-                        self.check("∂G_p/∂φ", &o.dgp_dphi[j].concat(), &fd, &p)?;
+                        let fd = |h| {
+                            d1(
+                                |s| {
+                                    let mut q = p.q.clone();
+                                    q[d.nm + d.np + j] += s;
+                                    eval(m, &Point { q, ..p.clone() })
+                                        .map_or_else(|_| vec![f64::NAN; d.np * d.mp], |o| o.gp.concat())
+                                },
+                                h,
+                            )
+                        };
+                        self.check_difference("∂G_p/∂φ", &o.dgp_dphi[j].concat(), fd, H1, &p)?;
                     }
                 }
                 Check::AccelerationMap => {
                     // With constant inputs, ẗ = A (0, 0, u_φ) + b: u_φ = 0 isolates b, u_φ = e_j
                     // adds column j of A.
-                    let accel = |u_phi: &[f64]| d2(|s| moved_task(m, &p.q, &p.u_m, &p.u_p, u_phi, s), H2);
-                    let b_fd = accel(&vec![0.0; d.nphi]);
-                    self.check("b", &o.b, &b_fd, &p)?;
+                    let accel = |u_phi: &[f64], h: f64| d2(|s| moved_task(m, &p.q, &p.u_m, &p.u_p, u_phi, s), h);
+                    let still = vec![0.0; d.nphi];
+                    self.check_difference("b", &o.b, |h| accel(&still, h), H2, &p)?;
                     for j in 0..d.nphi {
-                        let with = accel(&unit(d.nphi, j));
-                        let a_fd: Vec<f64> = with.iter().zip(&b_fd).map(|(x, y)| x - y).collect();
-                        self.check("A (u_φ)", &column(&o.a, d.nm + d.mp + j), &a_fd, &p)?;
+                        let a_fd = |h| {
+                            let (with, without) = (accel(&unit(d.nphi, j), h), accel(&still, h));
+                            with.iter().zip(&without).map(|(x, y)| x - y).collect::<Vec<f64>>()
+                        };
+                        self.check_difference("A (u_φ)", &column(&o.a, d.nm + d.mp + j), a_fd, H2, &p)?;
                     }
                     // The first μ_m + μ_p columns of A are J̄ (eq. (9)): the same expressions,
                     // rounded alike up to a shared reciprocal (x · (1/ℓ) in one function, x / ℓ
@@ -493,23 +541,27 @@ impl Ctx<'_> {
                     }
                 }
                 Check::Manipulability => {
-                    let fd: Vec<f64> = (0..d.nq)
-                        .map(|k| {
-                            d1(
-                                |s| {
-                                    let mut q = p.q.clone();
-                                    q[k] += s;
-                                    vec![eval(m, &Point { q, ..p.clone() }).map_or(f64::NAN, |o| o.h)]
-                                },
-                                H1,
-                            )[0]
-                        })
-                        .collect();
+                    // ∂/∂q of H (or H̃) by differences at step h.
+                    let gradient = |bounded: bool, h: f64| -> Vec<f64> {
+                        (0..d.nq)
+                            .map(|k| {
+                                d1(
+                                    |s| {
+                                        let mut q = p.q.clone();
+                                        q[k] += s;
+                                        let o = eval(m, &Point { q, ..p.clone() });
+                                        vec![o.map_or(f64::NAN, |o| if bounded { o.h_bounded } else { o.h })]
+                                    },
+                                    h,
+                                )[0]
+                            })
+                            .collect()
+                    };
                     // Near H = 0 the gradient is unbounded and differences are meaningless;
                     // `random_point` avoids it unless H vanishes everywhere (σ_t > μ_m + μ_p),
                     // where ∇H is not defined.
                     if o.h >= H_MIN {
-                        self.check("∇H", &o.grad_h, &fd, &p)?;
+                        self.check_difference("∇H", &o.grad_h, |h| gradient(false, h), H1, &p)?;
                     }
                     let gram = |a: usize, b: usize| o.jbar[a].iter().zip(&o.jbar[b]).map(|(x, y)| x * y).sum::<f64>();
                     let det = match d.nt {
@@ -525,20 +577,8 @@ impl Ctx<'_> {
                     };
                     self.check("H", &[o.h], &[det.abs().sqrt()], &p)?;
                     // H̃ against differences of itself; it is finite wherever G_p is.
-                    let fd: Vec<f64> = (0..d.nq)
-                        .map(|k| {
-                            d1(
-                                |s| {
-                                    let mut q = p.q.clone();
-                                    q[k] += s;
-                                    vec![eval(m, &Point { q, ..p.clone() }).map_or(f64::NAN, |o| o.h_bounded)]
-                                },
-                                H1,
-                            )[0]
-                        })
-                        .collect();
                     if o.h_bounded >= H_MIN {
-                        self.check("∇H̃", &o.grad_h_bounded, &fd, &p)?;
+                        self.check_difference("∇H̃", &o.grad_h_bounded, |h| gradient(true, h), H1, &p)?;
                     }
                     if !(o.h_bounded.is_finite() && o.h_bounded <= bounded_bound(&o)) {
                         return Err(format!(
