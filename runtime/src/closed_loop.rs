@@ -58,7 +58,8 @@ use crate::trajectory::Desired;
 /// [`Law`], which picks one of them at run time; a fixed law keeps the others' code out of a
 /// firmware image.
 pub trait Controller<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> {
-    /// Sets the law's state (if it has one) for the start at `q` with task velocity `t_dot`.
+    /// Sets the law's state for the start at `q` with task velocity `t_dot`; laws without
+    /// state (5) and (8) have nothing to set.
     fn initialize<M, const NQ: usize, const NP: usize, const NPHI: usize>(
         &mut self,
         model: &M,
@@ -66,7 +67,11 @@ pub trait Controller<T: RealField + Copy, const NT: usize, const NM: usize, cons
         t_dot: &SVector<T, NT>,
     ) -> Result<(), ControlError>
     where
-        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>;
+        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    {
+        let _ = (model, q, t_dot);
+        Ok(())
+    }
 
     /// One step: the command at `q` for `desired`, over a period `dt`.
     fn command<M, const NQ: usize, const NP: usize, const NPHI: usize>(
@@ -81,73 +86,34 @@ pub trait Controller<T: RealField + Copy, const NT: usize, const NM: usize, cons
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>;
 }
 
-impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Controller<T, NT, NM, MP>
-    for Pseudoinverse<T, NT>
-{
-    fn initialize<M, const NQ: usize, const NP: usize, const NPHI: usize>(
-        &mut self,
-        _: &M,
-        _: &SVector<T, NQ>,
-        _: &SVector<T, NT>,
-    ) -> Result<(), ControlError>
-    where
-        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
-    {
-        Ok(())
-    }
-
-    #[inline(always)]
-    fn command<M, const NQ: usize, const NP: usize, const NPHI: usize>(
-        &mut self,
-        model: &M,
-        q: &SVector<T, NQ>,
-        desired: &Desired<T, NT>,
-        dt: T,
-        limits: Option<&Limits<T, NM, MP, NPHI>>,
-    ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
-    where
-        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
-    {
-        match limits {
-            Some(limits) => self.step_limited(model, q, desired, limits, dt),
-            None => self.step(model, q, desired),
+/// Laws (5) and (8): no state, the same `step` and `step_limited` signatures.
+macro_rules! velocity_level_controller {
+    ($($law:ident),*) => {$(
+        impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Controller<T, NT, NM, MP>
+            for $law<T, NT>
+        {
+            #[inline(always)]
+            fn command<M, const NQ: usize, const NP: usize, const NPHI: usize>(
+                &mut self,
+                model: &M,
+                q: &SVector<T, NQ>,
+                desired: &Desired<T, NT>,
+                dt: T,
+                limits: Option<&Limits<T, NM, MP, NPHI>>,
+            ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
+            where
+                M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+            {
+                match limits {
+                    Some(limits) => self.step_limited(model, q, desired, limits, dt),
+                    None => self.step(model, q, desired),
+                }
+            }
         }
-    }
+    )*};
 }
 
-impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Controller<T, NT, NM, MP>
-    for Gradient<T, NT>
-{
-    fn initialize<M, const NQ: usize, const NP: usize, const NPHI: usize>(
-        &mut self,
-        _: &M,
-        _: &SVector<T, NQ>,
-        _: &SVector<T, NT>,
-    ) -> Result<(), ControlError>
-    where
-        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
-    {
-        Ok(())
-    }
-
-    #[inline(always)]
-    fn command<M, const NQ: usize, const NP: usize, const NPHI: usize>(
-        &mut self,
-        model: &M,
-        q: &SVector<T, NQ>,
-        desired: &Desired<T, NT>,
-        dt: T,
-        limits: Option<&Limits<T, NM, MP, NPHI>>,
-    ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
-    where
-        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
-    {
-        match limits {
-            Some(limits) => self.step_limited(model, q, desired, limits, dt),
-            None => self.step(model, q, desired),
-        }
-    }
-}
+velocity_level_controller!(Pseudoinverse, Gradient);
 
 impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Controller<T, NT, NM, MP>
     for Dynamic<T, NT, NM, MP>
