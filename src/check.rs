@@ -477,12 +477,13 @@ impl Ctx<'_> {
             let o = eval(m, &p)?;
             match check {
                 Check::TaskJacobians => {
+                    let here = task(m, &p.q)?;
                     let shifted = |k: usize| {
-                        let p = &p;
+                        let (p, here) = (&p, &here);
                         move |s: f64| {
                             let mut q = p.q.clone();
                             q[k] += s;
-                            task(m, &q).unwrap_or_else(|_| vec![f64::NAN; d.nt])
+                            local(m, task(m, &q).unwrap_or_else(|_| vec![f64::NAN; d.nt]), here)
                         }
                     };
                     for k in 0..d.nm {
@@ -494,13 +495,14 @@ impl Ctx<'_> {
                 }
                 Check::Jbar => {
                     let zero_phi = vec![0.0; d.nphi];
+                    let here = task(m, &p.q)?;
                     for k in 0..d.nm + d.mp {
                         let (u_m, u_p) = if k < d.nm {
                             (unit(d.nm, k), vec![0.0; d.mp])
                         } else {
                             (vec![0.0; d.nm], unit(d.mp, k - d.nm))
                         };
-                        let fd = |h| d1(|s| moved_task(m, &p.q, &u_m, &u_p, &zero_phi, s), h);
+                        let fd = |h| d1(|s| moved_task(m, &p.q, &u_m, &u_p, &zero_phi, s, &here), h);
                         self.check_difference("J̄", &column(&o.jbar, k), fd, H1, &p)?;
                     }
                 }
@@ -523,7 +525,8 @@ impl Ctx<'_> {
                 Check::AccelerationMap => {
                     // With constant inputs, ẗ = A (0, 0, u_φ) + b: u_φ = 0 isolates b, u_φ = e_j
                     // adds column j of A.
-                    let accel = |u_phi: &[f64], h: f64| d2(|s| moved_task(m, &p.q, &p.u_m, &p.u_p, u_phi, s), h);
+                    let here = task(m, &p.q)?;
+                    let accel = |u_phi: &[f64], h: f64| d2(|s| moved_task(m, &p.q, &p.u_m, &p.u_p, u_phi, s, &here), h);
                     let still = vec![0.0; d.nphi];
                     self.check_difference("b", &o.b, |h| accel(&still, h), H2, &p)?;
                     for j in 0..d.nphi {
@@ -745,7 +748,24 @@ fn bounded_bound(o: &Objects) -> f64 {
     e[nt].sqrt() * (1.0 + 1e-9) + 1e-12
 }
 
-/// The task after moving for time `s` under constant inputs; NaN where evaluation fails.
-fn moved_task(m: &dyn Model, q: &[f64], u_m: &[f64], u_p: &[f64], u_phi: &[f64], s: f64) -> Vec<f64> {
-    flow(m, q, u_m, u_p, u_phi, s).and_then(|q| task(m, &q)).unwrap_or_else(|_| vec![f64::NAN; m.dims().nt])
+/// The task after moving for time `s` under constant inputs, [`local`] to `here`; NaN where
+/// evaluation fails.
+fn moved_task(m: &dyn Model, q: &[f64], u_m: &[f64], u_p: &[f64], u_phi: &[f64], s: f64, here: &[f64]) -> Vec<f64> {
+    let t = flow(m, q, u_m, u_p, u_phi, s).and_then(|q| task(m, &q)).unwrap_or_else(|_| vec![f64::NAN; m.dims().nt]);
+    local(m, t, here)
+}
+
+/// The task value `t` in coordinates whose derivatives at `here` are the task velocity and
+/// acceleration: `t` itself, except that a geometric pose's rotation rows become the rotation
+/// vector of R Rₕᵀ (R, Rₕ the rotations of `t` and `here`). Along a motion R(s) with R(0) =
+/// Rₕ, φ(s) = log(R(s) Rₕᵀ) has φ'(0) = vee(Ṙ Rₕᵀ) = ω and φ''(0) = ω̇ (the left Jacobian is
+/// I + [φ]×/2 + O(φ²) and φ × φ' = 0 at s = 0), so differences of it check the angular rows of
+/// J_m, J_p, J̄, A and b against the rotation itself.
+pub fn local(m: &dyn Model, mut t: Vec<f64>, here: &[f64]) -> Vec<f64> {
+    if let Some(k) = m.rotation().filter(|k| k + 3 <= t.len() && k + 3 <= here.len()) {
+        let v = |x: &[f64]| nmm_runtime::nalgebra::Vector3::new(x[k], x[k + 1], x[k + 2]);
+        let e = nmm_runtime::so3::error(&v(&t), &v(here));
+        t[k..k + 3].copy_from_slice(e.as_slice());
+    }
+    t
 }

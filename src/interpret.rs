@@ -67,8 +67,22 @@ impl Interpreted {
     }
 
     /// The outputs of the generated function `name` at (q, u_m, u_p).
+    /// A geometric pose comes back as the generated code returns it: position and rotation
+    /// vector.
     pub fn call(&self, name: &str, q: &[f64], u_m: &[f64], u_p: &[f64]) -> Vec<f64> {
-        self.tape(name).eval_with(q, u_m, u_p, &self.params, kernel_sin_cos)
+        let tape = self.tape(name);
+        let mut out = tape.eval_with(q, u_m, u_p, &self.params, kernel_sin_cos);
+        if let Some(k) = tape.pose.filter(|k| k + 12 <= out.len()) {
+            let r = |i: usize| [out[k + 3 + 3 * i], out[k + 4 + 3 * i], out[k + 5 + 3 * i]];
+            let pose = nmm_runtime::so3::pose([out[k], out[k + 1], out[k + 2]], [r(0), r(1), r(2)]);
+            out.splice(k..k + 12, pose.iter().copied());
+        }
+        out
+    }
+
+    /// For a geometric pose task, the first of its three rotation rows.
+    pub fn rotation(&self) -> Option<usize> {
+        self.program.robot.orientation.as_ref().map(|o| o.row)
     }
 }
 
@@ -117,6 +131,9 @@ impl Model for Interpreted {
     }
     fn task(&self) -> Vec<&str> {
         self.task.iter().map(String::as_str).collect()
+    }
+    fn rotation(&self) -> Option<usize> {
+        Interpreted::rotation(self)
     }
     fn params(&self) -> Vec<(&str, f64)> {
         self.program.robot.params.iter().map(|p| (p.name.as_str(), p.value)).collect()
@@ -255,6 +272,9 @@ impl<const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const N
 
     fn task(&self, q: &SVector<f64, NQ>) -> SVector<f64, NT> {
         vector(&self.0.call("f", q.as_slice(), &[], &[]))
+    }
+    fn rotation(&self) -> Option<usize> {
+        self.0.rotation()
     }
     fn gp(&self, q: &SVector<f64, NQ>) -> SMatrix<f64, NP, MP> {
         matrix(&self.0.call("gp", q.as_slice(), &[], &[]))

@@ -148,8 +148,11 @@ pub fn pretty(name: &str) -> String {
         ("rho", "ρ"),
         ("tau", "τ"),
     ];
-    if name == "sqrt_det_aat" {
-        return "√det AAᵀ".to_string();
+    match name {
+        "sqrt_det_aat" => return "√det AAᵀ".to_string(),
+        "e_position" => return "‖p_d − p‖".to_string(),
+        "e_orientation" => return "∠(R_d Rᵀ)".to_string(),
+        _ => {}
     }
     if let Some(task) = name.strip_prefix("e_") {
         return format!("e({})", pretty(task));
@@ -345,14 +348,22 @@ fn errors(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), 
     let task = entry.task();
     let names: Vec<String> = task.iter().map(|n| format!("e_{n}")).collect();
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
-    let groups = by_unit(&names, &entry.task_units());
+    let mut groups = by_unit(&names, &entry.task_units());
+    // A spatial pose's orientation error as one angle (either form): the angle of R_d Rᵀ.
+    if log.column("e_orientation").is_some() {
+        groups.push(("[rad]".to_string(), vec!["e_orientation".to_string()]));
+    }
     let root = BitMapBackend::new(path, (1200, 450 * groups.len() as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (left, right) = root.split_horizontally(600);
     let t = log.column("t").unwrap_or_default();
     let (ev, lost) = (events(log), tracking_lost(log, entry));
     for (area, (unit, names)) in left.split_evenly((groups.len(), 1)).iter().zip(&groups) {
-        let what = if unit == "[rad]" { "orientation errors" } else { "task errors" };
+        let what = match (unit.as_str(), names.first().map(String::as_str)) {
+            (_, Some("e_orientation")) => "orientation error, angle of R_d Rᵀ",
+            ("[rad]", _) => "orientation errors",
+            _ => "task errors",
+        };
         time_panel(area, &format!("{title}: {what}"), unit, &t, &columns(log, names), &ev, lost)?;
     }
     let measure = if log.column("sqrt_det_aat").is_some() { "sqrt_det_aat" } else { "H" };

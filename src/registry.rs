@@ -66,6 +66,11 @@ pub trait Model {
     }
     /// Names of the task coordinates.
     fn task(&self) -> Vec<&str>;
+    /// For a geometric pose task, the first of the three rows of t holding the rotation
+    /// vector (and of ṫ holding ω); `None` for every other task (the default).
+    fn rotation(&self) -> Option<usize> {
+        None
+    }
     /// Default parameter values, by name.
     fn params(&self) -> Vec<(&str, f64)>;
     /// The generated source of the module, if this is generated code.
@@ -193,6 +198,8 @@ pub struct Entry {
     pub task_units: &'static [&'static str],
     /// Names of the task coordinates.
     pub task: &'static [&'static str],
+    /// For a geometric pose task, the first rotation row.
+    pub rotation: Option<usize>,
     /// Default parameter values, by name.
     pub params: fn() -> Vec<(&'static str, f64)>,
     /// Every generated function at a point, in f64.
@@ -237,6 +244,9 @@ impl Model for Entry {
     }
     fn task(&self) -> Vec<&str> {
         self.task.to_vec()
+    }
+    fn rotation(&self) -> Option<usize> {
+        self.rotation
     }
     fn params(&self) -> Vec<(&str, f64)> {
         (self.params)()
@@ -388,6 +398,7 @@ macro_rules! registry_entry {
             input_units: &$m::INPUT_UNITS,
             task_units: &$m::TASK_UNITS,
             task: &$m::TASK,
+            rotation: $m::ROTATION,
             params,
             sketch,
             eval_f64: eval::<f64>,

@@ -137,6 +137,7 @@ fn groups(log: &Log, entry: &dyn Model) -> Vec<(String, String, Vec<String>)> {
     let same = |n: &str| vec![n.to_string()];
     add("task errors", &task, &task_units, &|n| vec![format!("e_{n}")]);
     add("error norm", &["e_norm"], &[""], &same);
+    add("pose errors: ‖p_d − p‖ and the angle of R_d Rᵀ", &["e_position", "e_orientation"], &["m", "rad"], &same);
     add("task: actual and desired", &task, &task_units, &|n| vec![n.to_string(), format!("{n}_d")]);
     let (nm, np) = (d.nm, d.nm + d.np);
     add("arm joints q_m", &config[..nm], &config_units[..nm], &same);

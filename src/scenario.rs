@@ -110,6 +110,15 @@ pub enum TrajectorySpec {
         /// The point.
         point: Vec<f64>,
     },
+    /// Task points (poses) at given times, C² through them (`nmm_runtime::Waypoints`).
+    Waypoints {
+        /// Times, s, strictly increasing.
+        times: Vec<f64>,
+        /// The points, one per time (a geometric pose's rotation as its rotation vector).
+        points: Vec<Vec<f64>>,
+        /// Whether the trajectory starts and ends at rest (zero velocity and acceleration).
+        rest: bool,
+    },
 }
 
 /// Who respects the model's limits in a run (the closed loop's own setting).
@@ -146,6 +155,8 @@ pub struct ModelInfo {
     pub configuration: Vec<String>,
     /// Names of u in order.
     pub inputs: Vec<String>,
+    /// For a geometric pose task, the first of its three rotation rows.
+    pub rotation: Option<usize>,
 }
 
 fn limits(c: Cursor<'_>, info: &ModelInfo) -> Result<LimitsSpec> {
@@ -390,17 +401,101 @@ fn filter(c: Cursor<'_>) -> Result<FilterSpec> {
     }
 }
 
-fn trajectory(c: Cursor<'_>, nt: usize) -> Result<TrajectorySpec> {
+/// A task point: `nt` numbers (for a geometric pose, the position and the rotation vector),
+/// or for a geometric pose an object with `position` and one of `rpy` ([roll, pitch, yaw],
+/// R = Rz(yaw) Ry(pitch) Rx(roll)), `quaternion` ([w, x, y, z], unit), `matrix` (3 rows,
+/// orthonormal, determinant 1) or `rotation_vector`.
+fn task_point(c: Cursor<'_>, nt: usize, rotation: Option<usize>) -> Result<Vec<f64>> {
+    let Some(k) = rotation.filter(|_| c.value.is_object()) else {
+        return numbers(c, nt);
+    };
+    use nmm_runtime::nalgebra::{Matrix3, Vector3};
+    c.only(&["position", "rpy", "quaternion", "matrix", "rotation_vector"])?;
+    let position = c.field("position", |p| numbers(p, k))?;
+    let given: Vec<&str> = ["rpy", "quaternion", "matrix", "rotation_vector"]
+        .into_iter()
+        .filter(|key| c.object().is_ok_and(|o| o.contains_key(*key)))
+        .collect();
+    if given.len() != 1 {
+        return Err(c.error(format!(
+            "a pose needs exactly one of `rpy`, `quaternion`, `matrix`, `rotation_vector` for its orientation, found {}",
+            if given.is_empty() { "none".to_string() } else { given.join(", ") }
+        )));
+    }
+    let r: Vector3<f64> = match given[0] {
+        "rpy" => c.field("rpy", |v| {
+            let a = numbers(v, 3)?;
+            let axis = |i: usize, angle: f64| {
+                nmm_runtime::so3::exp(&(Vector3::from_fn(|j, _| if i == j { 1.0 } else { 0.0 }) * angle))
+            };
+            Ok(nmm_runtime::so3::log(&(axis(2, a[2]) * axis(1, a[1]) * axis(0, a[0]))))
+        })?,
+        "quaternion" => c.field("quaternion", |v| {
+            let q = numbers(v, 4)?;
+            let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if (norm - 1.0).abs() > 1e-6 {
+                return Err(v.error(format!("a quaternion [w, x, y, z] must have unit norm, has {norm}")));
+            }
+            let (w, x, y, z) = (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm);
+            let m = Matrix3::new(
+                1.0 - 2.0 * (y * y + z * z),
+                2.0 * (x * y - w * z),
+                2.0 * (x * z + w * y),
+                2.0 * (x * y + w * z),
+                1.0 - 2.0 * (x * x + z * z),
+                2.0 * (y * z - w * x),
+                2.0 * (x * z - w * y),
+                2.0 * (y * z + w * x),
+                1.0 - 2.0 * (x * x + y * y),
+            );
+            Ok(nmm_runtime::so3::log(&m))
+        })?,
+        "matrix" => c.field("matrix", |v| {
+            let rows = v.each(|row| numbers(row, 3))?;
+            if rows.len() != 3 {
+                return Err(v.error(format!("a rotation matrix has 3 rows, found {}", rows.len())));
+            }
+            let m = Matrix3::from_fn(|i, j| rows[i][j]);
+            let off = (m * m.transpose() - Matrix3::identity()).abs().max();
+            if off > 1e-6 || m.determinant() < 0.0 {
+                return Err(v.error(format!(
+                    "a rotation matrix must be orthonormal with determinant 1 (|R Rᵀ − I| is {off:.1e}, det R is {:.6})",
+                    m.determinant()
+                )));
+            }
+            Ok(nmm_runtime::so3::log(&m))
+        })?,
+        _ => c.field("rotation_vector", |v| numbers(v, 3).map(|r| Vector3::new(r[0], r[1], r[2])))?,
+    };
+    let mut point = position;
+    point.extend(r.iter());
+    point.extend(std::iter::repeat_n(0.0, nt.saturating_sub(point.len())));
+    Ok(point)
+}
+
+/// The length a line's speed profile covers: for a geometric pose, the position's distance
+/// and the angle between the two orientations, weighted alike (1 m as 1 rad).
+fn line_length(start: &[f64], end: &[f64], rotation: Option<usize>) -> f64 {
+    let mut delta: Vec<f64> = start.iter().zip(end).map(|(a, b)| b - a).collect();
+    if let Some(k) = rotation.filter(|k| k + 3 <= start.len()) {
+        let v = |x: &[f64]| nmm_runtime::nalgebra::Vector3::new(x[k], x[k + 1], x[k + 2]);
+        let e = nmm_runtime::so3::error(&v(end), &v(start));
+        delta[k..k + 3].copy_from_slice(e.as_slice());
+    }
+    delta.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+fn trajectory(c: Cursor<'_>, nt: usize, rotation: Option<usize>) -> Result<TrajectorySpec> {
+    let point = |v: Cursor<'_>| task_point(v, nt, rotation);
     match c.field("kind", |k| k.str().map(str::to_string))?.as_str() {
         "line" => {
             c.only(&["kind", "start", "end", "accel_time", "coast_time", "peak_speed", "acceleration"])?;
-            let start = c.field("start", |v| numbers(v, nt))?;
-            let end = c.field("end", |v| numbers(v, nt))?;
+            let start = c.field("start", point)?;
+            let end = c.field("end", point)?;
             let (accel_time, coast_time) = if c.object()?.contains_key("peak_speed") {
                 let v = c.field("peak_speed", positive)?;
                 let a = c.field("acceleration", positive)?;
-                let length = start.iter().zip(&end).map(|(a, b)| (b - a) * (b - a)).sum::<f64>().sqrt();
-                nmm_runtime::trapezoid_phases(length, v, a)
+                nmm_runtime::trapezoid_phases(line_length(&start, &end, rotation), v, a)
             } else {
                 (c.field("accel_time", positive)?, c.field("coast_time", nonnegative)?)
             };
@@ -409,7 +504,7 @@ fn trajectory(c: Cursor<'_>, nt: usize) -> Result<TrajectorySpec> {
         "circle" => {
             c.only(&["kind", "center", "radius", "rate", "phase"])?;
             Ok(TrajectorySpec::Circle {
-                center: c.field("center", |v| numbers(v, nt))?,
+                center: c.field("center", point)?,
                 radius: c.field("radius", positive)?,
                 rate: c.field("rate", |r| r.number())?,
                 phase: c.optional("phase", |p| p.number())?.unwrap_or(0.0),
@@ -417,11 +512,37 @@ fn trajectory(c: Cursor<'_>, nt: usize) -> Result<TrajectorySpec> {
         }
         "fixed" => {
             c.only(&["kind", "point"])?;
-            Ok(TrajectorySpec::Fixed { point: c.field("point", |v| numbers(v, nt))? })
+            Ok(TrajectorySpec::Fixed { point: c.field("point", point)? })
         }
-        other => {
-            c.field("kind", |k| Err(k.error(format!("unknown trajectory `{other}` (known: line, circle, fixed)"))))
+        "waypoints" => {
+            c.only(&["kind", "points", "rest"])?;
+            let rest = c.optional("rest", |r| r.bool())?.unwrap_or(true);
+            let list = c.field("points", |p| {
+                p.each(|w| {
+                    w.only(&["time", "point"])?;
+                    Ok((w.field("time", |t| t.number())?, w.field("point", point)?))
+                })
+            })?;
+            let (times, points): (Vec<f64>, Vec<Vec<f64>>) = list.into_iter().unzip();
+            if points.len() < 2 || points.len() > nmm_runtime::MAX_WAYPOINTS {
+                return c.field("points", |p| {
+                    Err(p.error(format!(
+                        "{} waypoints; 2 to {} are supported",
+                        points.len(),
+                        nmm_runtime::MAX_WAYPOINTS
+                    )))
+                });
+            }
+            if times.windows(2).any(|w| w[1] <= w[0]) || times[0] < 0.0 {
+                return c.field("points", |p| {
+                    Err(p.error("waypoint times must start at 0 or later and strictly increase"))
+                });
+            }
+            Ok(TrajectorySpec::Waypoints { times, points, rest })
         }
+        other => c.field("kind", |k| {
+            Err(k.error(format!("unknown trajectory `{other}` (known: line, circle, fixed, waypoints)")))
+        }),
     }
 }
 
@@ -433,6 +554,7 @@ pub fn parse(file: &str, text: &str) -> Result<Scenario> {
                 dims: e.dims,
                 configuration: e.configuration.iter().map(|s| s.to_string()).collect(),
                 inputs: e.inputs.iter().map(|s| s.to_string()).collect(),
+                rotation: e.rotation,
             })
             .ok_or_else(|| {
                 let known: Vec<&str> = crate::models::REGISTRY.iter().map(|e| e.name).collect();
@@ -484,7 +606,7 @@ pub fn parse_with(
     let dims = info.dims;
     let law = c.field("law", |l| law(l, dims))?;
     let filter = c.field("filter", filter)?;
-    let trajectory = c.field("trajectory", |t| trajectory(t, dims.nt))?;
+    let trajectory = c.field("trajectory", |t| trajectory(t, dims.nt, info.rotation))?;
     let initial = c.optional("initial", |i| numbers(i, dims.nq))?.unwrap_or(vec![0.0; dims.nq]);
     let duration = c.field("duration", positive)?;
     let step = c.field("step", positive)?;

@@ -7,8 +7,8 @@
 use nmm_runtime::closed_loop::{Applied, ClosedLoop, Law};
 use nmm_runtime::nalgebra::{convert, RealField, SVector};
 use nmm_runtime::{
-    Circle, Desired, Dynamic, Fixed, Gradient, Kinematics, Limits, Line, Measure, Pseudoinverse, Regularization,
-    StepSize, Trajectory,
+    Circle, Desired, Dynamic, Fixed, Gradient, Kinematics, Limits, Line, Measure, PoseLine, Pseudoinverse,
+    Regularization, StepSize, Trajectory, Waypoints,
 };
 
 use crate::scenario::{LawSpec, LimitsSpec, Scenario, TrajectorySpec};
@@ -119,12 +119,26 @@ where
         }),
     };
     let trajectory: Box<dyn Trajectory<T, NT>> = match &scenario.trajectory {
-        TrajectorySpec::Line { start, end, accel_time, coast_time } => Box::new(Line {
-            start: vector(start),
-            end: vector(end),
-            accel_time: convert(*accel_time),
-            coast_time: convert(*coast_time),
-        }),
+        TrajectorySpec::Line { start, end, accel_time, coast_time } => {
+            let line = Line {
+                start: vector(start),
+                end: vector(end),
+                accel_time: convert(*accel_time),
+                coast_time: convert(*coast_time),
+            };
+            match model.rotation() {
+                // The same profile over (Δp, ψ), ψ = log(R_1 R_0ᵀ): slerp in the rotation rows.
+                Some(k) => Box::new(PoseLine::new(line.start, line.end, k, line.accel_time, line.coast_time)),
+                None => Box::new(line),
+            }
+        }
+        TrajectorySpec::Waypoints { times, points, rest } => {
+            let times: Vec<T> = times.iter().map(|&t| convert(t)).collect();
+            let points: Vec<SVector<T, NT>> = points.iter().map(|p| vector(p)).collect();
+            let w = Waypoints::new(&times, &points, *rest, model.rotation())
+                .map_err(|e| format!("{}: trajectory: {e}", scenario.name))?;
+            Box::new(w)
+        }
         TrajectorySpec::Circle { center, radius, rate, phase } => Box::new(Circle {
             center: vector(center),
             radius: convert(*radius),
@@ -152,6 +166,11 @@ where
     let gradient = matches!(robot.law, Law::Gradient(_));
     if gradient {
         columns.push("alpha".into());
+    }
+    // A spatial pose task (either form) also logs ‖p_d − p‖ and the angle of R_d Rᵀ.
+    let pose = crate::summary::PoseColumns::find(&columns);
+    if pose.is_some() {
+        columns.extend(["e_position", "e_orientation"].map(String::from));
     }
     sink.columns(&columns)?;
     let mut row = Vec::with_capacity(columns.len());
@@ -183,6 +202,10 @@ where
         }
         if gradient {
             row.push(if failed { f64::NAN } else { f64_of(cmd.step_size) });
+        }
+        if let Some(pose) = &pose {
+            let (position, orientation) = pose.errors(&row);
+            row.extend([position, orientation]);
         }
         sink.row(&row)?;
         if k == steps {

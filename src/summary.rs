@@ -40,6 +40,68 @@ pub struct Summary {
     pub saturated_fraction: f64,
     /// Smallest task scale of the limited law (1 when the task was always met).
     pub min_scale: f64,
+    /// For a spatial pose task (either form): the largest and the last position error ‖p_d −
+    /// p‖ (m) and orientation error, the angle of R_d Rᵀ (rad).
+    pub pose_errors: Option<PoseErrors>,
+}
+
+/// Position and orientation errors of a spatial pose task over a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoseErrors {
+    /// Largest ‖p_d − p‖, m.
+    pub max_position: f64,
+    /// ‖p_d − p‖ at the last step, m.
+    pub final_position: f64,
+    /// Largest angle of R_d Rᵀ, rad.
+    pub max_orientation: f64,
+    /// The angle of R_d Rᵀ at the last step, rad.
+    pub final_orientation: f64,
+}
+
+/// Where a spatial pose task's errors are in a row of the simulator's columns.
+#[derive(Clone, Debug)]
+pub(crate) enum PoseColumns {
+    /// The geometric form: the error's rotation rows are the rotation vector of R_d Rᵀ.
+    Geometric { position: [usize; 3], rotation: [usize; 3] },
+    /// The Euler form: desired and actual yaw, pitch, roll.
+    Euler { position: [usize; 3], desired: [usize; 3], actual: [usize; 3] },
+}
+
+/// R = Rz(yaw) Ry(pitch) Rx(roll).
+fn zyx(yaw: f64, pitch: f64, roll: f64) -> nmm_runtime::nalgebra::Matrix3<f64> {
+    use nmm_runtime::nalgebra::{Rotation3, Vector3};
+    (Rotation3::from_axis_angle(&Vector3::z_axis(), yaw)
+        * Rotation3::from_axis_angle(&Vector3::y_axis(), pitch)
+        * Rotation3::from_axis_angle(&Vector3::x_axis(), roll))
+    .into_inner()
+}
+
+impl PoseColumns {
+    /// The task's error columns, if the task is a spatial pose.
+    pub(crate) fn find(columns: &[String]) -> Option<PoseColumns> {
+        let at = |n: &str| columns.iter().position(|c| c == n);
+        let three = |names: [&str; 3]| -> Option<[usize; 3]> { Some([at(names[0])?, at(names[1])?, at(names[2])?]) };
+        let position = three(["e_x_ee", "e_y_ee", "e_z_ee"])?;
+        if let Some(rotation) = three(["e_rx_ee", "e_ry_ee", "e_rz_ee"]) {
+            return Some(PoseColumns::Geometric { position, rotation });
+        }
+        let desired = three(["yaw_ee_d", "pitch_ee_d", "roll_ee_d"])?;
+        let actual = three(["yaw_ee", "pitch_ee", "roll_ee"])?;
+        Some(PoseColumns::Euler { position, desired, actual })
+    }
+
+    /// (‖p_d − p‖, angle of R_d Rᵀ) of a row.
+    pub(crate) fn errors(&self, row: &[f64]) -> (f64, f64) {
+        let norm = |ix: &[usize; 3]| ix.iter().map(|&i| row[i] * row[i]).sum::<f64>().sqrt();
+        match self {
+            PoseColumns::Geometric { position, rotation } => (norm(position), norm(rotation)),
+            PoseColumns::Euler { position, desired, actual } => {
+                let r = |ix: &[usize; 3]| zyx(row[ix[0]], row[ix[1]], row[ix[2]]);
+                let e = nmm_runtime::so3::log(&(r(desired) * r(actual).transpose()));
+                (norm(position), e.norm())
+            }
+        }
+    }
 }
 
 /// Builds a [`Summary`] from the rows of a run.
@@ -53,6 +115,8 @@ pub struct Summarizer {
     rows: usize,
     saturated_rows: usize,
     acquired: bool,
+    /// The `e_position` and `e_orientation` columns of a pose task's log.
+    pose: Option<(usize, usize)>,
     s: Summary,
 }
 
@@ -85,6 +149,7 @@ impl Summarizer {
             rows: 0,
             saturated_rows: 0,
             acquired: false,
+            pose: None,
             s: Summary {
                 rms_error: f64::NAN,
                 final_error: f64::NAN,
@@ -99,6 +164,7 @@ impl Summarizer {
                 max_steering_rate: 0.0,
                 saturated_fraction: 0.0,
                 min_scale: 1.0,
+                pose_errors: None,
             },
         }
     }
@@ -135,6 +201,7 @@ impl Sink for Summarizer {
             drive: self.drive.iter().map(|n| find(n)).collect::<Result<_, _>>()?,
             steering: self.steering.iter().map(|n| find(n)).collect::<Result<_, _>>()?,
         };
+        self.pose = own("e_position").ok().zip(own("e_orientation").ok());
         Ok(())
     }
 
@@ -183,6 +250,19 @@ impl Sink for Summarizer {
                 self.s.min_scale = row[k];
             }
         }
+        if let Some((ip, io)) = self.pose {
+            let (p, o) = (row[ip], row[io]);
+            let e = self.s.pose_errors.get_or_insert(PoseErrors {
+                max_position: 0.0,
+                final_position: 0.0,
+                max_orientation: 0.0,
+                final_orientation: 0.0,
+            });
+            // NaN propagates into the maxima (f64::max would drop it).
+            e.max_position = if p.is_nan() || p > e.max_position { p } else { e.max_position };
+            e.max_orientation = if o.is_nan() || o > e.max_orientation { o } else { e.max_orientation };
+            (e.final_position, e.final_orientation) = (p, o);
+        }
         Ok(())
     }
 }
@@ -215,6 +295,12 @@ impl Summary {
             "max_steering_rate": self.max_steering_rate,
             "saturated_fraction": self.saturated_fraction,
             "min_scale": self.min_scale,
+            "pose_errors": self.pose_errors.map(|e| serde_json::json!({
+                "max_position_m": e.max_position,
+                "final_position_m": e.final_position,
+                "max_orientation_rad": e.max_orientation,
+                "final_orientation_rad": e.final_orientation,
+            })),
             "max_abs_input": self.max_input.iter().map(|(n, v)| (n.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
         })
     }

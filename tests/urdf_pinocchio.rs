@@ -2,10 +2,12 @@
 //! agree to 1e-12 with the reference vectors that tests/urdf/reference.py computed with
 //! Pinocchio at 200 random arm and base configurations per model.
 //!
-//! The task of these models is `spatial_pose`: the end effector's position and its Z-Y-X
-//! angles (yaw, pitch, roll). The rotation is compared as the matrix Rz Ry Rx of the angles,
-//! and the angular rows of the Jacobian as the angular velocity ω = E(angles) · d(angles)/dq,
-//! so no comparison divides by cos(pitch).
+//! The task of these models is the geometric `spatial_pose`: the end effector's position and
+//! the rotation vector r of its rotation, with ω (world axes) as the angular rows of J_m and
+//! J_p. The rotation is compared as exp([r]×), and the angular rows directly with Pinocchio's
+//! LOCAL_WORLD_ALIGNED Jacobian. The same URDFs with the Euler-angle task (tests/euler/, loaded
+//! by the interpreter) are compared too: the rotation as the matrix Rz Ry Rx of the angles,
+//! the angular rows as ω = E(angles) · d(angles)/dq, so no comparison divides by cos(pitch).
 
 // Index loops over matrix rows and columns read like the formulas.
 #![allow(clippy::needless_range_loop)]
@@ -13,7 +15,7 @@
 mod common;
 
 use common::*;
-use nmm::registry::{find, Point};
+use nmm::registry::{find, Model, Point};
 
 /// Every model with a reference file; a new URDF model adds its file here.
 const MODELS: &[&str] = &["panda_car", "ur5_justin", "tiago_diffdrive"];
@@ -47,12 +49,22 @@ struct Worst {
     base: f64,
 }
 
-fn compare(model: &str) -> (usize, Worst) {
+/// The world rotation and the angular velocity of a column of J, from the task's rows.
+fn orientation(e: &dyn Model, f: &[f64], column: impl Fn(usize) -> f64) -> ([[f64; 3]; 3], [f64; 3]) {
+    let rates = [column(3), column(4), column(5)];
+    if e.rotation() == Some(3) {
+        let r = nmm::runtime::so3::exp(&nmm::runtime::nalgebra::Vector3::new(f[3], f[4], f[5]));
+        return (std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)])), rates);
+    }
+    let (yaw, pitch, roll) = (f[3], f[4], f[5]);
+    (rotation(yaw, pitch, roll), angular_velocity(yaw, pitch, rates))
+}
+
+fn compare(model: &str, e: &dyn Model) -> (usize, Worst) {
     let path = format!("tests/urdf/{model}.json");
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let doc: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let e = find(model).unwrap_or_else(|| panic!("{model} is not a built-in model"));
-    let d = e.dims;
+    let d = e.dims();
     assert_eq!(doc["joints"].as_array().unwrap().len(), d.nm, "{model}: joints of the chain");
     let mut worst = Worst::default();
     let samples = doc["samples"].as_array().unwrap();
@@ -69,8 +81,7 @@ fn compare(model: &str) -> (usize, Worst) {
         for i in 0..3 {
             diff(&mut worst.position, o.f[i], position[i]);
         }
-        let (yaw, pitch, roll) = (o.f[3], o.f[4], o.f[5]);
-        let r = rotation(yaw, pitch, roll);
+        let (r, _) = orientation(e, &o.f, |_| 0.0);
         for i in 0..9 {
             diff(&mut worst.rotation, r[i / 3][i % 3], rot[i]);
         }
@@ -78,7 +89,7 @@ fn compare(model: &str) -> (usize, Worst) {
             for i in 0..3 {
                 diff(&mut worst.linear, o.jm[i][k], jac[i][k]);
             }
-            let w = angular_velocity(yaw, pitch, [o.jm[3][k], o.jm[4][k], o.jm[5][k]]);
+            let (_, w) = orientation(e, &o.f, |i| o.jm[i][k]);
             for i in 0..3 {
                 diff(&mut worst.angular, w[i], jac[3 + i][k]);
             }
@@ -92,7 +103,7 @@ fn compare(model: &str) -> (usize, Worst) {
             for i in 0..3 {
                 diff(&mut worst.base, o.jp[i][k], want_linear[i][k]);
             }
-            let w = angular_velocity(yaw, pitch, [o.jp[3][k], o.jp[4][k], o.jp[5][k]]);
+            let (_, w) = orientation(e, &o.f, |i| o.jp[i][k]);
             for i in 0..3 {
                 diff(&mut worst.base, w[i], want_angular[k][i]);
             }
@@ -104,21 +115,31 @@ fn compare(model: &str) -> (usize, Worst) {
 #[test]
 fn urdf_models_match_pinocchio_to_1e_12() {
     for model in MODELS {
-        let (n, w) = compare(model);
-        eprintln!(
+        let generated = find(model).unwrap_or_else(|| panic!("{model} is not a built-in model"));
+        assert_eq!(generated.rotation, Some(3), "{model}: the built-in URDF models use the geometric task");
+        let euler = nmm::interpret::Interpreted::load(std::path::Path::new(&format!("tests/euler/{model}_euler.json")))
+            .unwrap_or_else(|e| panic!("{model}_euler: {e}"));
+        for (form, m) in [("geometric", generated as &dyn Model), ("euler_zyx", &euler)] {
+            let (n, w) = compare(model, m);
+            report(&format!("{model} ({form})"), n, &w);
+        }
+    }
+}
+
+fn report(model: &str, n: usize, w: &Worst) {
+    eprintln!(
             "{model}: {n} configurations; largest differences: position {:.1e}, rotation {:.1e}, J linear {:.1e}, J angular {:.1e}, base {:.1e}",
             w.position, w.rotation, w.linear, w.angular, w.base
         );
-        assert!(n >= 200, "{model}: only {n} configurations");
-        for (what, err) in [
-            ("position", w.position),
-            ("rotation", w.rotation),
-            ("J linear", w.linear),
-            ("J angular", w.angular),
-            ("base", w.base),
-        ] {
-            assert!(err <= 1e-12, "{model}: {what} differs from Pinocchio by {err:e}");
-        }
+    assert!(n >= 200, "{model}: only {n} configurations");
+    for (what, err) in [
+        ("position", w.position),
+        ("rotation", w.rotation),
+        ("J linear", w.linear),
+        ("J angular", w.angular),
+        ("base", w.base),
+    ] {
+        assert!(err <= 1e-12, "{model}: {what} differs from Pinocchio by {err:e}");
     }
 }
 

@@ -41,8 +41,12 @@ impl Mat {
 /// Every object the generated module exposes.
 #[derive(Clone, Debug)]
 pub struct Objects {
-    /// t = f(q_m, p), σ_t.
+    /// t = f(q_m, p), σ_t; for a geometric pose the rotation rows are zero placeholders and
+    /// `pose` holds the expressions the generated `f` is made of.
     pub f: Vec<Id>,
+    /// A geometric pose's position (3) and rotation matrix by rows (9): the generated `f`
+    /// returns the position and the rotation vector of that matrix.
+    pub pose: Option<Vec<Id>>,
     /// J_m = ∂f/∂q_m, σ_t × μ_m.
     pub jm: Mat,
     /// J_p = ∂f/∂p, σ_t × ν_p.
@@ -166,10 +170,24 @@ pub fn derive(robot: &mut Robot) -> Objects {
     let u_p: Vec<Id> = robot.drive_inputs.iter().map(|v| v.node).collect();
     let f: Vec<Id> = robot.task.iter().map(|o| o.expr).collect();
     let gp_columns = robot.gp_columns.clone();
+    let orientation = robot.orientation.clone();
     let g = &mut robot.graph;
 
-    let jm = jacobian(g, &f, &arm);
-    let jp = jacobian(g, &f, &pose);
+    let mut jm = jacobian(g, &f, &arm);
+    let mut jp = jacobian(g, &f, &pose);
+    // A geometric pose's angular rows: ω's column of each variable, read off the chain.
+    if let Some(o) = &orientation {
+        for (k, w) in o.angular.iter().enumerate() {
+            for (i, &x) in w.iter().enumerate() {
+                let row = o.row + i;
+                if k < dims.nm {
+                    jm.data[row * jm.cols + k] = x;
+                } else if k < dims.nm + dims.np {
+                    jp.data[row * jp.cols + k - dims.nm] = x;
+                }
+            }
+        }
+    }
     let gp = Mat::from_fn(dims.np, dims.mp, |i, j| gp_columns[j][i]);
     let jpgp = product(g, &jp, &gp);
     let jbar = hcat(&[&jm, &jpgp]);
@@ -210,13 +228,32 @@ pub fn derive(robot: &mut Robot) -> Objects {
         parts.extend(grad0);
         parts
     };
-    let body = BodyFrame::new(g, &pose, &at_origin, &params);
-    let [f, jm, jpgp, a_phi, b] = body.choose(
+    let body = BodyFrame::new(g, &pose, &at_origin, &params, orientation.as_ref().map(|o| o.row));
+    // The task map as the generated `f` computes it: for a geometric pose, the position and R.
+    let task_value = match &orientation {
+        Some(o) => f[..o.row].iter().chain(o.rotation.iter().flatten()).copied().collect(),
+        None => f.clone(),
+    };
+    let [task_value, jm, jpgp, a_phi, b] = body.choose(
         g,
-        [Mat { rows: f.len(), cols: 1, data: f }, jm, jpgp, a_phi, Mat { rows: b.len(), cols: 1, data: b }],
+        [
+            Mat { rows: task_value.len(), cols: 1, data: task_value },
+            jm,
+            jpgp,
+            a_phi,
+            Mat { rows: b.len(), cols: 1, data: b },
+        ],
         &gradient_parts,
     );
-    let (f, b) = (f.data, b.data);
+    let (f, pose_value) = match &orientation {
+        Some(o) => {
+            let mut f = task_value.data[..o.row].to_vec();
+            f.extend([g.zero(); 3]);
+            (f, Some(task_value.data))
+        }
+        None => (task_value.data, None),
+    };
+    let b = b.data;
     let jbar = hcat(&[&jm, &jpgp]);
     let a = hcat(&[&jbar, &a_phi]);
 
@@ -287,6 +324,7 @@ pub fn derive(robot: &mut Robot) -> Objects {
 
     Objects {
         f,
+        pose: pose_value,
         jm,
         jp,
         gp,
@@ -315,6 +353,9 @@ struct BodyFrame<'p> {
     /// `None` if the pose has fewer than three variables.
     frame: Option<Planar>,
     params: &'p [f64],
+    /// A geometric pose's first rotation row: ω's x and y rows turn with the base too, and
+    /// so do the first two rows of the rotation matrix in the task value.
+    rotation_row: Option<usize>,
 }
 
 /// A planar pose's symbols as the body-frame rewrite uses them.
@@ -333,12 +374,34 @@ struct Planar {
 const JUDGES: [&[usize]; 8] = [&[0], &[1], &[1, 2], &[1, 2, 3], &[4], &[0, 1, 2], &[0, 1, 2, 3, 4], &[0, 1, 2, 5]];
 
 impl<'p> BodyFrame<'p> {
-    fn new(g: &mut Graph, pose: &[Id], at_origin: &HashMap<Sym, Id>, params: &'p [f64]) -> Self {
+    fn new(
+        g: &mut Graph,
+        pose: &[Id],
+        at_origin: &HashMap<Sym, Id>,
+        params: &'p [f64],
+        rotation_row: Option<usize>,
+    ) -> Self {
         let [x, y, theta, ..] = *pose else {
-            return BodyFrame { frame: None, params };
+            return BodyFrame { frame: None, params, rotation_row };
         };
         let (c, s) = (g.call(Func::Cos, theta), g.call(Func::Sin, theta));
-        BodyFrame { frame: Some(Planar { position: (x, y), rotation: (c, s), at_origin: at_origin.clone() }), params }
+        let frame = Some(Planar { position: (x, y), rotation: (c, s), at_origin: at_origin.clone() });
+        BodyFrame { frame, params, rotation_row }
+    }
+
+    /// The pairs of rows that turn with the base's heading: (x, y) first, then for a
+    /// geometric pose (ω_x, ω_y) in velocity-like objects and R's first two rows in the task
+    /// value (position, then R by rows).
+    fn turned_rows(&self, task: bool) -> Vec<(usize, usize)> {
+        let mut pairs = vec![(0, 1)];
+        if let Some(k) = self.rotation_row {
+            if task {
+                pairs.extend((0..3).map(|j| (k + j, k + 3 + j)));
+            } else {
+                pairs.push((k, k + 1));
+            }
+        }
+        pairs
     }
 
     /// (f, J_m, J_p G_p, A_φ, b), each in the body-frame form (built at p = 0, turned by
@@ -372,9 +435,9 @@ impl<'p> BodyFrame<'p> {
         std::array::from_fn(|i| chosen[i].clone())
     }
 
-    /// `m`'s body-frame form if it equals `m`: rows 0 and 1 turned by R(θ) from their value
-    /// at p = 0 (plus (x, y) for the task map), the other rows that value (for the task map,
-    /// each row that does not equal it keeps its derived form).
+    /// `m`'s body-frame form if it equals `m`: the turned row pairs ([`Self::turned_rows`])
+    /// turned by R(θ) from their value at p = 0 (plus (x, y) for the task map), the other rows
+    /// that value (for the task map, each row that does not equal it keeps its derived form).
     fn body_form(&self, g: &mut Graph, m: &Mat, task: bool) -> Option<Mat> {
         let Planar { position: (x, y), rotation: cs, at_origin } = self.frame.as_ref()?;
         if m.rows < 2 {
@@ -382,19 +445,28 @@ impl<'p> BodyFrame<'p> {
         }
         let m0 = substitute(g, &m.data, at_origin);
         let mut data = m0.clone();
-        for j in 0..m.cols {
-            let (e0, e1) = (m0[j], m0[m.cols + j]);
-            data[j] = turn(g, *cs, e0, e1, false);
-            data[m.cols + j] = turn(g, *cs, e0, e1, true);
-            if task {
-                data[j] = g.add(*x, data[j]);
-                data[m.cols + j] = g.add(*y, data[m.cols + j]);
+        let mut turned = vec![false; m.data.len()];
+        for (k, &(r0, r1)) in self.turned_rows(task).iter().enumerate() {
+            if r1 >= m.rows {
+                continue;
+            }
+            for j in 0..m.cols {
+                let (a, b) = (r0 * m.cols + j, r1 * m.cols + j);
+                let (e0, e1) = (m0[a], m0[b]);
+                data[a] = turn(g, *cs, e0, e1, false);
+                data[b] = turn(g, *cs, e0, e1, true);
+                if task && k == 0 {
+                    data[a] = g.add(*x, data[a]);
+                    data[b] = g.add(*y, data[b]);
+                }
+                turned[a] = true;
+                turned[b] = true;
             }
         }
-        if !(0..2 * m.cols).all(|k| invariant(g, m.data[k], data[k], self.params)) {
+        if !(0..data.len()).filter(|&k| turned[k]).all(|k| invariant(g, m.data[k], data[k], self.params)) {
             return None;
         }
-        for (candidate, &derived) in data.iter_mut().zip(&m.data).skip(2 * m.cols) {
+        for ((candidate, &derived), _) in data.iter_mut().zip(&m.data).zip(&turned).filter(|(_, &t)| !t) {
             if !invariant(g, derived, *candidate, self.params) {
                 if !task {
                     return None;

@@ -44,6 +44,26 @@ enum Op {
     Call(Func, u32),
 }
 
+/// The index among a value's entries where its geometric pose starts, if it has one.
+fn pose_offset(value: &Value) -> Option<usize> {
+    match value {
+        Value::Pose(_) => Some(0),
+        Value::Struct(_, fields) => {
+            let mut at = 0;
+            for (_, v) in fields {
+                if let Some(k) = pose_offset(v) {
+                    return Some(at + k);
+                }
+                let mut entries = Vec::new();
+                v.entries(&mut entries);
+                at += entries.len();
+            }
+            None
+        }
+        _ => None,
+    }
+}
+
 /// One generated function as a straight-line program.
 #[derive(Clone, Debug)]
 pub struct Tape {
@@ -51,6 +71,9 @@ pub struct Tape {
     pub name: &'static str,
     /// Which of q, u_m, u_p it takes.
     pub takes_inputs: (bool, bool),
+    /// Where a geometric pose's 12 raw outputs start (position, then the rotation matrix by
+    /// rows), which the generated code returns as position and rotation vector.
+    pub pose: Option<usize>,
     ops: Vec<Op>,
     outputs: Vec<u32>,
 }
@@ -97,7 +120,8 @@ impl Tape {
             ops.push(op);
         }
         let outputs = roots.iter().map(|r| slot[r]).collect();
-        Tape { name, takes_inputs: (args.contains(&Arg::ArmInputs), args.contains(&Arg::DriveInputs)), ops, outputs }
+        let takes_inputs = (args.contains(&Arg::ArmInputs), args.contains(&Arg::DriveInputs));
+        Tape { name, takes_inputs, pose: pose_offset(value), ops, outputs }
     }
 
     /// The function's outputs, in the order of the generated function's value (vectors in

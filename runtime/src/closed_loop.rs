@@ -283,7 +283,7 @@ where
         let failed = result.is_err();
         let mut command = result.unwrap_or_else(|_| {
             let task = model.task(q);
-            Command { task, error: desired.t - task, ..Command::stop() }
+            Command { task, error: model.task_error(&desired.t, &task), ..Command::stop() }
         });
         let mut clamped = 0;
         if self.mode != LimitMode::None {

@@ -80,6 +80,10 @@ pub trait Kinematics<
     const CONFIGURATION: [&'static str; NQ];
     /// Names of the task coordinates.
     const TASK: [&'static str; NT];
+    /// For a geometric pose task, the first of the three rows of t that hold the rotation
+    /// vector of the end effector's orientation (and of ṫ that hold ω); `None` for tasks
+    /// whose coordinates are all differences of numbers (the Euler-angle pose included).
+    const ROTATION: Option<usize> = None;
     /// t = f(q_m, p).
     fn task(&self, q: &SVector<T, NQ>) -> SVector<T, NT>;
     /// G_p(q_b), so that ṗ = G_p u_p.
@@ -99,6 +103,19 @@ pub trait Kinematics<
         u_m: &SVector<T, NM>,
         u_p: &SVector<T, MP>,
     ) -> AccelerationTerms<T, NT, NM, NPHI, MP>;
+
+    /// The task error e = t_d ⊖ t the laws drive to zero: t_d − t, and for a geometric pose
+    /// the orientation error log(R_d Rᵀ) in the rotation rows ([`crate::so3::task_error`]).
+    #[inline(always)]
+    fn task_error(&self, desired: &SVector<T, NT>, t: &SVector<T, NT>) -> SVector<T, NT> {
+        crate::so3::task_error(desired, t, self.rotation())
+    }
+
+    /// [`Kinematics::ROTATION`], for models that know it only at run time (an interpreter).
+    #[inline(always)]
+    fn rotation(&self) -> Option<usize> {
+        Self::ROTATION
+    }
 
     /// The robot's ranges and speed and acceleration bounds; unlimited unless the model says.
     fn limits(&self) -> crate::limits::Limits<T, NM, MP, NPHI> {

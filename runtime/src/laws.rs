@@ -30,9 +30,9 @@ pub struct Command<T: RealField + Copy, const NT: usize, const NM: usize, const 
     pub u_p: SVector<T, MP>,
     /// Steering velocities u_φ.
     pub u_phi: SVector<T, NPHI>,
-    /// Task t = f(q) and error e = t_d − t at this step.
+    /// Task t = f(q) and error e = t_d ⊖ t (`Kinematics::task_error`) at this step.
     pub task: SVector<T, NT>,
-    /// e = t_d − t.
+    /// e = t_d ⊖ t: t_d − t, with the orientation error log(R_d Rᵀ) for a geometric pose.
     pub error: SVector<T, NT>,
     /// The inversion of J̄ (laws (5), (8)) or A (law (10)): σ_min, sqrt(det), filtering.
     pub inversion: InversionReport<T>,
@@ -126,7 +126,7 @@ fn mirror<T: RealField + Copy, const R: usize>(mut g: SMatrix<T, R, R>) -> SMatr
     g
 }
 
-/// The velocity-level part shared by laws (5) and (8): e = t_d − t and
+/// The velocity-level part shared by laws (5) and (8): e = t_d ⊖ t (given) and
 /// ū = J̄†(ṫ_d + F e), returned with the inverse for reuse.
 struct TaskVelocity<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> {
     error: SVector<T, NT>,
@@ -136,14 +136,13 @@ struct TaskVelocity<T: RealField + Copy, const NT: usize, const NM: usize, const
 }
 
 fn task_velocity<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>(
-    f: &SVector<T, NT>,
+    error: SVector<T, NT>,
     jm: &SMatrix<T, NT, NM>,
     jpgp: &SMatrix<T, NT, MP>,
     desired: &Desired<T, NT>,
     gain: &SVector<T, NT>,
     regularization: Regularization<T>,
 ) -> TaskVelocity<T, NT, NM, MP> {
-    let error = desired.t - f;
     let inverse = GramInverse::new(&gram2(jm, jpgp), regularization);
     let s = inverse.solve(&(desired.t_dot + gain.component_mul(&error)));
     TaskVelocity { error, u_m: jm.transpose() * s, u_p: jpgp.transpose() * s, inverse }
@@ -173,7 +172,8 @@ impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
             return Err(ControlError::NonFiniteInput);
         }
         let v = model.velocity_terms(q);
-        let tv = task_velocity(&v.f, &v.jm, &v.jpgp, desired, &self.gain, self.regularization);
+        let tv =
+            task_velocity(model.task_error(&desired.t, &v.f), &v.jm, &v.jpgp, desired, &self.gain, self.regularization);
         let cmd = Command {
             u_m: tv.u_m,
             u_p: tv.u_p,
@@ -209,7 +209,7 @@ impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
             return Err(ControlError::NonFiniteInput);
         }
         let v = model.velocity_terms(q);
-        let error = desired.t - v.f;
+        let error = model.task_error(&desired.t, &v.f);
         let y = desired.t_dot + self.gain.component_mul(&error);
         let map = TaskMap { m: v.jm, p: v.jpgp, phi: SMatrix::zeros() };
         let (lo, hi) = limits.velocity_box(&arm_of::<T, NQ, NM>(q), &steering_of::<T, NQ, NPHI>(q, NM + NP), period);
@@ -295,7 +295,7 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
         // by arithmetic, so a non-finite one shows in the outputs (checked at the end).
         let g = self.terms(model, q);
         let TaskVelocity { error, inverse: inv, u_m: task_m, u_p: task_p } =
-            task_velocity(&g.f, &g.jm, &g.jpgp, desired, &self.gain, self.regularization);
+            task_velocity(model.task_error(&desired.t, &g.f), &g.jm, &g.jpgp, desired, &self.gain, self.regularization);
         // ∇H is unbounded where H = 0; there the null-space term is dropped.
         let gradient_ok = all_finite(&g.grad_m) && all_finite(&g.grad_p) && all_finite(&g.grad_phi);
         let (w_m, w_p, w_phi) = if gradient_ok {
@@ -432,7 +432,7 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
             return Err(ControlError::NonFiniteInput);
         }
         let g = self.terms(model, q);
-        let error = desired.t - g.f;
+        let error = model.task_error(&desired.t, &g.f);
         let y = desired.t_dot + self.gain.component_mul(&error);
         let gradient_ok = all_finite(&g.grad_m) && all_finite(&g.grad_p) && all_finite(&g.grad_phi);
         let w = if gradient_ok {
@@ -545,7 +545,7 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
         // No check up front: every input reaches the task, the error, u_φ or the next state
         // by arithmetic alone (0 · NaN is NaN), so the outputs are checked at the end.
         let k = model.acceleration_terms(q, &self.u_m, &self.u_p);
-        let error = desired.t - k.f;
+        let error = model.task_error(&desired.t, &k.f);
         let error_dot = desired.t_dot - (k.jm * self.u_m + k.jpgp * self.u_p);
         let r = desired.t_ddot + self.kd.component_mul(&error_dot) + self.kp.component_mul(&error) - k.b;
         let mut gram = SMatrix::zeros();
@@ -618,7 +618,7 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
         self.u_m = self.u_m.zip_zip_map(&limits.arm_velocity, &limits.arm_velocity, |u, v, _| u.max(-v).min(v));
         self.u_p = self.u_p.zip_zip_map(&limits.drive_velocity, &limits.drive_velocity, |u, v, _| u.max(-v).min(v));
         let k = model.acceleration_terms(q, &self.u_m, &self.u_p);
-        let error = desired.t - k.f;
+        let error = model.task_error(&desired.t, &k.f);
         let error_dot = desired.t_dot - (k.jm * self.u_m + k.jpgp * self.u_p);
         let r = desired.t_ddot + self.kd.component_mul(&error_dot) + self.kp.component_mul(&error) - k.b;
         let z = Inputs {

@@ -18,12 +18,15 @@ mod kinematics;
 pub mod laws;
 pub mod limits;
 pub mod pinv;
+pub mod so3;
 pub mod sqrt;
 pub mod trajectory;
 pub mod trig;
+pub mod waypoints;
 
 pub use kinematics::{matrix, AccelerationTerms, GradientTerms, Kinematics, VelocityTerms};
 pub use laws::{Command, ControlError, Dynamic, Gradient, Measure, Pseudoinverse, StepSize};
 pub use limits::{saturate, Inputs, Limits, Saturated, Saturation, TaskMap};
 pub use pinv::{InversionReport, Regularization};
-pub use trajectory::{trapezoid_phases, Circle, Desired, Fixed, Line, Trajectory};
+pub use trajectory::{trapezoid_phases, Circle, Desired, Fixed, Line, PoseLine, Trajectory};
+pub use waypoints::{WaypointError, Waypoints, MAX_WAYPOINTS};

@@ -138,6 +138,65 @@ impl<T: RealField + Copy, const NT: usize> Trajectory<T, NT> for Circle<T, NT> {
     }
 }
 
+/// A straight pose segment for a geometric pose task (t = (p, r), r a rotation vector at
+/// `rotation`): the position on a line and the orientation turning about one fixed world axis,
+/// R(σ) = exp(σ ψ) R_0 with ψ = log(R_1 R_0ᵀ) (slerp), both with the trapezoidal profile of
+/// one [`Line`] over (Δp, ψ): ω = ψ σ̇ and ω̇ = ψ σ̈ exactly.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoseLine<T: RealField + Copy, const NT: usize> {
+    /// The profile: from (p_0, 0) to (p_1, ψ) in the rotation rows.
+    pub line: Line<T, NT>,
+    /// The first of the three rows holding the rotation vector.
+    pub rotation: usize,
+    /// R_0.
+    pub start_rotation: nalgebra::Matrix3<T>,
+}
+
+impl<T: RealField + Copy, const NT: usize> PoseLine<T, NT> {
+    /// From `start` to `end` (rotation vectors in rows `rotation`..`rotation + 3`) with the
+    /// given acceleration and coast times.
+    pub fn new(start: SVector<T, NT>, end: SVector<T, NT>, rotation: usize, accel_time: T, coast_time: T) -> Self {
+        let k = rotation.min(NT.saturating_sub(3));
+        let at = |v: &SVector<T, NT>| nalgebra::Vector3::new(v[k], v[k + 1], v[k + 2]);
+        let start_rotation = crate::so3::exp(&at(&start));
+        let turn = crate::so3::error(&at(&end), &at(&start));
+        let (mut from, mut to) = (start, end);
+        for i in 0..3 {
+            from[k + i] = T::zero();
+            to[k + i] = turn[i];
+        }
+        PoseLine { line: Line { start: from, end: to, accel_time, coast_time }, rotation: k, start_rotation }
+    }
+
+    /// [`PoseLine::new`] travelled at `peak_speed` with `acceleration` (m and rad weighted
+    /// alike, over the length of (Δp, ψ)).
+    pub fn from_speed(
+        start: SVector<T, NT>,
+        end: SVector<T, NT>,
+        rotation: usize,
+        peak_speed: T,
+        acceleration: T,
+    ) -> Self {
+        let line = Self::new(start, end, rotation, T::one(), T::zero()).line;
+        let (accel_time, coast_time) =
+            trapezoid_phases(sqrt((line.end - line.start).norm_squared()), peak_speed, acceleration);
+        Self::new(start, end, rotation, accel_time, coast_time)
+    }
+}
+
+impl<T: RealField + Copy, const NT: usize> Trajectory<T, NT> for PoseLine<T, NT> {
+    fn at(&self, time: T) -> Desired<T, NT> {
+        let mut d = self.line.at(time);
+        let k = self.rotation;
+        let turned = nalgebra::Vector3::new(d.t[k], d.t[k + 1], d.t[k + 2]);
+        let r = crate::so3::log(&(crate::so3::exp(&turned) * self.start_rotation));
+        for i in 0..3 {
+            d.t[k + i] = r[i];
+        }
+        d
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -169,6 +228,28 @@ mod tests {
         }
         assert!((line.at(0.0).t - line.start).norm() == 0.0);
         assert!((line.at(26.0).t - line.end).norm() < 1e-12 && line.at(40.0).t_dot.norm() == 0.0);
+    }
+
+    #[test]
+    fn pose_line_turns_about_one_axis_with_the_line_profile() {
+        use nalgebra::{Vector3, Vector6};
+        let (start, end) = (Vector6::new(0.5, 0.2, 0.8, 0.0, 0.0, 0.0), Vector6::new(1.5, -0.4, 0.3, 0.0, 3.0, 0.5));
+        let line = PoseLine::from_speed(start, end, 3, 0.2, 0.1);
+        let rot = |d: &Desired<f64, 6>| crate::so3::exp(&Vector3::new(d.t[3], d.t[4], d.t[5]));
+        let total = 2.0 * line.line.accel_time + line.line.coast_time;
+        let h = 1e-5;
+        for k in 0..100 {
+            let t = total * (k as f64 + 0.5) / 100.0;
+            let d = line.at(t);
+            let dr = (rot(&line.at(t + h)) - rot(&line.at(t - h))) / (2.0 * h) * rot(&d).transpose();
+            let omega = Vector3::new(dr[(2, 1)], dr[(0, 2)], dr[(1, 0)]);
+            assert!((omega - d.t_dot.fixed_rows::<3>(3)).norm() < 1e-8, "ω at {t}");
+            let a = (line.at(t + h).t_dot - line.at(t - h).t_dot) / (2.0 * h);
+            assert!((a - d.t_ddot).norm() < 1e-6, "ẗ at {t}");
+        }
+        let e = crate::so3::exp(&Vector3::new(end[3], end[4], end[5]));
+        assert!((rot(&line.at(total + 1.0)) - e).norm() < 1e-12);
+        assert!((line.at(total + 1.0).t.xyz() - end.xyz()).norm() < 1e-12);
     }
 
     #[test]

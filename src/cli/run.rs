@@ -78,6 +78,7 @@ fn load(file: &Path) -> Result<ScenarioRun, String> {
             dims: model.dims(),
             configuration: model.configuration().iter().map(|s| s.to_string()).collect(),
             inputs: model.inputs().iter().map(|s| s.to_string()).collect(),
+            rotation: model.rotation(),
         };
         *loaded.borrow_mut() = Some(m);
         Ok(info)
@@ -203,6 +204,7 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
         r.model.get().can_simulate(scalar).map_err(|e| format!("{}: {e}", r.scenario.name))?;
     }
     let mut table = String::new();
+    let mut pose_lines = String::new();
     let _ = writeln!(
         table,
         "{:<24} {:>4} {:>8} {:>8} {:>9} {:>7} {:>9} {:>9} {:>7} {:>7} {:>9} {:>6} {:>6}  max |input|",
@@ -265,6 +267,13 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
                 summary.first_failed.unwrap_or(f64::NAN)
             ));
         }
+        if let Some(e) = summary.pose_errors {
+            let _ = writeln!(
+                pose_lines,
+                "{}: position error max {:.2e} m, final {:.2e} m; orientation error (angle of R_d Rᵀ) max {:.2e} rad, final {:.2e} rad",
+                s.name, e.max_position, e.final_position, e.max_orientation, e.final_orientation
+            );
+        }
         let inputs: Vec<String> = summary.max_input.iter().map(|(n, v)| format!("{n} {v:.3}")).collect();
         let _ = writeln!(
             table,
@@ -285,6 +294,7 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
             inputs.join(", ")
         );
     }
+    table.push_str(&pose_lines);
     print(&table)?;
     if !reports.is_empty() {
         nmm::report::index(&out, &reports)?;

@@ -53,6 +53,9 @@ pub mod car_2r {
     pub const TASK_UNITS: [&str; NT] = ["m", "m"];
     /// Names of the task coordinates.
     pub const TASK: [&str; NT] = ["x_ee", "y_ee"];
+    /// For a geometric pose task, the first of the three rows holding the rotation
+    /// vector in t (and ω in ṫ); `None` otherwise.
+    pub const ROTATION: Option<usize> = None;
     /// Parameter names and the model file's values.
     pub const PARAMS: [(&str, f64); 4] = [
         ("l", 0.7),
@@ -911,6 +914,7 @@ pub mod car_2r {
         const NAME: &'static str = NAME;
         const CONFIGURATION: [&'static str; NQ] = CONFIGURATION;
         const TASK: [&'static str; NT] = TASK;
+        const ROTATION: Option<usize> = ROTATION;
         fn task(
             &self,
             q: &::nmm_runtime::nalgebra::SVector<T, NQ>,

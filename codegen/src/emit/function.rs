@@ -22,14 +22,27 @@ pub enum Value {
     Array(Vec<Value>),
     /// A struct literal: type path and fields.
     Struct(TokenStream, Vec<(&'static str, Value)>),
+    /// A geometric pose: position (3) and rotation matrix by rows (9), returned as the
+    /// position and the rotation vector (`nmm_runtime::so3::pose`).
+    Pose(Vec<Id>),
 }
 
 impl Value {
+    /// Whether the value holds a geometric pose (whose rotation vector the runtime computes).
+    pub fn has_pose(&self) -> bool {
+        match self {
+            Value::Pose(_) => true,
+            Value::Array(items) => items.iter().any(Value::has_pose),
+            Value::Struct(_, fields) => fields.iter().any(|(_, v)| v.has_pose()),
+            _ => false,
+        }
+    }
+
     /// Every expression of the value, in the order the generated function returns them.
     pub fn entries(&self, out: &mut Vec<Id>) {
         match self {
             Value::Scalar(id) => out.push(*id),
-            Value::Vector(v) => out.extend(v),
+            Value::Vector(v) | Value::Pose(v) => out.extend(v),
             Value::Matrix(m) => out.extend(&m.data),
             Value::Array(items) => items.iter().for_each(|v| v.entries(out)),
             Value::Struct(_, fields) => fields.iter().for_each(|(_, v)| v.entries(out)),
@@ -87,6 +100,12 @@ fn print_value(p: &mut Printer<'_>, v: &Value) -> TokenStream {
                 })
                 .collect();
             quote! { ::nmm_runtime::matrix([#(#rows),*]) }
+        }
+        Value::Pose(items) => {
+            let e: Vec<TokenStream> = items.iter().map(|&id| p.entry(id)).collect();
+            let (pos, r) = (&e[..3], &e[3..]);
+            let (r0, r1, r2) = (&r[..3], &r[3..6], &r[6..9]);
+            quote! { ::nmm_runtime::so3::pose([#(#pos),*], [[#(#r0),*], [#(#r1),*], [#(#r2),*]]) }
         }
         Value::Array(items) => {
             let items: Vec<TokenStream> = items.iter().map(|v| print_value(p, v)).collect();
@@ -170,6 +189,11 @@ pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String], trig: 
         unpack.push(quote! { let #n = params.#n; });
     }
 
+    if f.value.has_pose() {
+        // The rotation vector of R, computed by nmm-runtime (`so3::pose`); on its common
+        // branch 8 add, 11 mul, 2 div, 2 sqrt and 1 atan2.
+        p.ops.call("so3_log");
+    }
     let doc = [format!(" {}", f.doc), String::new(), format!(" Operation count after CSE: {}.", p.ops)];
     let name = ident(f.name);
     let ret = &f.ret;

@@ -21,13 +21,12 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
     let grad_bounded = |range: std::ops::Range<usize>| Value::Vector(o.fused_h_bounded.1[range].to_vec());
     let rt = quote!(::nmm_runtime);
     let (q, um, up) = (Arg::Q, Arg::ArmInputs, Arg::DriveInputs);
-    let velocity_fields = || {
-        vec![
-            ("f", Value::Vector(o.f.clone())),
-            ("jm", Value::Matrix(o.jm.clone())),
-            ("jpgp", Value::Matrix(o.jpgp.clone())),
-        ]
+    let task_value = || match &o.pose {
+        Some(pose) => Value::Pose(pose.clone()),
+        None => Value::Vector(o.f.clone()),
     };
+    let velocity_fields =
+        || vec![("f", task_value()), ("jm", Value::Matrix(o.jm.clone())), ("jpgp", Value::Matrix(o.jpgp.clone()))];
     let mut gradient_fields = velocity_fields();
     gradient_fields.extend([
         ("gp", Value::Matrix(o.gp.clone())),
@@ -50,21 +49,36 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
     vec![
         f(
             "f",
-            format!("Task map t = f(q_m, p) of eq. (3): ({task}), {}×1.", d.nt),
+            match &robot.orientation {
+                Some(_) => format!(
+                    "Task map t = f(q_m, p) of eq. (3): ({task}), {}×1: the end effector's position and the rotation vector r of its rotation R = exp([r]×) (|r| ≤ π; `nmm_runtime::so3::pose`).",
+                    d.nt
+                ),
+                None => format!("Task map t = f(q_m, p) of eq. (3): ({task}), {}×1.", d.nt),
+            },
             vec![q],
             quote!(::nmm_runtime::nalgebra::SVector<T, NT>),
-            Value::Vector(o.f.clone()),
+            task_value(),
         ),
         f(
             "jm",
-            format!("Arm Jacobian J_m = ∂f/∂q_m, {}×{}.", d.nt, d.nm),
+            match &robot.orientation {
+                Some(_) => format!(
+                    "Arm Jacobian J_m, {}×{}: ṫ = J_m u_m with ṫ = (ṗ, ω), ω the end effector's angular velocity in world axes (the geometric Jacobian; its angular columns are the joints' world axes).",
+                    d.nt, d.nm
+                ),
+                None => format!("Arm Jacobian J_m = ∂f/∂q_m, {}×{}.", d.nt, d.nm),
+            },
             vec![q],
             quote!(::nmm_runtime::nalgebra::SMatrix<T, NT, NM>),
             Value::Matrix(o.jm.clone()),
         ),
         f(
             "jp",
-            format!("Base Jacobian J_p = ∂f/∂p, {}×{}.", d.nt, d.np),
+            match &robot.orientation {
+                Some(_) => format!("Base Jacobian J_p, {}×{}: (ṗ, ω) per unit rate of each pose variable.", d.nt, d.np),
+                None => format!("Base Jacobian J_p = ∂f/∂p, {}×{}.", d.nt, d.np),
+            },
             vec![q],
             quote!(::nmm_runtime::nalgebra::SMatrix<T, NT, NP>),
             Value::Matrix(o.jp.clone()),
@@ -289,6 +303,13 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig) -> ModuleCode {
     let input_units = str_array(robot.input_units.iter().map(|u| u.to_string()));
     let task_units = str_array(robot.task_units.iter().map(|u| u.to_string()));
     let task = str_array(robot.task.iter().map(|v| v.name.clone()));
+    let rotation = match &robot.orientation {
+        Some(o) => {
+            let row = usize_lit(o.row);
+            quote!(Some(#row))
+        }
+        None => quote!(None),
+    };
     let nparams = usize_lit(robot.params.len());
     let param_pairs: Vec<TokenStream> = robot
         .params
@@ -387,6 +408,9 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig) -> ModuleCode {
             pub const TASK_UNITS: [&str; NT] = #task_units;
             /// Names of the task coordinates.
             pub const TASK: [&str; NT] = #task;
+            /// For a geometric pose task, the first of the three rows holding the rotation
+            /// vector in t (and ω in ṫ); `None` otherwise.
+            pub const ROTATION: Option<usize> = #rotation;
             /// Parameter names and the model file's values.
             pub const PARAMS: [(&str, f64); #nparams] = [#(#param_pairs),*];
 
@@ -429,6 +453,7 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig) -> ModuleCode {
                 const NAME: &'static str = NAME;
                 const CONFIGURATION: [&'static str; NQ] = CONFIGURATION;
                 const TASK: [&'static str; NT] = TASK;
+                const ROTATION: Option<usize> = ROTATION;
                 fn task(&self, q: &#na::SVector<T, NQ>) -> #na::SVector<T, NT> {
                     f(q, &self.params)
                 }

@@ -17,6 +17,35 @@ pub(super) struct EndEffector {
     pub rotation: Option<[[Id; 3]; 3]>,
     /// Heading in the plane, for planar arms: the sum of the angles (no atan2 needed).
     pub heading: Option<Id>,
+    /// For spatial arms, each arm joint's contribution to the end effector's angular velocity
+    /// per unit of its rate: the joint's axis in world axes (zero for a prismatic joint). The
+    /// geometric task's angular rows of J_m, read off the chain instead of differentiated.
+    pub spin: Vec<[Id; 3]>,
+    /// The base frame's heading, whose rate turns the whole arm about the vertical.
+    pub base_heading: Id,
+}
+
+impl EndEffector {
+    /// The end effector of a spatial chain at `pose`, with its joints' world axes.
+    pub(super) fn spatial(pose: &Pose, spin: Vec<[Id; 3]>, frame: &Frame) -> EndEffector {
+        // Rows of R from its columns.
+        let rotation = std::array::from_fn(|i| std::array::from_fn(|j| pose.axes[j][i]));
+        EndEffector {
+            position: pose.origin,
+            rotation: Some(rotation),
+            heading: None,
+            spin,
+            base_heading: frame.heading,
+        }
+    }
+}
+
+impl Pose {
+    /// The axis `axis` (components in this frame) in the parent's axes.
+    pub fn world_axis(&self, g: &mut Graph, axis: [f64; 3]) -> [Id; 3] {
+        let a = axis.map(|x| g.constant(x));
+        self.vector(g, a)
+    }
 }
 
 /// A frame in the world: the columns of its rotation and its origin.
@@ -285,7 +314,13 @@ impl Loader<'_> {
         let [x, y] = world(g, ex, ey);
         let heading = g.add(frame.heading, angle);
         self.sketch.links = links;
-        Ok(EndEffector { position: [x, y, g.zero()], rotation: None, heading: Some(heading) })
+        Ok(EndEffector {
+            position: [x, y, g.zero()],
+            rotation: None,
+            heading: Some(heading),
+            spin: Vec::new(),
+            base_heading: frame.heading,
+        })
     }
 
     /// A Denavit–Hartenberg chain. Standard: A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i);
@@ -335,14 +370,22 @@ impl Loader<'_> {
         let mut pose = Pose::mounted(g, frame, mount, rpy);
         let planar = |p: &Pose| p.origin;
         let mut links = vec![planar(&pose)];
+        let mut spin = Vec::with_capacity(rows.len());
         for (row, joint) in rows.iter().zip(&self.arm) {
+            // A revolute joint turns about the z axis of the frame where θ_i applies.
+            let z_axis = |g: &mut Graph, p: &Pose| if row.prismatic { [g.zero(); 3] } else { p.axes[2] };
+            if !modified {
+                spin.push(z_axis(g, &pose));
+            }
             let (theta, d) = if row.prismatic {
                 (row.theta, g.add(row.d, joint.node))
             } else {
                 (g.add(row.theta, joint.node), row.d)
             };
             pose = if modified {
-                pose.rotate(g, 0, row.alpha).translate(g, 0, row.a).rotate(g, 2, theta).translate(g, 2, d)
+                let turned = pose.rotate(g, 0, row.alpha).translate(g, 0, row.a);
+                spin.push(z_axis(g, &turned));
+                turned.rotate(g, 2, theta).translate(g, 2, d)
             } else {
                 pose.rotate(g, 2, theta).translate(g, 2, d).translate(g, 0, row.a).rotate(g, 0, row.alpha)
             };
@@ -356,8 +399,6 @@ impl Loader<'_> {
             links.push(planar(&pose));
         }
         self.sketch.set_spatial_links(&links);
-        // Rows of R from its columns.
-        let rotation = std::array::from_fn(|i| std::array::from_fn(|j| pose.axes[j][i]));
-        Ok(EndEffector { position: pose.origin, rotation: Some(rotation), heading: None })
+        Ok(EndEffector::spatial(&pose, spin, frame))
     }
 }

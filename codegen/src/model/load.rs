@@ -107,7 +107,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
     let arm_kind = root.field("arm", |c| l.arm_joints(c))?;
     let (base_kind, frame, gp_columns) = root.field("base", |c| l.base(c))?;
     let end_effector = root.field("arm", |c| l.arm_geometry(c, frame.as_ref()))?;
-    let (task_kind, task) = root.field("task", |c| l.task(c, end_effector.as_ref()))?;
+    let (task_kind, task, orientation) = root.field("task", |c| l.task(c, end_effector.as_ref()))?;
     let limits = match root.optional("limits", |c| l.limits(c))? {
         Some(limits) => limits,
         None => l.limits_none(),
@@ -133,7 +133,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         ));
     }
 
-    let angle = ["heading_ee", "yaw_ee", "pitch_ee", "roll_ee"];
+    let angle = ["heading_ee", "yaw_ee", "pitch_ee", "roll_ee", "rx_ee", "ry_ee", "rz_ee"];
     let task_units = task
         .iter()
         .map(|o| match task_kind.as_str() {
@@ -172,6 +172,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         steer_inputs: l.steer_inputs,
         gp_columns,
         task,
+        orientation,
         sketch: l.sketch,
         wheels: l.wheels,
         limits,
@@ -192,8 +193,21 @@ pub const MAX_ARM_JOINTS: usize = 32;
 pub const MAX_INPUTS: usize = 64;
 
 /// The columns every run's `log.csv` has besides the model's own: its summary reads them.
-pub const LOG_COLUMNS: [&str; 11] =
-    ["t", "e_norm", "H", "sigma_min", "filtered", "failed", "saturated", "clamped", "scale", "sqrt_det_aat", "alpha"];
+pub const LOG_COLUMNS: [&str; 13] = [
+    "t",
+    "e_norm",
+    "H",
+    "sigma_min",
+    "filtered",
+    "failed",
+    "saturated",
+    "clamped",
+    "scale",
+    "sqrt_det_aat",
+    "alpha",
+    "e_position",
+    "e_orientation",
+];
 
 /// Refuses a model whose names would make two `log.csv` columns alike: each configuration
 /// variable, input and task coordinate is a column, and so are `<task>_d`, `e_<task>` and

@@ -31,6 +31,19 @@ pub struct Output {
     pub expr: Id,
 }
 
+/// The orientation of a geometric pose task (`"orientation": "geometric"`): the task's rows
+/// `row`, `row + 1`, `row + 2` are the rotation vector of `rotation` in t and the world angular
+/// velocity ω in ṫ.
+#[derive(Clone, Debug)]
+pub struct Orientation {
+    /// The first of the three rotation rows of the task.
+    pub row: usize,
+    /// The end effector's rotation matrix in the world, by rows.
+    pub rotation: [[Id; 3]; 3],
+    /// ω = Σ_k w_k q̇_k: one column w_k per configuration variable (q_m, p, φ).
+    pub angular: Vec<[Id; 3]>,
+}
+
 /// Geometry for drawing the robot and for checking its wheels, as expressions of q.
 #[derive(Clone, Debug, Default)]
 pub struct Sketch {
@@ -120,8 +133,11 @@ pub struct Robot {
     pub steer_inputs: Vec<Var>,
     /// Columns g_{p,i} of G_p, each with one entry per pose variable.
     pub gp_columns: Vec<Vec<Id>>,
-    /// The task coordinates t = f(q_m, p).
+    /// The task coordinates t = f(q_m, p); for a geometric pose the three rotation rows are
+    /// placeholders (zero) and `orientation` holds what they stand for.
     pub task: Vec<Output>,
+    /// The orientation of a geometric pose task.
+    pub orientation: Option<Orientation>,
     /// Drawing geometry.
     pub sketch: Sketch,
     /// The wheels of a built-in base (empty for custom bases).

@@ -1,30 +1,58 @@
 //! Tasks t = f(q_m, p): the built-in geometric kinds over the end effector, and `custom`.
 //!
-//! Orientation in `spatial_pose` is yaw, pitch, roll (Z-Y-X Euler angles of the end-effector
-//! frame in the world): R = Rz(yaw) Ry(pitch) Rx(roll). The representation is singular at
-//! pitch = ±π/2, where yaw and roll are not defined; there `spatial_pose` is not smooth and
-//! a controller must not be asked to go through it.
+//! Orientation in `spatial_pose` comes in two forms (`"orientation"`):
+//! - `"geometric"`: t = (x, y, z, r_x, r_y, r_z) with r the rotation vector of the end
+//!   effector's rotation R (R = exp([r]×)), and ṫ = (ṗ, ω) with ω its angular velocity in
+//!   world axes. The angular rows of J_m and J_p are read off the chain (each revolute joint's
+//!   world axis, and the vertical for the base heading), A and b follow from ω = J_ω ū like
+//!   every other row, and the laws' error is log(R_d Rᵀ) (nmm-runtime's `so3`). Smooth for
+//!   every orientation.
+//! - `"euler_zyx"`, the default: yaw, pitch, roll (Z-Y-X Euler angles): R = Rz(yaw) Ry(pitch)
+//!   Rx(roll). The representation is singular at pitch = ±π/2, where yaw and roll are not
+//!   defined; there the task is not smooth and a controller must stay away from it. It is the
+//!   default so that the task coordinates of existing model and scenario files keep their
+//!   meaning.
 
 use super::arm::EndEffector;
 use super::json::{closest, Cursor};
 use super::load::{identifier, Loader, CONFIGURATION, MAX_TASK};
-use super::robot::Output;
+use super::robot::{Orientation, Output};
 use crate::error::Result;
-use crate::expr::Func;
+use crate::expr::{Func, Id};
 
 /// The known task kinds, for messages.
 const TASKS: &str = "planar_position, planar_pose, spatial_position, spatial_pose, custom";
 
 impl Loader<'_> {
-    pub(super) fn task(&mut self, c: Cursor<'_>, end_effector: Option<&EndEffector>) -> Result<(String, Vec<Output>)> {
+    pub(super) fn task(
+        &mut self,
+        c: Cursor<'_>,
+        end_effector: Option<&EndEffector>,
+    ) -> Result<(String, Vec<Output>, Option<Orientation>)> {
         let kind = c.field("kind", |k| k.str().map(str::to_string))?;
+        let mut orientation = None;
         let outputs = match kind.as_str() {
             "planar_position" | "planar_pose" | "spatial_position" | "spatial_pose" => {
-                c.only(&["kind"])?;
+                c.only(&["kind", "orientation"])?;
                 let Some(ee) = end_effector else {
                     return Err(c.error(format!("task `{kind}` needs an arm of kind `planar`, `dh` or `urdf`")));
                 };
-                self.geometric_task(c, &kind, ee)?
+                let geometric = c.optional("orientation", |o| match (o.str()?, kind.as_str()) {
+                    ("euler_zyx", "spatial_pose") => Ok(false),
+                    ("geometric", "spatial_pose") => Ok(true),
+                    (other, "spatial_pose") => {
+                        Err(o.error(format!("unknown orientation `{other}` (expected `geometric` or `euler_zyx`)")))
+                    }
+                    _ => Err(o.error(format!("`orientation` applies to `spatial_pose` only, not to `{kind}`"))),
+                })?;
+                let outputs = self.geometric_task(c, &kind, ee)?;
+                if geometric == Some(true) {
+                    let (outputs, o) = self.rotation_task(outputs, ee);
+                    orientation = Some(o);
+                    outputs
+                } else {
+                    outputs
+                }
             }
             "custom" => {
                 c.only(&["kind", "outputs"])?;
@@ -68,7 +96,32 @@ impl Loader<'_> {
                 )));
             }
         }
-        Ok((kind, outputs))
+        Ok((kind, outputs, orientation))
+    }
+
+    /// The geometric form of a `spatial_pose` built as Euler angles: the position rows, then
+    /// three placeholder rows for the rotation vector, with the rotation and ω's columns.
+    fn rotation_task(&mut self, euler: Vec<Output>, ee: &EndEffector) -> (Vec<Output>, Orientation) {
+        let g = &mut self.graph;
+        let zero = g.zero();
+        let mut outputs: Vec<Output> = euler.into_iter().take(3).collect();
+        for name in ["rx_ee", "ry_ee", "rz_ee"] {
+            outputs.push(Output { name: name.to_string(), expr: zero });
+        }
+        // Arm joints: their world axes; pose variables: the vertical times ∂heading/∂p_k;
+        // steering angles: nothing (eq. (3)).
+        let mut angular: Vec<[Id; 3]> = ee.spin.clone();
+        for p in &self.pose {
+            let sym = match g.node(p.node) {
+                crate::expr::Node::Sym(s) => *s,
+                _ => unreachable!("pose variables are symbols"),
+            };
+            let rate = crate::expr::diff::partial(g, &[ee.base_heading], sym)[0];
+            angular.push([zero, zero, rate]);
+        }
+        angular.extend(self.steering.iter().map(|_| [zero; 3]));
+        let rotation = ee.rotation.unwrap_or([[zero; 3]; 3]);
+        (outputs, Orientation { row: 3, rotation, angular })
     }
 
     fn geometric_task(&mut self, c: Cursor<'_>, kind: &str, ee: &EndEffector) -> Result<Vec<Output>> {

@@ -129,6 +129,7 @@ impl Loader<'_> {
         let mut points = vec![pose.origin];
         let mut pending = Rigid::IDENTITY;
         let mut variables = self.arm.iter().map(|v| v.node);
+        let mut spin = Vec::new();
         for joint in &joints {
             pending = pending.then(&Rigid::origin(joint.xyz, joint.rpy));
             if !pending.finite() {
@@ -148,6 +149,11 @@ impl Loader<'_> {
             };
             pose = pending.applied_to(g, pose);
             pending = Rigid::IDENTITY;
+            // The joint's axis is the same before and after turning about it.
+            spin.push(match joint.motion {
+                Motion::Revolute => pose.world_axis(g, joint.axis),
+                _ => [g.zero(); 3],
+            });
             pose = match joint.motion {
                 Motion::Revolute => pose.rotate_about(g, joint.axis, q),
                 _ => pose.translate_along(g, joint.axis, q),
@@ -180,8 +186,7 @@ impl Loader<'_> {
                 acceleration: None,
             })
             .collect();
-        let rotation = std::array::from_fn(|i| std::array::from_fn(|j| pose.axes[j][i]));
-        Ok(EndEffector { position: pose.origin, rotation: Some(rotation), heading: None })
+        Ok(EndEffector::spatial(&pose, spin, frame))
     }
 }
 
