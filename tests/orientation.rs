@@ -133,3 +133,24 @@ fn with_euler_angles_the_same_crossing_loses_the_tool() {
     assert!(s.tracking_lost.is_some_and(|t| (11.0..13.0).contains(&t)), "{:?}", s.tracking_lost);
     assert!(e.max_orientation > 3.0, "{e:?}");
 }
+
+#[test]
+fn limits_the_bounded_measure_and_f32_work_on_the_geometric_task() {
+    let m = find("ur5_justin").unwrap();
+    // Law (8), H̃, limited law, regulating 1.95 rad of orientation to the old singularity.
+    let s = run("tests/scenarios/ur5_justin_down_law8_limits.json", m);
+    let e = s.pose_errors.unwrap();
+    assert_eq!(s.failed_steps, 0);
+    assert!(e.max_orientation > 1.9 && e.final_orientation < 1e-5 && e.final_position < 1e-5, "{e:?}");
+    // The crossing in f32, as on a microcontroller's FPU.
+    let file = "scenarios/ur5_justin_cross.json";
+    let text = std::fs::read_to_string(file).unwrap();
+    let scenario = nmm::scenario::parse(file, &text).unwrap();
+    let d = m.dims();
+    let mut summary = Summarizer::new(&m.inputs(), d.nm, d.mp);
+    m.simulate(&scenario, Scalar::F32, &mut summary).unwrap();
+    let s = summary.finish();
+    let e = s.pose_errors.unwrap();
+    assert_eq!((s.failed_steps, s.tracking_lost), (0, None));
+    assert!(e.max_position < 1e-3 && e.max_orientation < 1e-3, "{e:?}");
+}
