@@ -351,8 +351,8 @@ pub fn worst_entry(got: &[f64], want: &[f64]) -> (f64, usize) {
 
 /// Rate of change q̇ = (u_m, G_p(q) u_p, u_φ) of the kinematic model (1)–(2).
 pub fn rate(model: &dyn Model, q: &[f64], u_m: &[f64], u_p: &[f64], u_phi: &[f64]) -> Result<Vec<f64>, String> {
-    let o = eval(model, &Point { q: q.to_vec(), u_m: u_m.to_vec(), u_p: u_p.to_vec() })?;
-    let pose: Vec<f64> = o.gp.iter().map(|row| row.iter().zip(u_p).map(|(g, u)| g * u).sum()).collect();
+    let gp = model.gp_at(q).map_err(|e| format!("{}: {e}", model.name()))?;
+    let pose: Vec<f64> = gp.iter().map(|row| row.iter().zip(u_p).map(|(g, u)| g * u).sum()).collect();
     Ok([u_m, &pose[..], u_phi].concat())
 }
 
@@ -381,8 +381,7 @@ pub fn flow(
 
 /// The task t at q.
 pub fn task(model: &dyn Model, q: &[f64]) -> Result<Vec<f64>, String> {
-    let d = model.dims();
-    Ok(eval(model, &Point { q: q.to_vec(), u_m: vec![0.0; d.nm], u_p: vec![0.0; d.mp] })?.f)
+    model.task_at(q).map_err(|e| format!("{}: {e}", model.name()))
 }
 
 /// Column `j` of a matrix given by rows.
@@ -513,8 +512,7 @@ impl Ctx<'_> {
                                 |s| {
                                     let mut q = p.q.clone();
                                     q[d.nm + d.np + j] += s;
-                                    eval(m, &Point { q, ..p.clone() })
-                                        .map_or_else(|_| vec![f64::NAN; d.np * d.mp], |o| o.gp.concat())
+                                    m.gp_at(&q).map_or_else(|_| vec![f64::NAN; d.np * d.mp], |g| g.concat())
                                 },
                                 h,
                             )
@@ -552,8 +550,7 @@ impl Ctx<'_> {
                                     |s| {
                                         let mut q = p.q.clone();
                                         q[k] += s;
-                                        let o = eval(m, &Point { q, ..p.clone() });
-                                        vec![o.map_or(f64::NAN, |o| if bounded { o.h_bounded } else { o.h })]
+                                        vec![m.h_at(&q, bounded).unwrap_or(f64::NAN)]
                                     },
                                     h,
                                 )[0]

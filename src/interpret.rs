@@ -80,6 +80,14 @@ impl Interpreted {
         out
     }
 
+    fn check_q(&self, q: &[f64]) -> Result<(), String> {
+        if q.len() == self.dims.nq {
+            Ok(())
+        } else {
+            Err(format!("`q` needs {} numbers, got {}", self.dims.nq, q.len()))
+        }
+    }
+
     /// For a geometric pose task, the first of its three rotation rows.
     pub fn rotation(&self) -> Option<usize> {
         self.program.robot.orientation.as_ref().map(|o| o.row)
@@ -219,6 +227,20 @@ impl Model for Interpreted {
                 ("acceleration_terms", "b", as_[4].clone()),
             ],
         })
+    }
+
+    fn task_at(&self, q: &[f64]) -> Result<Vec<f64>, String> {
+        self.check_q(q)?;
+        Ok(self.call("f", q, &[], &[]))
+    }
+    fn gp_at(&self, q: &[f64]) -> Result<Vec<Vec<f64>>, String> {
+        self.check_q(q)?;
+        Ok(rows(&self.call("gp", q, &[], &[]), self.dims.mp))
+    }
+    fn h_at(&self, q: &[f64], bounded: bool) -> Result<f64, String> {
+        self.check_q(q)?;
+        let h = self.call(if bounded { "h_bounded" } else { "h" }, q, &[], &[]);
+        Ok(h.first().copied().unwrap_or(f64::NAN))
     }
 
     fn sketch(&self, q: &[f64]) -> Result<Sketch, String> {

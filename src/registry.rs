@@ -79,6 +79,23 @@ pub trait Model {
     fn eval(&self, p: &Point, scalar: Scalar) -> Result<Objects, String>;
     /// Drawing geometry at q, in f64.
     fn sketch(&self, q: &[f64]) -> Result<Sketch, String>;
+    /// t = f(q) alone, in f64 (what finite differences of the task need; the default
+    /// evaluates every object).
+    fn task_at(&self, q: &[f64]) -> Result<Vec<f64>, String> {
+        let d = self.dims();
+        Ok(self.eval(&Point { q: q.to_vec(), u_m: vec![0.0; d.nm], u_p: vec![0.0; d.mp] }, Scalar::F64)?.f)
+    }
+    /// G_p(q) alone, rows, in f64.
+    fn gp_at(&self, q: &[f64]) -> Result<Vec<Vec<f64>>, String> {
+        let d = self.dims();
+        Ok(self.eval(&Point { q: q.to_vec(), u_m: vec![0.0; d.nm], u_p: vec![0.0; d.mp] }, Scalar::F64)?.gp)
+    }
+    /// H(q), or H̃(q) if `bounded`, alone, in f64.
+    fn h_at(&self, q: &[f64], bounded: bool) -> Result<f64, String> {
+        let d = self.dims();
+        let o = self.eval(&Point { q: q.to_vec(), u_m: vec![0.0; d.nm], u_p: vec![0.0; d.mp] }, Scalar::F64)?;
+        Ok(if bounded { o.h_bounded } else { o.h })
+    }
     /// Whether [`Model::simulate`] can run this model in `scalar` (generated code runs any
     /// scenario; the interpreter has limits), so that a run is refused before it starts.
     fn can_simulate(&self, scalar: Scalar) -> Result<(), String> {
@@ -208,10 +225,29 @@ pub struct Entry {
     pub eval_f32: Evaluator,
     /// Drawing geometry at q, in f64.
     pub sketch: fn(&[f64]) -> Result<Sketch, String>,
+    /// t = f(q), G_p(q) (rows), H(q) and H̃(q) alone, in f64.
+    pub parts: Parts,
     /// Runs a scenario on the model in f64.
     pub simulate_f64: Simulator,
     /// Runs a scenario on the model in f32.
     pub simulate_f32: Simulator,
+}
+
+/// Single generated functions at q in f64, for finite differences that need one object.
+#[derive(Clone, Copy)]
+pub struct Parts {
+    /// t = f(q).
+    pub task: fn(&[f64]) -> Result<Vec<f64>, String>,
+    /// G_p(q), rows.
+    pub gp: fn(&[f64]) -> Result<Vec<Vec<f64>>, String>,
+    /// H(q) (false) or H̃(q) (true).
+    pub h: fn(&[f64], bool) -> Result<f64, String>,
+}
+
+impl std::fmt::Debug for Parts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Parts")
+    }
 }
 
 /// Simulates a scenario (already validated for this model), every row to the sink.
@@ -262,6 +298,15 @@ impl Model for Entry {
     }
     fn sketch(&self, q: &[f64]) -> Result<Sketch, String> {
         (self.sketch)(q)
+    }
+    fn task_at(&self, q: &[f64]) -> Result<Vec<f64>, String> {
+        (self.parts.task)(q)
+    }
+    fn gp_at(&self, q: &[f64]) -> Result<Vec<Vec<f64>>, String> {
+        (self.parts.gp)(q)
+    }
+    fn h_at(&self, q: &[f64], bounded: bool) -> Result<f64, String> {
+        (self.parts.h)(q, bounded)
     }
     fn simulate(
         &self,
@@ -386,6 +431,19 @@ macro_rules! registry_entry {
         fn params() -> Vec<(&'static str, f64)> {
             $m::PARAMS.to_vec()
         }
+        fn task(q: &[f64]) -> Result<Vec<f64>, String> {
+            let q = $crate::registry::vector::<f64, { $m::NQ }>(q, "q")?;
+            Ok($crate::registry::entries(&$m::f(&q, &$m::Params::default())))
+        }
+        fn gp(q: &[f64]) -> Result<Vec<Vec<f64>>, String> {
+            let q = $crate::registry::vector::<f64, { $m::NQ }>(q, "q")?;
+            Ok($crate::registry::rows(&$m::gp(&q, &$m::Params::default())))
+        }
+        fn h(q: &[f64], bounded: bool) -> Result<f64, String> {
+            let q = $crate::registry::vector::<f64, { $m::NQ }>(q, "q")?;
+            let k = $m::Params::default();
+            Ok(if bounded { $m::h_bounded(&q, &k) } else { $m::h(&q, &k) })
+        }
         $crate::registry::Entry {
             name: $m::NAME,
             file: $file,
@@ -401,6 +459,7 @@ macro_rules! registry_entry {
             rotation: $m::ROTATION,
             params,
             sketch,
+            parts: $crate::registry::Parts { task, gp, h },
             eval_f64: eval::<f64>,
             eval_f32: eval::<f32>,
             simulate_f64: |s, sink| {
