@@ -233,13 +233,16 @@ pub struct Entry {
     pub simulate_f32: Simulator,
 }
 
+/// A matrix as rows, or why it could not be evaluated.
+pub type RowsResult = Result<Vec<Vec<f64>>, String>;
+
 /// Single generated functions at q in f64, for finite differences that need one object.
 #[derive(Clone, Copy)]
 pub struct Parts {
     /// t = f(q).
     pub task: fn(&[f64]) -> Result<Vec<f64>, String>,
     /// G_p(q), rows.
-    pub gp: fn(&[f64]) -> Result<Vec<Vec<f64>>, String>,
+    pub gp: fn(&[f64]) -> RowsResult,
     /// H(q) (false) or H̃(q) (true).
     pub h: fn(&[f64], bool) -> Result<f64, String>,
 }

@@ -9,7 +9,7 @@
 use std::collections::HashMap;
 
 use crate::expr::diff::{directional, gradient, partial};
-use crate::expr::eval::eval;
+use crate::expr::eval::eval_cone;
 use crate::expr::subst::substitute;
 use crate::expr::{Func, Graph, Id, Node, Sym};
 use crate::model::{Robot, WheelAngle};
@@ -171,9 +171,28 @@ pub fn derive(robot: &mut Robot) -> Objects {
     let f: Vec<Id> = robot.task.iter().map(|o| o.expr).collect();
     let gp_columns = robot.gp_columns.clone();
     let orientation = robot.orientation.clone();
+    let position_columns = robot.position_columns.clone();
     let g = &mut robot.graph;
 
     let mut jm = jacobian(g, &f, &arm);
+    // The position rows read off the chain where that is smaller (and equal, as checked at
+    // random configurations): a × (p − o) per revolute joint is linear in the chain's length,
+    // the derivative of the position quadratic.
+    if let Some(columns) = &position_columns {
+        let mut chain = jm.clone();
+        for (k, column) in columns.iter().enumerate() {
+            for (i, &x) in column.iter().enumerate() {
+                chain.data[i * chain.cols + k] = x;
+            }
+        }
+        let params: Vec<f64> = robot.params.iter().map(|p| p.value).collect();
+        let pairs: Vec<(Id, Id)> = (0..3 * jm.cols).map(|k| (jm.data[k], chain.data[k])).collect();
+        let same = invariants(g, &pairs, &params).into_iter().all(|s| s);
+        let size = |m: &Mat| g.cone(&m.data[..3 * m.cols]).len();
+        if same && size(&chain) < size(&jm) {
+            jm = chain;
+        }
+    }
     let mut jp = jacobian(g, &f, &pose);
     // A geometric pose's angular rows: ω's column of each variable, read off the chain.
     if let Some(o) = &orientation {
@@ -216,13 +235,14 @@ pub fn derive(robot: &mut Robot) -> Objects {
     let syms: Vec<Sym> = config.iter().map(|&q| sym_of(g, q)).collect();
     let pose_syms: Vec<Sym> = pose.iter().map(|&p| sym_of(g, p)).collect();
     let at_origin: HashMap<Sym, Id> = pose_syms.iter().map(|&s| (s, g.zero())).collect();
+    let mut memo = Manipulability::default();
     // The fused gradient terms judge the body-frame forms with G_p and H built at p = 0.
     let gradient_parts = {
         // H at the pose first, as below: the same nodes in the same order, so that ties in
         // the graph's canonical order of operands do not move.
-        manipulability(g, &jbar, &syms);
+        memo.of(g, &jbar, &syms);
         let jbar0 = substitute(g, &jbar.data, &at_origin);
-        let (h0, grad0) = manipulability(g, &Mat { data: jbar0, ..jbar.clone() }, &syms);
+        let (h0, grad0) = memo.of(g, &Mat { data: jbar0, ..jbar.clone() }, &syms);
         let mut parts = gp.data.clone();
         parts.push(h0);
         parts.extend(grad0);
@@ -281,9 +301,9 @@ pub fn derive(robot: &mut Robot) -> Objects {
         }
     };
     let ((h, grad_h), fused_h) = {
-        let at_pose = manipulability(g, &jbar, &syms);
+        let at_pose = memo.of(g, &jbar, &syms);
         let jbar0 = pose_free(g, &jbar);
-        let origin = manipulability(g, &jbar0, &syms);
+        let origin = memo.of(g, &jbar0, &syms);
         if invariant(g, at_pose.0, origin.0, &params) {
             let fused = smaller(g, &shared, origin.clone(), at_pose);
             (origin, fused)
@@ -308,9 +328,9 @@ pub fn derive(robot: &mut Robot) -> Objects {
     let jp_unit = product(g, &jp, &unit_gp);
     let jbar_unit = hcat(&[&jm, &jp_unit]);
     let ((h_bounded, grad_h_bounded), fused_h_bounded) = {
-        let at_pose = manipulability(g, &jbar_unit, &syms);
+        let at_pose = memo.of(g, &jbar_unit, &syms);
         let unit0 = pose_free(g, &jbar_unit);
-        let origin = manipulability(g, &unit0, &syms);
+        let origin = memo.of(g, &unit0, &syms);
         if invariant(g, at_pose.0, origin.0, &params) {
             shared.extend(&jp_unit.data);
             let fused = smaller(g, &shared, origin.clone(), at_pose);
@@ -409,17 +429,39 @@ impl<'p> BodyFrame<'p> {
     /// lowers the total operation count of the functions in [`JUDGES`] without raising any.
     fn choose(&self, g: &mut Graph, objects: [Mat; 5], fixed: &[Id]) -> [Mat; 5] {
         let body: Vec<Option<Mat>> = objects.iter().enumerate().map(|(i, m)| self.body_form(g, m, i == 0)).collect();
-        let counts = |g: &Graph, chosen: &[Mat]| -> Vec<usize> {
+        // Each function's count printed once per set of roots: a trial changes one object.
+        // Past PRINTED_JUDGE_LIMIT nodes the functions are judged by their number of nodes
+        // instead, which follows the printed count closely and costs no printing.
+        let all: Vec<Id> = objects.iter().flat_map(|m| m.data.iter().copied()).chain(fixed.iter().copied()).collect();
+        let printing = g.cone(&all).len() <= PRINTED_JUDGE_LIMIT;
+        let mut printed: HashMap<Vec<Id>, usize> = HashMap::new();
+        let mut counts = |g: &Graph, chosen: &[Mat]| -> Vec<usize> {
             JUDGES
                 .iter()
                 .map(|parts| {
                     let roots: Vec<Id> =
                         parts.iter().flat_map(|&i| chosen.get(i).map_or(fixed, |m| &m.data[..])).copied().collect();
-                    crate::emit::function::op_total(g, &roots)
+                    *printed.entry(roots).or_insert_with_key(|roots| {
+                        if printing {
+                            crate::emit::function::op_total(g, roots)
+                        } else {
+                            g.cone(roots).len()
+                        }
+                    })
                 })
                 .collect()
         };
         let mut chosen = objects.to_vec();
+        // A form with more nodes than the derived one alone is not printed to be judged (long
+        // spatial chains, whose derived forms already start from the base's rotation).
+        let body: Vec<Option<Mat>> = body
+            .into_iter()
+            .zip(&objects)
+            .map(|(form, m)| form.filter(|f| g.cone(&f.data).len() <= g.cone(&m.data).len()))
+            .collect();
+        if body.iter().all(Option::is_none) {
+            return objects;
+        }
         let mut best = counts(g, &chosen);
         for (i, form) in body.into_iter().enumerate() {
             let Some(form) = form else { continue };
@@ -463,16 +505,21 @@ impl<'p> BodyFrame<'p> {
                 turned[b] = true;
             }
         }
-        if !(0..data.len()).filter(|&k| turned[k]).all(|k| invariant(g, m.data[k], data[k], self.params)) {
+        // Larger than the derived form: `choose` would not judge it (checked before the
+        // numerical comparison, which evaluates both at 32 configurations).
+        if !task && g.cone(&data).len() > g.cone(&m.data).len() {
             return None;
         }
-        for ((candidate, &derived), _) in data.iter_mut().zip(&m.data).zip(&turned).filter(|(_, &t)| !t) {
-            if !invariant(g, derived, *candidate, self.params) {
-                if !task {
-                    return None;
-                }
-                *candidate = derived;
+        let pairs: Vec<(Id, Id)> = m.data.iter().copied().zip(data.iter().copied()).collect();
+        let same = invariants(g, &pairs, self.params);
+        if (0..data.len()).any(|k| turned[k] && !same[k]) {
+            return None;
+        }
+        for k in (0..data.len()).filter(|&k| !turned[k] && !same[k]) {
+            if !task {
+                return None;
             }
+            data[k] = m.data[k];
         }
         Some(Mat { data, ..m.clone() })
     }
@@ -492,12 +539,21 @@ fn turn(g: &mut Graph, (c, s): (Id, Id), e0: Id, e1: Id, second: bool) -> Id {
 /// Whether `a` and `b` agree (to 1e-9 relative) at 32 pseudo-random configurations, inputs
 /// and the model's parameter values: the numerical test that the pose can be dropped from H.
 fn invariant(g: &Graph, a: Id, b: Id, params: &[f64]) -> bool {
+    invariants(g, &[(a, b)], params)[0]
+}
+
+/// [`invariant`] of each pair, all evaluated in one pass per configuration.
+fn invariants(g: &Graph, pairs: &[(Id, Id)], params: &[f64]) -> Vec<bool> {
     let mut state = 0x9E37_79B9_7F4A_7C15u64;
     let mut next = move || {
         state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((state >> 11) as f64 / (1u64 << 53) as f64) * 6.0 - 3.0
     };
-    (0..32).all(|_| {
+    let roots: Vec<Id> = pairs.iter().flat_map(|&(a, b)| [a, b]).collect();
+    let cone = g.cone(&roots);
+    let mut value = vec![f64::NAN; g.len()];
+    let mut same = vec![true; pairs.len()];
+    for _ in 0..32 {
         let values: Vec<f64> = (0..64).map(|_| next()).collect();
         let env = |s: Sym| match g.symbol(s).kind {
             crate::expr::SymKind::Param(i) => params[i],
@@ -506,23 +562,101 @@ fn invariant(g: &Graph, a: Id, b: Id, params: &[f64]) -> bool {
             | crate::expr::SymKind::DriveInput(i)
             | crate::expr::SymKind::SteerInput(i) => values[i % 64],
         };
-        let v = eval(g, &[a, b], &env);
-        // NaN where the configuration leaves a model's domain: equal if both are.
-        (v[0] - v[1]).abs() <= 1e-9 * v[1].abs().max(1.0) || (v[0].is_nan() && v[1].is_nan())
-    })
+        eval_cone(g, &cone, &mut value, &env);
+        for (ok, &(a, b)) in same.iter_mut().zip(pairs) {
+            let (x, y) = (value[a.index()], value[b.index()]);
+            // NaN where the configuration leaves a model's domain: equal if both are.
+            *ok &= (x - y).abs() <= 1e-9 * y.abs().max(1.0) || (x.is_nan() && y.is_nan());
+        }
+    }
+    same
+}
+
+/// det G of a symmetric matrix by the LDLᵀ factorization, Π d_j with d_j = G_jj − Σ_k<j
+/// L_jk² d_k and L_ij = (G_ij − Σ_k<j L_ik L_jk d_k)/d_j: O(σ³) operations where the expansion
+/// over minors is O(σ 2^σ). Without pivoting: G = J̄ J̄ᵀ is positive definite wherever J̄ has
+/// full rank, and at a singular G a pivot d_j is zero, the next division 0/0 and H NaN, which
+/// the laws report as a failed step (as for any non-finite term).
+fn ldl_determinant(g: &mut Graph, m: &Mat) -> Id {
+    let n = m.rows;
+    let mut l = vec![vec![g.zero(); n]; n];
+    let mut d = vec![g.zero(); n];
+    let mut det = g.one();
+    for j in 0..n {
+        let mut dj = m.at(j, j);
+        for k in 0..j {
+            let sq = g.powi(l[j][k], 2);
+            let t = g.mul(sq, d[k]);
+            dj = g.sub(dj, t);
+        }
+        d[j] = dj;
+        det = g.mul(det, dj);
+        for i in j + 1..n {
+            let mut v = m.at(i, j);
+            for k in 0..j {
+                let a = g.mul(l[i][k], l[j][k]);
+                let t = g.mul(a, d[k]);
+                v = g.sub(v, t);
+            }
+            l[i][j] = g.div(v, dj);
+        }
+    }
+    det
+}
+
+/// Above this many nodes in all the objects a body-frame form is judged by node counts, not
+/// by printing every candidate function (the largest model of `models/`, TIAGo, has 4,100;
+/// a 30-joint spatial URDF chain 24,700).
+const PRINTED_JUDGE_LIMIT: usize = 10_000;
+
+/// Above this many nodes (the arm's variables times the cone of H), ∇H is built in reverse
+/// mode only: forward mode's one pass per variable would make generation quadratic.
+const FORWARD_GRADIENT_LIMIT: usize = 50_000;
+
+/// [`manipulability`] of each matrix built once: derivation asks for H of the same J̄ more
+/// than once (to judge forms, and for the functions themselves).
+#[derive(Default)]
+struct Manipulability {
+    memo: HashMap<Vec<Id>, (Id, Vec<Id>)>,
+}
+
+impl Manipulability {
+    fn of(&mut self, g: &mut Graph, m: &Mat, syms: &[Sym]) -> (Id, Vec<Id>) {
+        if let Some(done) = self.memo.get(&m.data) {
+            return done.clone();
+        }
+        let done = manipulability(g, m, syms);
+        self.memo.insert(m.data.clone(), done.clone());
+        done
+    }
 }
 
 /// sqrt(|det M Mᵀ|) and its gradient over `syms`.
 fn manipulability(g: &mut Graph, m: &Mat, syms: &[Sym]) -> (Id, Vec<Id>) {
     let m_t = Mat::from_fn(m.cols, m.rows, |i, j| m.at(j, i));
     let gram = product(g, m, &m_t);
-    let det = determinant(g, &gram);
+    // The determinant both ways where the factorization can win (σ_t ≥ 4); the smaller kept.
+    let det = if gram.rows >= 4 {
+        let minors = determinant(g, &gram);
+        let ldl = ldl_determinant(g, &gram);
+        let size = |g: &Graph, x: Id| g.cone(&[x]).len();
+        if size(g, ldl) < size(g, minors) {
+            ldl
+        } else {
+            minors
+        }
+    } else {
+        determinant(g, &gram)
+    };
     // det M Mᵀ ≥ 0 in exact arithmetic; near singularities rounding can make it slightly
     // negative, and |det| keeps H finite (≈ sqrt of the rounding error) instead of NaN.
     let det = g.call(Func::Abs, det);
     let h = g.call(Func::Sqrt, det);
     // ∇H both ways: forward mode (one pass per variable) shares most with M for small arms,
     // reverse mode (one pass) is linear in the arm's length. Keep the smaller.
+    if syms.len() * g.cone(&[h]).len() > FORWARD_GRADIENT_LIMIT {
+        return (h, gradient(g, h, syms));
+    }
     let forward: Vec<Id> = syms.iter().map(|&s| partial(g, &[h], s)[0]).collect();
     let reverse = gradient(g, h, syms);
     let size = |g: &Graph, roots: &[Id]| {

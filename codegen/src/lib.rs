@@ -15,6 +15,7 @@ pub mod expr;
 pub mod interpret;
 pub mod model;
 pub mod optimize;
+pub mod synthetic;
 pub mod write;
 
 pub use error::{Error, Result};

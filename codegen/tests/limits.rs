@@ -60,27 +60,32 @@ fn too_many_task_coordinates_are_refused() {
 }
 
 /// A car-like base with an n-link planar arm (as `nmm scaling` builds it).
-fn car_with_arm(n: usize) -> String {
-    let joints: Vec<String> = (1..=n).map(|k| format!(r#"{{ "name": "theta{k}", "length": "l_link" }}"#)).collect();
-    format!(
-        r#"{{ "name": "car_{n}r", "parameters": {{ "l": 0.7, "d": 0.4, "l_link": 0.15 }},
-  "arm": {{ "kind": "planar", "mount": ["d", 0], "joints": [{}] }},
-  "base": {{ "kind": "car_like", "drive": "front", "wheelbase": "l" }},
-  "task": {{ "kind": "planar_position" }} }}"#,
-        joints.join(", ")
-    )
-}
-
 #[test]
 fn jbar_a_b_and_the_fused_steps_grow_linearly_with_the_arm() {
     let ops = |n: usize, f: &str| {
-        let g = nmm_codegen::generate("models/scaling.json", &car_with_arm(n)).unwrap();
+        let g = nmm_codegen::generate("models/scaling.json", &nmm_codegen::synthetic::planar_chain(n)).unwrap();
         g.ops.iter().find(|(name, _)| *name == f).unwrap().1.total()
     };
     for f in ["jbar", "a", "b", "acceleration_terms", "gradient_terms"] {
         let (n4, n8, n16) = (ops(4, f), ops(8, f), ops(16, f));
         // Linear: the same cost per link from 4 to 8 links as from 8 to 16.
         assert_eq!(n16 - n8, 2 * (n8 - n4), "{f}: {n4}, {n8}, {n16} ops for 4, 8, 16 links");
+    }
+}
+
+#[test]
+fn a_spatial_pose_chain_grows_linearly_h_and_its_gradient_included() {
+    // σ_t = 6, the geometric pose: J's columns read off the chain, H by LDLᵀ, ∇H in reverse
+    // mode. Linear: the same cost per six joints from 6 to 12 as from 12 to 24 (within 10 %).
+    let ops =
+        |n: usize| nmm_codegen::generate("models/scaling.json", &nmm_codegen::synthetic::spatial_chain(n)).unwrap().ops;
+    let (a, b, c) = (ops(6), ops(12), ops(24));
+    for f in ["jm", "b", "h", "grad_h", "gradient_terms", "acceleration_terms"] {
+        let total =
+            |o: &[(&str, nmm_codegen::emit::OpCount)]| o.iter().find(|(n, _)| *n == f).unwrap().1.total() as f64;
+        let (n6, n12, n24) = (total(&a), total(&b), total(&c));
+        let ratio = (n24 - n12) / (2.0 * (n12 - n6));
+        assert!((0.9..=1.1).contains(&ratio), "{f}: {n6}, {n12}, {n24} ops for 6, 12, 24 joints");
     }
 }
 

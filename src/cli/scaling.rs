@@ -1,22 +1,22 @@
 //! `nmm scaling`: how the generator grows with the arm. Planar n-link arms (n = 2…16, links
 //! 0.15 m) on the car-like base of car_2r are generated in memory; for each, the codegen
-//! time, the generated lines and the operation counts of J̄, A, b and the fused steps. Then
+//! time, the generated lines and the operation counts of J̄, A, b and the fused steps; then
+//! spatial DH chains of n = 6…30 joints with the geometric pose (σ_t = 6) and the degree of
+//! their growth. Then
 //! the same for every model of `models/`, and their codegen time together.
 
 use std::time::Instant;
 
 use super::print;
 
-/// The car_2r base with an n-link planar arm and the planar position task.
-fn car_with_arm(n: usize) -> String {
-    let joints: Vec<String> = (1..=n).map(|k| format!(r#"{{ "name": "theta{k}", "length": "l_link" }}"#)).collect();
-    format!(
-        r#"{{ "name": "car_{n}r", "parameters": {{ "l": 0.7, "d": 0.4, "l_link": 0.15 }},
-  "arm": {{ "kind": "planar", "mount": ["d", 0], "joints": [{}] }},
-  "base": {{ "kind": "car_like", "drive": "front", "wheelbase": "l" }},
-  "task": {{ "kind": "planar_position" }} }}"#,
-        joints.join(", ")
-    )
+/// The least-squares slope of log y over log x: the degree of a polynomial growth.
+fn degree(points: &[(f64, f64)]) -> f64 {
+    let logs: Vec<(f64, f64)> = points.iter().map(|&(x, y)| (x.ln(), y.ln())).collect();
+    let n = logs.len() as f64;
+    let (mx, my) = (logs.iter().map(|p| p.0).sum::<f64>() / n, logs.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = logs.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    sxy / sxx
 }
 
 /// Median of `runs` timings of `f`, in milliseconds.
@@ -40,7 +40,7 @@ pub fn scaling() -> Result<(), String> {
     }
     out.push('\n');
     for n in 2..=16 {
-        let text = car_with_arm(n);
+        let text = nmm_codegen::synthetic::planar_chain(n);
         let (ms, g) = time_ms(5, || nmm_codegen::generate("models/scaling.json", &text));
         let g = g.map_err(|e| e.to_string())?;
         out.push_str(&format!("{n:>3} {ms:>11.1} {:>7}", g.code.lines().count()));
@@ -50,6 +50,32 @@ pub fn scaling() -> Result<(), String> {
         }
         out.push('\n');
     }
+    // σ_t = 6: the geometric pose of a spatial chain, whose H is the square root of a 6 × 6
+    // determinant.
+    const SPATIAL: [&str; 6] = ["jm", "b", "h", "grad_h", "gradient_terms", "acceleration_terms"];
+    out.push_str(&format!("\n{:>3} {:>11} {:>7}", "n", "codegen ms", "lines"));
+    for f in SPATIAL {
+        out.push_str(&format!(" {f:>18}"));
+    }
+    out.push_str("   (spatial DH chain, geometric pose, σ_t = 6)\n");
+    let mut growth: Vec<Vec<(f64, f64)>> = vec![Vec::new(); SPATIAL.len()];
+    for n in [6, 12, 18, 24, 30] {
+        let text = nmm_codegen::synthetic::spatial_chain(n);
+        let (ms, g) = time_ms(3, || nmm_codegen::generate("models/scaling.json", &text));
+        let g = g.map_err(|e| e.to_string())?;
+        out.push_str(&format!("{n:>3} {ms:>11.1} {:>7}", g.code.lines().count()));
+        for (f, points) in SPATIAL.iter().zip(&mut growth) {
+            let ops = g.ops.iter().find(|(name, _)| name == f).map_or(0, |(_, o)| o.total());
+            points.push((n as f64, ops as f64));
+            out.push_str(&format!(" {ops:>18}"));
+        }
+        out.push('\n');
+    }
+    out.push_str("degree of growth (least-squares slope of log ops over log n):");
+    for (f, points) in SPATIAL.iter().zip(&growth) {
+        out.push_str(&format!(" {f} {:.2}", degree(points)));
+    }
+    out.push('\n');
     let dir = std::path::Path::new("models");
     let files = nmm_codegen::write::model_files(dir).map_err(|e| e.to_string())?;
     let texts: Vec<(String, String)> = files

@@ -5,7 +5,14 @@ use super::dag::{Func, Graph, Id, Node, Sym};
 /// Values of `roots`, with every symbol's value given by `env`.
 pub fn eval(g: &Graph, roots: &[Id], env: &dyn Fn(Sym) -> f64) -> Vec<f64> {
     let mut value = vec![f64::NAN; g.len()];
-    for id in g.cone(roots) {
+    eval_cone(g, &g.cone(roots), &mut value, env);
+    roots.iter().map(|r| value[r.index()]).collect()
+}
+
+/// Evaluates the nodes of `cone` (in topological order, as [`Graph::cone`] gives them) into
+/// `value` (indexed by node): for evaluating one cone at many points without rebuilding it.
+pub fn eval_cone(g: &Graph, cone: &[Id], value: &mut [f64], env: &dyn Fn(Sym) -> f64) {
+    for &id in cone {
         let v = |x: Id| value[x.index()];
         value[id.index()] = match *g.node(id) {
             Node::Const(bits) => f64::from_bits(bits),
@@ -28,7 +35,6 @@ pub fn eval(g: &Graph, roots: &[Id], env: &dyn Fn(Sym) -> f64) -> Vec<f64> {
             },
         };
     }
-    roots.iter().map(|r| value[r.index()]).collect()
 }
 
 /// The value of the first node among the cones of `roots` that depends on parameters (and

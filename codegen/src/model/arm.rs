@@ -17,24 +17,52 @@ pub(super) struct EndEffector {
     pub rotation: Option<[[Id; 3]; 3]>,
     /// Heading in the plane, for planar arms: the sum of the angles (no atan2 needed).
     pub heading: Option<Id>,
-    /// For spatial arms, each arm joint's contribution to the end effector's angular velocity
-    /// per unit of its rate: the joint's axis in world axes (zero for a prismatic joint). The
-    /// geometric task's angular rows of J_m, read off the chain instead of differentiated.
-    pub spin: Vec<[Id; 3]>,
+    /// For spatial arms, each arm joint's axis and a point on it in the world: the geometric
+    /// Jacobian's columns read off the chain instead of differentiated.
+    pub joints: Vec<JointMotion>,
     /// The base frame's heading, whose rate turns the whole arm about the vertical.
     pub base_heading: Id,
 }
 
+/// One joint of a spatial chain, in the world.
+#[derive(Clone, Copy, Debug)]
+pub struct JointMotion {
+    /// The joint's unit axis.
+    pub axis: [Id; 3],
+    /// A point on the axis (the joint frame's origin).
+    pub origin: [Id; 3],
+    /// Revolute (turns about the axis) or prismatic (slides along it).
+    pub revolute: bool,
+}
+
+impl JointMotion {
+    /// Its column of the geometric Jacobian at the end effector `p`: (linear, angular) =
+    /// (a × (p − o), a) for a revolute joint, (a, 0) for a prismatic one.
+    pub fn columns(&self, g: &mut Graph, p: [Id; 3]) -> ([Id; 3], [Id; 3]) {
+        if !self.revolute {
+            return (self.axis, [g.zero(); 3]);
+        }
+        let r: [Id; 3] = std::array::from_fn(|i| g.sub(p[i], self.origin[i]));
+        let a = self.axis;
+        let linear = std::array::from_fn(|i| {
+            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+            let (x, y) = (g.mul(a[j], r[k]), g.mul(a[k], r[j]));
+            g.sub(x, y)
+        });
+        (linear, a)
+    }
+}
+
 impl EndEffector {
-    /// The end effector of a spatial chain at `pose`, with its joints' world axes.
-    pub(super) fn spatial(pose: &Pose, spin: Vec<[Id; 3]>, frame: &Frame) -> EndEffector {
+    /// The end effector of a spatial chain at `pose`, with its joints in the world.
+    pub(super) fn spatial(pose: &Pose, joints: Vec<JointMotion>, frame: &Frame) -> EndEffector {
         // Rows of R from its columns.
         let rotation = std::array::from_fn(|i| std::array::from_fn(|j| pose.axes[j][i]));
         EndEffector {
             position: pose.origin,
             rotation: Some(rotation),
             heading: None,
-            spin,
+            joints,
             base_heading: frame.heading,
         }
     }
@@ -318,7 +346,7 @@ impl Loader<'_> {
             position: [x, y, g.zero()],
             rotation: None,
             heading: Some(heading),
-            spin: Vec::new(),
+            joints: Vec::new(),
             base_heading: frame.heading,
         })
     }
@@ -370,12 +398,13 @@ impl Loader<'_> {
         let mut pose = Pose::mounted(g, frame, mount, rpy);
         let planar = |p: &Pose| p.origin;
         let mut links = vec![planar(&pose)];
-        let mut spin = Vec::with_capacity(rows.len());
+        let mut motions = Vec::with_capacity(rows.len());
         for (row, joint) in rows.iter().zip(&self.arm) {
-            // A revolute joint turns about the z axis of the frame where θ_i applies.
-            let z_axis = |g: &mut Graph, p: &Pose| if row.prismatic { [g.zero(); 3] } else { p.axes[2] };
+            // The joint turns about (or slides along) the z axis of the frame where θ_i and
+            // d_i apply.
+            let z_axis = |p: &Pose| JointMotion { axis: p.axes[2], origin: p.origin, revolute: !row.prismatic };
             if !modified {
-                spin.push(z_axis(g, &pose));
+                motions.push(z_axis(&pose));
             }
             let (theta, d) = if row.prismatic {
                 (row.theta, g.add(row.d, joint.node))
@@ -384,7 +413,7 @@ impl Loader<'_> {
             };
             pose = if modified {
                 let turned = pose.rotate(g, 0, row.alpha).translate(g, 0, row.a);
-                spin.push(z_axis(g, &turned));
+                motions.push(z_axis(&turned));
                 turned.rotate(g, 2, theta).translate(g, 2, d)
             } else {
                 pose.rotate(g, 2, theta).translate(g, 2, d).translate(g, 0, row.a).rotate(g, 0, row.alpha)
@@ -399,6 +428,6 @@ impl Loader<'_> {
             links.push(planar(&pose));
         }
         self.sketch.set_spatial_links(&links);
-        Ok(EndEffector::spatial(&pose, spin, frame))
+        Ok(EndEffector::spatial(&pose, motions, frame))
     }
 }

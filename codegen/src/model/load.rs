@@ -72,6 +72,9 @@ pub(crate) struct Loader<'a> {
     pub arm_units: Vec<&'static str>,
     pub pose_units: Vec<&'static str>,
     pub drive_units: Vec<&'static str>,
+    /// For a spatial task over a DH or URDF chain, each arm joint's column of the task's
+    /// position rows (the geometric Jacobian's linear part), set by the task.
+    pub position_columns: Option<Vec<[Id; 3]>>,
 }
 
 /// Parses and validates one model file.
@@ -102,6 +105,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         arm_units: Vec::new(),
         pose_units: Vec::new(),
         drive_units: Vec::new(),
+        position_columns: None,
     };
     root.optional("parameters", |c| l.parameters(c))?;
     let arm_kind = root.field("arm", |c| l.arm_joints(c))?;
@@ -118,7 +122,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         return Err(root.error_at(
             "arm",
             format!(
-                "{} moving arm joints: at most {MAX_ARM_JOINTS} (generation grows as about n^2.4: a 30-joint spatial-pose chain takes 19 s and 735 MB, 45 joints 64 s and 1.6 GB)",
+                "{} moving arm joints: at most {MAX_ARM_JOINTS}, the inputs the limited laws (SNS) track in one 64-bit word (generation grows linearly with the joints: a 62-joint spatial-pose URDF chain takes 3 s and 200 MB)",
                 l.arm.len()
             ),
         ));
@@ -173,6 +177,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         gp_columns,
         task,
         orientation,
+        position_columns: l.position_columns,
         sketch: l.sketch,
         wheels: l.wheels,
         limits,
@@ -183,10 +188,11 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
     })
 }
 
-/// Most moving arm joints a model may have: beyond them generating the code takes minutes
-/// and gigabytes (measured with `nmm ops` on random spatial-pose URDF chains: 30 joints 19 s
-/// and 735 MB, 45 joints 64 s and 1.6 GB), more than any controller of this kind needs.
-pub const MAX_ARM_JOINTS: usize = 32;
+/// Most moving arm joints a model may have: as many as the inputs the limited laws handle
+/// ([`MAX_INPUTS`]). Generation is linear in the joints (geometric Jacobian columns read off
+/// the chain, H by LDLᵀ where smaller, ∇H in reverse mode), measured with `nmm ops` on
+/// spatial-pose URDF chains: 30 joints 1.0 s and 110 MB, 62 joints 3.1 s and 200 MB.
+pub const MAX_ARM_JOINTS: usize = 64;
 
 /// Most inputs (μ_m + μ_p + μ_φ) a model may have: the limited laws (SNS) track which inputs
 /// they hold at a bound in one 64-bit word.

@@ -138,6 +138,10 @@ pub struct Robot {
     pub task: Vec<Output>,
     /// The orientation of a geometric pose task.
     pub orientation: Option<Orientation>,
+    /// For a spatial task over a DH or URDF chain, each arm joint's column of the position
+    /// rows 0–2 (a × (p − o) for a revolute joint, a for a prismatic one), read off the chain:
+    /// linear in the chain's length where differentiating the position is quadratic.
+    pub position_columns: Option<Vec<[Id; 3]>>,
     /// Drawing geometry.
     pub sketch: Sketch,
     /// The wheels of a built-in base (empty for custom bases).

@@ -46,6 +46,11 @@ impl Loader<'_> {
                     _ => Err(o.error(format!("`orientation` applies to `spatial_pose` only, not to `{kind}`"))),
                 })?;
                 let outputs = self.geometric_task(c, &kind, ee)?;
+                if kind.starts_with("spatial") && ee.joints.len() == self.arm.len() {
+                    let p = ee.position;
+                    let columns = ee.joints.iter().map(|j| j.columns(&mut self.graph, p).0).collect();
+                    self.position_columns = Some(columns);
+                }
                 if geometric == Some(true) {
                     let (outputs, o) = self.rotation_task(outputs, ee);
                     orientation = Some(o);
@@ -110,7 +115,7 @@ impl Loader<'_> {
         }
         // Arm joints: their world axes; pose variables: the vertical times ∂heading/∂p_k;
         // steering angles: nothing (eq. (3)).
-        let mut angular: Vec<[Id; 3]> = ee.spin.clone();
+        let mut angular: Vec<[Id; 3]> = ee.joints.iter().map(|j| if j.revolute { j.axis } else { [zero; 3] }).collect();
         for p in &self.pose {
             let sym = match g.node(p.node) {
                 crate::expr::Node::Sym(s) => *s,

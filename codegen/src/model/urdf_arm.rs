@@ -23,7 +23,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::arm::{EndEffector, Pose};
+use super::arm::{EndEffector, JointMotion, Pose};
 use super::json::Cursor;
 use super::load::{check_name, Frame, Loader, PARAMS};
 use super::urdf::{self, Chain, Motion};
@@ -129,7 +129,7 @@ impl Loader<'_> {
         let mut points = vec![pose.origin];
         let mut pending = Rigid::IDENTITY;
         let mut variables = self.arm.iter().map(|v| v.node);
-        let mut spin = Vec::new();
+        let mut motions = Vec::new();
         for joint in &joints {
             pending = pending.then(&Rigid::origin(joint.xyz, joint.rpy));
             if !pending.finite() {
@@ -149,11 +149,9 @@ impl Loader<'_> {
             };
             pose = pending.applied_to(g, pose);
             pending = Rigid::IDENTITY;
-            // The joint's axis is the same before and after turning about it.
-            spin.push(match joint.motion {
-                Motion::Revolute => pose.world_axis(g, joint.axis),
-                _ => [g.zero(); 3],
-            });
+            // The joint's axis is the same before and after moving along it.
+            let axis = pose.world_axis(g, joint.axis);
+            motions.push(JointMotion { axis, origin: pose.origin, revolute: joint.motion == Motion::Revolute });
             pose = match joint.motion {
                 Motion::Revolute => pose.rotate_about(g, joint.axis, q),
                 _ => pose.translate_along(g, joint.axis, q),
@@ -186,7 +184,7 @@ impl Loader<'_> {
                 acceleration: None,
             })
             .collect();
-        Ok(EndEffector::spatial(&pose, spin, frame))
+        Ok(EndEffector::spatial(&pose, motions, frame))
     }
 }
 
