@@ -756,7 +756,7 @@ fn moved_task(m: &dyn Model, q: &[f64], u_m: &[f64], u_p: &[f64], u_phi: &[f64],
 /// acceleration: `t` itself, except that a geometric pose's rotation rows become the rotation
 /// vector of R Rₕᵀ (R, Rₕ the rotations of `t` and `here`). Along a motion R(s) with R(0) =
 /// Rₕ, φ(s) = log(R(s) Rₕᵀ) has φ'(0) = vee(Ṙ Rₕᵀ) = ω and φ''(0) = ω̇ (the left Jacobian is
-/// I + [φ]×/2 + O(φ²) and φ × φ' = 0 at s = 0), so differences of it check the angular rows of
+/// I + \[φ\]×/2 + O(φ²) and φ × φ' = 0 at s = 0), so differences of it check the angular rows of
 /// J_m, J_p, J̄, A and b against the rotation itself.
 pub fn local(m: &dyn Model, mut t: Vec<f64>, here: &[f64]) -> Vec<f64> {
     if let Some(k) = m.rotation().filter(|k| k + 3 <= t.len() && k + 3 <= here.len()) {

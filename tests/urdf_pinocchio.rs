@@ -4,7 +4,7 @@
 //!
 //! The task of these models is the geometric `spatial_pose`: the end effector's position and
 //! the rotation vector r of its rotation, with ω (world axes) as the angular rows of J_m and
-//! J_p. The rotation is compared as exp([r]×), and the angular rows directly with Pinocchio's
+//! J_p. The rotation is compared as exp(\[r\]×), and the angular rows directly with Pinocchio's
 //! LOCAL_WORLD_ALIGNED Jacobian. The same URDFs with the Euler-angle task (tests/euler/, loaded
 //! by the interpreter) are compared too: the rotation as the matrix Rz Ry Rx of the angles,
 //! the angular rows as ω = E(angles) · d(angles)/dq, so no comparison divides by cos(pitch).

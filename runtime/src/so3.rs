@@ -2,7 +2,7 @@
 //! derivatives of a rotation moving in the exponential chart.
 //!
 //! A geometric `spatial_pose` task's value is t = (x, y, z, r_x, r_y, r_z): the end
-//! effector's position and its rotation vector r = θ a (R = exp([r]×), θ ∈ [0, π], the form
+//! effector's position and its rotation vector r = θ a (R = exp(\[r\]×), θ ∈ [0, π], the form
 //! UR controllers use for poses); its velocity is (ṗ, ω) with ω the angular velocity in world
 //! axes. The orientation error is the rotation vector of R_d Rᵀ, e_o = log(R_d Rᵀ), in world
 //! axes: its norm is the angle between the two orientations, it is defined for every error
@@ -82,7 +82,7 @@ fn quaternion_of_matrix<T: RealField + Copy>(r: &Matrix3<T>) -> Quaternion<T> {
     }
 }
 
-/// exp([r]×): the rotation matrix of a rotation vector.
+/// exp(\[r\]×): the rotation matrix of a rotation vector.
 pub fn exp<T: RealField + Copy>(r: &Vector3<T>) -> Matrix3<T> {
     let (w, v) = quaternion(r);
     let two = c::<T>(2.0);
@@ -145,8 +145,8 @@ pub fn task_error<T: RealField + Copy, const NT: usize>(
     e
 }
 
-/// The world-frame rotation exp([s]×) R_ref moving with s(t): its rotation vector, ω and ω̇
-/// from s, ṡ and s̈. ω = J_l(s) ṡ with the left Jacobian J_l(s) = I + a(θ) [s]× + b(θ) [s]×²,
+/// The world-frame rotation exp(\[s\]×) R_ref moving with s(t): its rotation vector, ω and ω̇
+/// from s, ṡ and s̈. ω = J_l(s) ṡ with the left Jacobian J_l(s) = I + a(θ) \[s\]× + b(θ) \[s\]×²,
 /// a = (1 − cos θ)/θ², b = (θ − sin θ)/θ³, and ω̇ = J_l s̈ + J̇_l ṡ.
 pub fn chart_motion<T: RealField + Copy>(
     reference: &Matrix3<T>,

@@ -8,7 +8,7 @@
 //! `rest` the spline is natural (y'' = 0 at the ends) and may start and end moving.
 //!
 //! For a geometric pose task the three rotation rows are interpolated on SO(3), in the
-//! exponential chart about the first point's orientation R_ref: R(t) = exp([s(t)]×) R_ref,
+//! exponential chart about the first point's orientation R_ref: R(t) = exp(\[s(t)\]×) R_ref,
 //! where s is the spline through s_i = log(R_i R_refᵀ); ω_d and ω̇_d follow exactly from s
 //! ([`crate::so3::chart_motion`]). The chart is smooth everywhere, so a path exists for any
 //! points; it is the short way between points that lie within π of R_ref.

@@ -51,7 +51,7 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
             "f",
             match &robot.orientation {
                 Some(_) => format!(
-                    "Task map t = f(q_m, p) of eq. (3): ({task}), {}×1: the end effector's position and the rotation vector r of its rotation R = exp([r]×) (|r| ≤ π; `nmm_runtime::so3::pose`).",
+                    "Task map t = f(q_m, p) of eq. (3): ({task}), {}×1: the end effector's position and the rotation vector r of its rotation R = exp(\\[r\\]×) (|r| ≤ π; `nmm_runtime::so3::pose`).",
                     d.nt
                 ),
                 None => format!("Task map t = f(q_m, p) of eq. (3): ({task}), {}×1.", d.nt),

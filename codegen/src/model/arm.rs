@@ -185,7 +185,7 @@ impl Pose {
     }
 
     /// Rotation by `angle` about the unit vector `axis` of the frame. About ±x, ±y, ±z it is
-    /// [`Pose::rotate`]; otherwise Rodrigues' R = c I + s [a]× + (1 − c) a aᵀ.
+    /// [`Pose::rotate`]; otherwise Rodrigues' R = c I + s \[a\]× + (1 − c) a aᵀ.
     pub fn rotate_about(mut self, g: &mut Graph, axis: [f64; 3], angle: Id) -> Pose {
         if let Some((k, sign)) = coordinate_axis(axis) {
             let (c, s) = cos_sin(g, angle);

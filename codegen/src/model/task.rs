@@ -2,7 +2,7 @@
 //!
 //! Orientation in `spatial_pose` comes in two forms (`"orientation"`):
 //! - `"geometric"`: t = (x, y, z, r_x, r_y, r_z) with r the rotation vector of the end
-//!   effector's rotation R (R = exp([r]×)), and ṫ = (ṗ, ω) with ω its angular velocity in
+//!   effector's rotation R (R = exp(\[r\]×)), and ṫ = (ṗ, ω) with ω its angular velocity in
 //!   world axes. The angular rows of J_m and J_p are read off the chain (each revolute joint's
 //!   world axis, and the vertical for the base heading), A and b follow from ω = J_ω ū like
 //!   every other row, and the laws' error is log(R_d Rᵀ) (nmm-runtime's `so3`). Smooth for
