@@ -3,7 +3,7 @@
 //! [`models`] holds one generated module per file in `models/`. Without the default `std`
 //! feature the library is `no_std` (the models and `nmm-runtime` only), for microcontrollers.
 //! With it: the simulator, scenario files, figures, the derivative checks ([`check`]) and the
-//! interpreter for model files loaded at run time ([`interpret`]).
+//! interpreter for model files loaded at run time ([`interpret`]), from nmm-tools.
 //!
 //! A control loop: the paper's car_2r under law (10)+(11), following its line for 30 s.
 //!
@@ -38,24 +38,33 @@ extern crate self as nmm;
 
 pub use nmm_runtime as runtime;
 
-#[cfg(feature = "std")]
-pub mod check;
-#[cfg(feature = "std")]
-pub mod interpret;
 pub mod models;
+
+// The host-side tools live in nmm-tools, which does not depend on the model files, so that
+// editing one recompiles only this crate; they are re-exported here under their own names.
 #[cfg(feature = "std")]
-pub mod output;
+pub use nmm_tools::{check, derivative_tests, interpret, output, plot, registry_entry, report, sim, summary, thin};
+
 #[cfg(feature = "std")]
-pub mod plot;
+pub mod registry {
+    //! Every model behind one dynamic interface: nmm-tools' [`registry`](nmm_tools::registry),
+    //! and [`find`] over nmm's built-in models.
+    pub use nmm_tools::registry::*;
+
+    /// The built-in model called `name`.
+    pub fn find(name: &str) -> Option<&'static Entry> {
+        find_in(crate::models::REGISTRY, name)
+    }
+}
+
 #[cfg(feature = "std")]
-pub mod registry;
-#[cfg(feature = "std")]
-pub mod report;
-#[cfg(feature = "std")]
-pub mod scenario;
-#[cfg(feature = "std")]
-pub mod sim;
-#[cfg(feature = "std")]
-pub mod summary;
-#[cfg(feature = "std")]
-pub mod thin;
+pub mod scenario {
+    //! Scenario files: nmm-tools' [`scenario`](nmm_tools::scenario), and [`parse`] on nmm's
+    //! built-in models.
+    pub use nmm_tools::scenario::*;
+
+    /// Parses and validates the scenario in `text`, read from `file`, on a built-in model.
+    pub fn parse(file: &str, text: &str) -> nmm_codegen::Result<Scenario> {
+        parse_in(crate::models::REGISTRY, file, text)
+    }
+}

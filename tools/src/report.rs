@@ -1,7 +1,7 @@
 //! Run reports: one self-contained HTML file per run (`report.html`: the robot animated from
 //! above and, for spatial arms, from the side; linked plots of every logged quantity; the
 //! summary; events) and an index for a folder of runs. The page's script is ours
-//! (`src/report.html`), the data inline: it opens without a network.
+//! (`tools/src/report.html`), the data inline: it opens without a network.
 //!
 //! Sizes are bounded whatever the run's length: the plots get at most [`PLOT_BUCKETS`] × 2
 //! points per series (each bucket's smallest and largest value, so a one-step spike stays

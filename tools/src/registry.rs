@@ -324,9 +324,10 @@ impl Model for Entry {
     }
 }
 
-/// The built-in model called `name`.
-pub fn find(name: &str) -> Option<&'static Entry> {
-    crate::models::REGISTRY.iter().find(|e| e.name == name)
+/// The entry called `name` in `registry` (nmm's built-in models are `nmm::models::REGISTRY`,
+/// searched by `nmm::registry::find`).
+pub fn find_in(registry: &'static [Entry], name: &str) -> Option<&'static Entry> {
+    registry.iter().find(|e| e.name == name)
 }
 
 /// A fixed-size vector from a slice, refusing a wrong length.

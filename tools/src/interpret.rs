@@ -369,9 +369,9 @@ fn gradient_terms<const NT: usize, const NM: usize, const NP: usize, const NPHI:
     }
 }
 
-/// Dimensions (μ_m, μ_φ, μ_p, σ_t) the interpreter can simulate, ν_p = 3: every model
-/// nmm was built with (`build.rs` lists them) and small arms on every base kind. Each needs
-/// its own instance of the laws (they work on fixed-size matrices), which costs build time.
+/// Dimensions (μ_m, μ_φ, μ_p, σ_t) the interpreter can simulate, ν_p = 3: those of nmm's
+/// built-in models and small arms on every base kind (`interpreter_dims.rs` lists them). Each
+/// needs its own instance of the laws (they work on fixed-size matrices), which costs build time.
 pub fn supported_dims() -> Vec<(usize, usize, usize, usize)> {
     let mut out = Vec::new();
     macro_rules! collect {
@@ -379,7 +379,7 @@ pub fn supported_dims() -> Vec<(usize, usize, usize, usize)> {
             { $( out.push(($nm, $nphi, $mp, $nt)); )* }
         };
     }
-    include!(concat!(env!("OUT_DIR"), "/nmm_interpreter_dims.rs"));
+    include!("interpreter_dims.rs");
     out
 }
 
@@ -400,7 +400,7 @@ fn simulate_dispatch(m: &Interpreted, s: &Scenario, sink: &mut dyn Sink) -> Resu
             )*
         }};
     }
-    include!(concat!(env!("OUT_DIR"), "/nmm_interpreter_dims.rs"));
+    include!("interpreter_dims.rs");
     Err(cannot_simulate(m))
 }
 
@@ -415,14 +415,14 @@ fn simulable(d: Dims) -> bool {
             )*
         }};
     }
-    include!(concat!(env!("OUT_DIR"), "/nmm_interpreter_dims.rs"));
+    include!("interpreter_dims.rs");
     false
 }
 
 fn cannot_simulate(m: &Interpreted) -> String {
     let d = m.dims;
     format!(
-        "{}: the interpreter cannot simulate these dimensions (μ_m = {}, μ_φ = {}, μ_p = {}, σ_t = {}; it can: every built-in model's and arms of 1–4 joints on every base kind with σ_t = 2 or 3); add the model to a crate's models to run it as generated code",
+        "{}: the interpreter cannot simulate these dimensions (μ_m = {}, μ_φ = {}, μ_p = {}, σ_t = {}; it can: nmm's built-in models' and arms of 1–4 joints on every base kind with σ_t = 2 or 3); add the model to a crate's models to run it as generated code",
         m.name(),
         d.nm,
         d.nphi,

@@ -8,9 +8,10 @@
 //! configuration and both values.
 //!
 //! ```
-//! use nmm::check::{run, Check, Config};
-//! let model = nmm::registry::find("car_2r").unwrap();
-//! let report = run(model, Check::TaskJacobians, &Config { points: 20, ..Config::default() }).unwrap();
+//! use nmm_tools::check::{run, Check, Config};
+//! // A model file through the interpreter; nmm's built-in models are `nmm::registry::find("car_2r")`.
+//! let model = nmm_tools::interpret::Interpreted::load("../models/car_2r.json".as_ref()).unwrap();
+//! let report = run(&model, Check::TaskJacobians, &Config { points: 20, ..Config::default() }).unwrap();
 //! assert!(report.worst.iter().all(|w| w.error < 1e-6));
 //! ```
 

@@ -4,7 +4,7 @@
 use nmm_codegen::model::json::Cursor;
 use nmm_codegen::Result;
 
-use crate::registry::{find, Dims};
+use crate::registry::{find_in, Dims, Entry};
 
 /// Law (8)'s line search (see `nmm_runtime::StepSize::LineSearch`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -546,10 +546,11 @@ fn trajectory(c: Cursor<'_>, nt: usize, rotation: Option<usize>) -> Result<Traje
     }
 }
 
-/// Parses and validates the scenario in `text`, read from `file`, on a built-in model.
-pub fn parse(file: &str, text: &str) -> Result<Scenario> {
+/// Parses and validates the scenario in `text`, read from `file`, on a model of `registry`
+/// (nmm's built-in models: `nmm::scenario::parse`).
+pub fn parse_in(registry: &'static [Entry], file: &str, text: &str) -> Result<Scenario> {
     parse_with(file, text, &|name| {
-        find(name)
+        find_in(registry, name)
             .map(|e| ModelInfo {
                 dims: e.dims,
                 configuration: e.configuration.iter().map(|s| s.to_string()).collect(),
@@ -557,13 +558,13 @@ pub fn parse(file: &str, text: &str) -> Result<Scenario> {
                 rotation: e.rotation,
             })
             .ok_or_else(|| {
-                let known: Vec<&str> = crate::models::REGISTRY.iter().map(|e| e.name).collect();
+                let known: Vec<&str> = registry.iter().map(|e| e.name).collect();
                 format!("unknown model `{name}` (known: {})", known.join(", "))
             })
     })
 }
 
-/// [`parse`] with what the scenario needs of the model named by its `model` given by
+/// [`parse_in`] with what the scenario needs of the model named by its `model` given by
 /// `model_of` (which may load a model file).
 pub fn parse_with(
     file: &str,
