@@ -123,3 +123,43 @@ fn models_without_a_scenario_run_the_same_through_the_interpreter() {
     }
     assert!(ran >= 1, "car_2r_custom has no scenario, yet {ran} models ran");
 }
+
+#[test]
+fn one_function_alone_equals_it_among_every_object() {
+    use nmm::registry::Function;
+    for e in nmm::models::REGISTRY {
+        let m = interpreted(e);
+        let mut rng = nmm::check::Rng::new(5);
+        let d = e.dims;
+        for _ in 0..5 {
+            let p = Point { q: rng.vec(d.nq, -3.0, 3.0), u_m: rng.vec(d.nm, -1.0, 1.0), u_p: rng.vec(d.mp, -1.0, 1.0) };
+            let o = e.eval(&p, Scalar::F64).unwrap();
+            for f in Function::ALL {
+                let all = match f {
+                    Function::F => o.f.clone(),
+                    Function::Jm => o.jm.concat(),
+                    Function::Jp => o.jp.concat(),
+                    Function::Gp => o.gp.concat(),
+                    Function::Jbar => o.jbar.concat(),
+                    Function::DgpDphi => o.dgp_dphi.concat().concat(),
+                    Function::A => o.a.concat(),
+                    Function::B => o.b.clone(),
+                    Function::H => vec![o.h],
+                    Function::GradH => o.grad_h.clone(),
+                    Function::HBounded => vec![o.h_bounded],
+                    Function::GradHBounded => o.grad_h_bounded.clone(),
+                    Function::WheelAngles => o.wheel_angles.clone(),
+                    Function::WheelSpeeds => o.wheel_speeds.clone(),
+                };
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                e.evaluate(f, &p.q, &p.u_m, &p.u_p, &mut a).unwrap();
+                m.evaluate(f, &p.q, &p.u_m, &p.u_p, &mut b).unwrap();
+                assert_eq!(a, all, "{} {}: generated", e.name, f.name());
+                assert!(diff(&b, &all) <= 1e-15, "{} {}: interpreted", e.name, f.name());
+                assert_eq!(f.shape(d, a.len()).iter().product::<usize>(), a.len(), "{} {}", e.name, f.name());
+            }
+        }
+        let err = e.evaluate(Function::B, &vec![0.0; d.nq], &[1.0], &vec![0.0; d.mp], &mut Vec::new()).unwrap_err();
+        assert_eq!(err, format!("`u_m` needs {} numbers, got 1", d.nm));
+    }
+}

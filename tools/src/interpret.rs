@@ -13,9 +13,9 @@ use nmm_codegen::interpret::{Program, Tape};
 use nmm_runtime::nalgebra::{SMatrix, SVector};
 use nmm_runtime::{AccelerationTerms, GradientTerms, Kinematics, VelocityTerms};
 
-use crate::registry::{Dims, Model, Objects, Point, Scalar, Sketch};
-use crate::scenario::Scenario;
-use crate::sim::Sink;
+use crate::registry::{check_inputs, Dims, Function, Model, Objects, Point, Scalar, Sketch};
+use crate::scenario::{ControlSpec, Scenario};
+use crate::sim::{Sink, Stepper};
 
 /// A model file loaded at run time.
 #[derive(Clone, Debug)]
@@ -229,6 +229,24 @@ impl Model for Interpreted {
         })
     }
 
+    fn evaluate(
+        &self,
+        function: Function,
+        q: &[f64],
+        u_m: &[f64],
+        u_p: &[f64],
+        out: &mut Vec<f64>,
+    ) -> Result<(), String> {
+        let d = self.dims;
+        check_inputs(function, d, q, u_m, u_p)?;
+        let (reads_um, reads_up) = function.reads();
+        let (zm, zp) = (vec![0.0; d.nm], vec![0.0; d.mp]);
+        let v = self.call(function.name(), q, if reads_um { u_m } else { &zm }, if reads_up { u_p } else { &zp });
+        out.clear();
+        out.extend(v);
+        Ok(())
+    }
+
     fn task_at(&self, q: &[f64]) -> Result<Vec<f64>, String> {
         self.check_q(q)?;
         Ok(self.call("f", q, &[], &[]))
@@ -269,11 +287,15 @@ impl Model for Interpreted {
         self.can_simulate(scalar)?;
         simulate_dispatch(self, s, sink)
     }
+
+    fn stepper(&self, spec: &ControlSpec) -> Result<Box<dyn Stepper>, String> {
+        stepper_dispatch(self, spec)
+    }
 }
 
 /// The interpreted model as a [`Kinematics`] of fixed dimensions, for the runtime's laws.
-struct Fixed<'a, const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
-    &'a Interpreted,
+struct Fixed<const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+    std::sync::Arc<Interpreted>,
 );
 
 fn vector<const N: usize>(v: &[f64]) -> SVector<f64, N> {
@@ -285,7 +307,7 @@ fn matrix<const R: usize, const C: usize>(v: &[f64]) -> SMatrix<f64, R, C> {
 }
 
 impl<const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>
-    Kinematics<f64, NQ, NT, NM, NP, NPHI, MP> for Fixed<'_, NQ, NT, NM, NP, NPHI, MP>
+    Kinematics<f64, NQ, NT, NM, NP, NPHI, MP> for Fixed<NQ, NT, NM, NP, NPHI, MP>
 {
     // The simulator takes names from the model at run time; these are not used.
     const NAME: &'static str = "interpreted";
@@ -394,8 +416,25 @@ fn simulate_dispatch(m: &Interpreted, s: &Scenario, sink: &mut dyn Sink) -> Resu
         ($(($nm:literal $nphi:literal $mp:literal $nt:literal))*) => {{
             $(
                 if d.np == 3 && (d.nm, d.nphi, d.mp, d.nt) == ($nm, $nphi, $mp, $nt) {
-                    let fixed = Fixed::<{ $nm + 3 + $nphi }, $nt, $nm, 3, $nphi, $mp>(m);
+                    let fixed = Fixed::<{ $nm + 3 + $nphi }, $nt, $nm, 3, $nphi, $mp>(std::sync::Arc::new(m.clone()));
                     return crate::sim::simulate(&fixed, s, &m.configuration(), &m.inputs(), &m.task(), sink);
+                }
+            )*
+        }};
+    }
+    include!("interpreter_dims.rs");
+    Err(cannot_simulate(m))
+}
+
+fn stepper_dispatch(m: &Interpreted, spec: &ControlSpec) -> Result<Box<dyn Stepper>, String> {
+    let d = m.dims;
+    let (configuration, inputs) = (m.configuration(), m.inputs());
+    macro_rules! collect {
+        ($(($nm:literal $nphi:literal $mp:literal $nt:literal))*) => {{
+            $(
+                if d.np == 3 && (d.nm, d.nphi, d.mp, d.nt) == ($nm, $nphi, $mp, $nt) {
+                    let fixed = Fixed::<{ $nm + 3 + $nphi }, $nt, $nm, 3, $nphi, $mp>(std::sync::Arc::new(m.clone()));
+                    return Ok(crate::sim::stepper(fixed, spec, &configuration, &inputs));
                 }
             )*
         }};

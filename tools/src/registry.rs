@@ -40,6 +40,123 @@ pub enum Scalar {
     F32,
 }
 
+/// One generated function with a single output, named as the generated module and
+/// `nmm eval` name it: what [`Model::evaluate`] computes alone.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Function {
+    /// t = f(q).
+    F,
+    /// J_m = ∂f/∂q_m, σ_t × μ_m.
+    Jm,
+    /// J_p = ∂f/∂p, σ_t × ν_p.
+    Jp,
+    /// G_p(q), ν_p × μ_p.
+    Gp,
+    /// J̄ = (J_m  J_p G_p), σ_t × (μ_m + μ_p).
+    Jbar,
+    /// ∂G_p/∂φ_i, μ_φ matrices of ν_p × μ_p.
+    DgpDphi,
+    /// A(q, u_p) of eq. (9), σ_t × μ_u.
+    A,
+    /// b(q, u_m, u_p) of eq. (9), σ_t.
+    B,
+    /// H = sqrt(det J̄ J̄ᵀ).
+    H,
+    /// ∇_q H, ν_q.
+    GradH,
+    /// The bounded manipulability H̃.
+    HBounded,
+    /// ∇_q H̃, ν_q.
+    GradHBounded,
+    /// Each wheel's orientation w.r.t. the body under u_p.
+    WheelAngles,
+    /// Each wheel's rolling speed under u_p.
+    WheelSpeeds,
+}
+
+impl Function {
+    /// Every function, in the order the generated module lists them.
+    pub const ALL: [Function; 14] = [
+        Function::F,
+        Function::Jm,
+        Function::Jp,
+        Function::Gp,
+        Function::Jbar,
+        Function::DgpDphi,
+        Function::A,
+        Function::B,
+        Function::H,
+        Function::GradH,
+        Function::HBounded,
+        Function::GradHBounded,
+        Function::WheelAngles,
+        Function::WheelSpeeds,
+    ];
+
+    /// The generated function's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Function::F => "f",
+            Function::Jm => "jm",
+            Function::Jp => "jp",
+            Function::Gp => "gp",
+            Function::Jbar => "jbar",
+            Function::DgpDphi => "dgp_dphi",
+            Function::A => "a",
+            Function::B => "b",
+            Function::H => "h",
+            Function::GradH => "grad_h",
+            Function::HBounded => "h_bounded",
+            Function::GradHBounded => "grad_h_bounded",
+            Function::WheelAngles => "wheel_angles",
+            Function::WheelSpeeds => "wheel_speeds",
+        }
+    }
+
+    /// The function called `name`.
+    pub fn from_name(name: &str) -> Option<Function> {
+        Function::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    /// Which of u_m and u_p it reads besides q.
+    pub fn reads(self) -> (bool, bool) {
+        match self {
+            Function::A | Function::WheelAngles | Function::WheelSpeeds => (false, true),
+            Function::B => (true, true),
+            _ => (false, false),
+        }
+    }
+
+    /// The shape of its output for a model of dimensions `d` whose output has `len` entries
+    /// (the wheel functions' length is the model's wheel count): empty for a scalar, one
+    /// length for a vector, rows and columns for a matrix, three for ∂G_p/∂φ.
+    pub fn shape(self, d: Dims, len: usize) -> Vec<usize> {
+        match self {
+            Function::F | Function::B => vec![d.nt],
+            Function::Jm => vec![d.nt, d.nm],
+            Function::Jp => vec![d.nt, d.np],
+            Function::Gp => vec![d.np, d.mp],
+            Function::Jbar => vec![d.nt, d.nm + d.mp],
+            Function::DgpDphi => vec![d.nphi, d.np, d.mp],
+            Function::A => vec![d.nt, d.nu()],
+            Function::H | Function::HBounded => vec![],
+            Function::GradH | Function::GradHBounded => vec![d.nq],
+            Function::WheelAngles | Function::WheelSpeeds => vec![len],
+        }
+    }
+}
+
+/// Refuses inputs of the wrong length for `function` of a model of dimensions `d`.
+pub fn check_inputs(function: Function, d: Dims, q: &[f64], u_m: &[f64], u_p: &[f64]) -> Result<(), String> {
+    let (reads_um, reads_up) = function.reads();
+    for (what, v, n, read) in [("q", q, d.nq, true), ("u_m", u_m, d.nm, reads_um), ("u_p", u_p, d.mp, reads_up)] {
+        if read && v.len() != n {
+            return Err(format!("`{what}` needs {n} numbers, got {}", v.len()));
+        }
+    }
+    Ok(())
+}
+
 /// A model behind a dynamic interface: generated code ([`Entry`]) or the interpreter.
 pub trait Model {
     /// Model name.
@@ -77,6 +194,45 @@ pub trait Model {
     fn generated(&self) -> Option<&str>;
     /// Every object of the model at a point.
     fn eval(&self, p: &Point, scalar: Scalar) -> Result<Objects, String>;
+    /// One function alone at (q, u_m, u_p) in f64, its entries row-major into `out` (cleared
+    /// first); u_m and u_p are read only where [`Function::reads`] says. The default evaluates
+    /// every object.
+    fn evaluate(
+        &self,
+        function: Function,
+        q: &[f64],
+        u_m: &[f64],
+        u_p: &[f64],
+        out: &mut Vec<f64>,
+    ) -> Result<(), String> {
+        check_inputs(function, self.dims(), q, u_m, u_p)?;
+        let d = self.dims();
+        let (um, up) = function.reads();
+        let p = Point {
+            q: q.to_vec(),
+            u_m: if um { u_m.to_vec() } else { vec![0.0; d.nm] },
+            u_p: if up { u_p.to_vec() } else { vec![0.0; d.mp] },
+        };
+        let o = self.eval(&p, Scalar::F64)?;
+        out.clear();
+        match function {
+            Function::F => out.extend(&o.f),
+            Function::Jm => out.extend(o.jm.concat()),
+            Function::Jp => out.extend(o.jp.concat()),
+            Function::Gp => out.extend(o.gp.concat()),
+            Function::Jbar => out.extend(o.jbar.concat()),
+            Function::DgpDphi => out.extend(o.dgp_dphi.concat().concat()),
+            Function::A => out.extend(o.a.concat()),
+            Function::B => out.extend(&o.b),
+            Function::H => out.push(o.h),
+            Function::GradH => out.extend(&o.grad_h),
+            Function::HBounded => out.push(o.h_bounded),
+            Function::GradHBounded => out.extend(&o.grad_h_bounded),
+            Function::WheelAngles => out.extend(&o.wheel_angles),
+            Function::WheelSpeeds => out.extend(&o.wheel_speeds),
+        }
+        Ok(())
+    }
     /// Drawing geometry at q, in f64.
     fn sketch(&self, q: &[f64]) -> Result<Sketch, String>;
     /// t = f(q) alone, in f64 (what finite differences of the task need; the default
@@ -109,6 +265,12 @@ pub trait Model {
         scalar: Scalar,
         sink: &mut dyn crate::sim::Sink,
     ) -> Result<(), String>;
+    /// `spec`'s law on this model in f64, to be stepped by hand ([`crate::sim::Stepper`]); the
+    /// default refuses, for models that only evaluate.
+    fn stepper(&self, spec: &crate::scenario::ControlSpec) -> Result<Box<dyn crate::sim::Stepper>, String> {
+        let _ = spec;
+        Err(format!("{}: this model cannot run a law", self.name()))
+    }
 }
 
 /// A point at which to evaluate a model: configuration and the inputs A and b depend on.
@@ -190,6 +352,9 @@ impl Sketch {
 /// Evaluates every generated function of a model in one scalar type.
 pub type Evaluator = fn(&Point) -> Result<Objects, String>;
 
+/// Evaluates one generated function in f64, row-major into the buffer (see [`Model::evaluate`]).
+pub type Caller = fn(Function, &[f64], &[f64], &[f64], &mut Vec<f64>) -> Result<(), String>;
+
 /// One generated model.
 pub struct Entry {
     /// Model name.
@@ -223,6 +388,8 @@ pub struct Entry {
     pub eval_f64: Evaluator,
     /// Every generated function at a point, in f32 (inputs rounded, outputs widened).
     pub eval_f32: Evaluator,
+    /// One generated function alone, in f64 (see [`Model::evaluate`]).
+    pub evaluate: Caller,
     /// Drawing geometry at q, in f64.
     pub sketch: fn(&[f64]) -> Result<Sketch, String>,
     /// t = f(q), G_p(q) (rows), H(q) and H̃(q) alone, in f64.
@@ -231,6 +398,8 @@ pub struct Entry {
     pub simulate_f64: Simulator,
     /// Runs a scenario on the model in f32.
     pub simulate_f32: Simulator,
+    /// A law on the model in f64, stepped by hand.
+    pub stepper: fn(&crate::scenario::ControlSpec) -> Box<dyn crate::sim::Stepper>,
 }
 
 /// A matrix as rows, or why it could not be evaluated.
@@ -299,6 +468,16 @@ impl Model for Entry {
             Scalar::F32 => (self.eval_f32)(p),
         }
     }
+    fn evaluate(
+        &self,
+        function: Function,
+        q: &[f64],
+        u_m: &[f64],
+        u_p: &[f64],
+        out: &mut Vec<f64>,
+    ) -> Result<(), String> {
+        (self.evaluate)(function, q, u_m, u_p, out)
+    }
     fn sketch(&self, q: &[f64]) -> Result<Sketch, String> {
         (self.sketch)(q)
     }
@@ -321,6 +500,9 @@ impl Model for Entry {
             Scalar::F64 => (self.simulate_f64)(s, sink),
             Scalar::F32 => (self.simulate_f32)(s, sink),
         }
+    }
+    fn stepper(&self, spec: &crate::scenario::ControlSpec) -> Result<Box<dyn crate::sim::Stepper>, String> {
+        Ok((self.stepper)(spec))
     }
 }
 
@@ -351,6 +533,13 @@ pub fn entries<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) -> Vec<f6
 /// Rows of a matrix as f64.
 pub fn rows<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> Vec<Vec<f64>> {
     (0..R).map(|i| (0..C).map(|j| scalar(m[(i, j)])).collect()).collect()
+}
+
+/// Appends a matrix's entries, row-major, as f64.
+pub fn push_rows<T: RealField + Copy, const R: usize, const C: usize>(out: &mut Vec<f64>, m: &SMatrix<T, R, C>) {
+    for i in 0..R {
+        out.extend((0..C).map(|j| scalar(m[(i, j)])));
+    }
 }
 
 /// Entries of a matrix, row-major, as f64.
@@ -427,6 +616,38 @@ macro_rules! registry_entry {
                 ],
             })
         }
+        fn evaluate(
+            function: $crate::registry::Function,
+            q: &[f64],
+            u_m: &[f64],
+            u_p: &[f64],
+            out: &mut Vec<f64>,
+        ) -> Result<(), String> {
+            use $crate::registry::{push_rows, vector, Function as F};
+            let (reads_um, reads_up) = function.reads();
+            let q = vector::<f64, { $m::NQ }>(q, "q")?;
+            let u_m = if reads_um { vector::<f64, { $m::NM }>(u_m, "u_m")? } else { Default::default() };
+            let u_p = if reads_up { vector::<f64, { $m::MP }>(u_p, "u_p")? } else { Default::default() };
+            let k = $m::Params::<f64>::default();
+            out.clear();
+            match function {
+                F::F => push_rows(out, &$m::f(&q, &k)),
+                F::Jm => push_rows(out, &$m::jm(&q, &k)),
+                F::Jp => push_rows(out, &$m::jp(&q, &k)),
+                F::Gp => push_rows(out, &$m::gp(&q, &k)),
+                F::Jbar => push_rows(out, &$m::jbar(&q, &k)),
+                F::DgpDphi => $m::dgp_dphi(&q, &k).iter().for_each(|m| push_rows(out, m)),
+                F::A => push_rows(out, &$m::a(&q, &u_p, &k)),
+                F::B => push_rows(out, &$m::b(&q, &u_m, &u_p, &k)),
+                F::H => out.push($m::h(&q, &k)),
+                F::GradH => push_rows(out, &$m::grad_h(&q, &k)),
+                F::HBounded => out.push($m::h_bounded(&q, &k)),
+                F::GradHBounded => push_rows(out, &$m::grad_h_bounded(&q, &k)),
+                F::WheelAngles => push_rows(out, &$m::wheel_angles(&q, &u_p, &k)),
+                F::WheelSpeeds => push_rows(out, &$m::wheel_speeds(&q, &u_p, &k)),
+            }
+            Ok(())
+        }
         fn sketch(q: &[f64]) -> Result<$crate::registry::Sketch, String> {
             let q = $crate::registry::vector::<f64, { $m::NQ }>(q, "q")?;
             let flat = $crate::registry::entries(&$m::sketch(&q, &$m::Params::default()));
@@ -466,12 +687,14 @@ macro_rules! registry_entry {
             parts: $crate::registry::Parts { task, gp, h },
             eval_f64: eval::<f64>,
             eval_f32: eval::<f32>,
+            evaluate,
             simulate_f64: |s, sink| {
                 $crate::sim::simulate(&$m::Model::<f64>::default(), s, &$m::CONFIGURATION, &$m::INPUTS, &$m::TASK, sink)
             },
             simulate_f32: |s, sink| {
                 $crate::sim::simulate(&$m::Model::<f32>::default(), s, &$m::CONFIGURATION, &$m::INPUTS, &$m::TASK, sink)
             },
+            stepper: |spec| $crate::sim::stepper($m::Model::<f64>::default(), spec, &$m::CONFIGURATION, &$m::INPUTS),
         }
     }};
 }

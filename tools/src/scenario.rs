@@ -564,6 +564,31 @@ pub fn parse_in(registry: &'static [Entry], file: &str, text: &str) -> Result<Sc
     })
 }
 
+/// A law with its filter and limits, without a trajectory or a run: what a law stepped by
+/// hand needs (see [`crate::sim::Stepper`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControlSpec {
+    /// The law and its gains.
+    pub law: LawSpec,
+    /// Regularisation of its pseudoinverses.
+    pub filter: FilterSpec,
+    /// The limits and who respects them.
+    pub limits: LimitsSpec,
+}
+
+/// Parses `{"law": …, "filter": …, "limits": …}` in `text`, read from `file`, for a model
+/// described by `info`, with the fields and messages of a scenario file.
+pub fn parse_control(file: &str, text: &str, info: &ModelInfo) -> Result<ControlSpec> {
+    let doc = nmm_codegen::model::json::parse_document(file, text)?;
+    let c = Cursor::root(file, &doc);
+    c.only(&["law", "filter", "limits"])?;
+    Ok(ControlSpec {
+        law: c.field("law", |l| law(l, info.dims))?,
+        filter: c.field("filter", filter)?,
+        limits: c.optional("limits", |l| limits(l, info))?.unwrap_or_default(),
+    })
+}
+
 /// [`parse_in`] with what the scenario needs of the model named by its `model` given by
 /// `model_of` (which may load a model file).
 pub fn parse_with(

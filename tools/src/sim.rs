@@ -11,7 +11,7 @@ use nmm_runtime::{
     Regularization, StepSize, Trajectory, Waypoints,
 };
 
-use crate::scenario::{LawSpec, LimitsSpec, Scenario, TrajectorySpec};
+use crate::scenario::{ControlSpec, FilterSpec, LawSpec, LimitsSpec, Scenario, TrajectorySpec};
 
 /// Where a simulation's rows go.
 pub trait Sink {
@@ -85,39 +85,8 @@ where
     T: RealField + Copy,
     M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
 {
-    let regularization = match scenario.filter {
-        crate::scenario::FilterSpec::Filtering { epsilon, lambda_max } => {
-            Regularization::Filtering { epsilon: convert(epsilon), lambda_max: convert(lambda_max) }
-        }
-        crate::scenario::FilterSpec::Damped { lambda } => Regularization::Damped { lambda: convert(lambda) },
-    };
     let dt: T = convert(scenario.step);
-    let law: Law<T, NT, NM, MP> = match &scenario.law {
-        LawSpec::Pseudoinverse { gain } => Law::Pseudoinverse(Pseudoinverse { gain: vector(gain), regularization }),
-        LawSpec::Gradient { gain, alpha, line_search, bounded } => {
-            let step = match line_search {
-                None => StepSize::Constant(convert(*alpha)),
-                Some(l) => StepSize::LineSearch {
-                    max: convert(*alpha),
-                    shrink: convert(l.shrink),
-                    tries: l.tries,
-                    horizon: convert(l.horizon),
-                    sufficient: convert(l.sufficient),
-                },
-            };
-            let measure = if *bounded { Measure::Bounded } else { Measure::Manipulability };
-            Law::Gradient(Gradient { gain: vector(gain), step, regularization, measure })
-        }
-        LawSpec::Dynamic { kp, kd, dm, dp } => Law::Dynamic(Dynamic {
-            kp: vector(kp),
-            kd: vector(kd),
-            dm: vector(dm),
-            dp: vector(dp),
-            regularization,
-            u_m: SVector::zeros(),
-            u_p: SVector::zeros(),
-        }),
-    };
+    let law = law_of::<T, NT, NM, MP>(&scenario.law, &scenario.filter);
     let trajectory: Box<dyn Trajectory<T, NT>> = match &scenario.trajectory {
         TrajectorySpec::Line { start, end, accel_time, coast_time } => {
             let line = Line {
@@ -214,6 +183,156 @@ where
         robot.advance(model, &Applied { command: cmd, failed, clamped });
     }
     Ok(())
+}
+
+/// The law a scenario names, in the scalar type `T`.
+fn law_of<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>(
+    law: &LawSpec,
+    filter: &FilterSpec,
+) -> Law<T, NT, NM, MP> {
+    let regularization = match *filter {
+        FilterSpec::Filtering { epsilon, lambda_max } => {
+            Regularization::Filtering { epsilon: convert(epsilon), lambda_max: convert(lambda_max) }
+        }
+        FilterSpec::Damped { lambda } => Regularization::Damped { lambda: convert(lambda) },
+    };
+    match law {
+        LawSpec::Pseudoinverse { gain } => Law::Pseudoinverse(Pseudoinverse { gain: vector(gain), regularization }),
+        LawSpec::Gradient { gain, alpha, line_search, bounded } => {
+            let step = match line_search {
+                None => StepSize::Constant(convert(*alpha)),
+                Some(l) => StepSize::LineSearch {
+                    max: convert(*alpha),
+                    shrink: convert(l.shrink),
+                    tries: l.tries,
+                    horizon: convert(l.horizon),
+                    sufficient: convert(l.sufficient),
+                },
+            };
+            let measure = if *bounded { Measure::Bounded } else { Measure::Manipulability };
+            Law::Gradient(Gradient { gain: vector(gain), step, regularization, measure })
+        }
+        LawSpec::Dynamic { kp, kd, dm, dp } => Law::Dynamic(Dynamic {
+            kp: vector(kp),
+            kd: vector(kd),
+            dm: vector(dm),
+            dp: vector(dp),
+            regularization,
+            u_m: SVector::zeros(),
+            u_p: SVector::zeros(),
+        }),
+    }
+}
+
+/// One step of a law stepped by hand, in f64.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Step {
+    /// The inputs to apply, u = (u_m, u_p, u_φ), as the actuators deliver them where the
+    /// limits are the actuators'; zero after a failed step.
+    pub u: Vec<f64>,
+    /// The task t = f(q) at the given configuration.
+    pub task: Vec<f64>,
+    /// The task error (t_d − t; the rotation vector of R_d Rᵀ for a geometric pose).
+    pub error: Vec<f64>,
+    /// Whether the law's step failed (a non-finite input or command): the robot is stopped.
+    pub failed: bool,
+    /// The smallest singular value the inversion saw (NaN after a failed step).
+    pub sigma_min: f64,
+    /// Whether the singularity filter acted.
+    pub filtered: bool,
+    /// How many inputs the limited law saturated.
+    pub saturated: u32,
+    /// How many inputs the actuators clamped.
+    pub clamped: u32,
+    /// The task scale of the limited law (1 otherwise; NaN after a failed step).
+    pub scale: f64,
+}
+
+/// A law stepped by hand at configurations the caller measures (a robot's encoders, or
+/// another simulator): one [`Step`] per call, the law's state (law (10)'s integrated inputs)
+/// kept between calls. Law (10) starts from the least-squares inputs for the first call's ṫ_d.
+pub trait Stepper: Send {
+    /// One control period of `dt` seconds at configuration `q`, towards the desired t_d, ṫ_d
+    /// and ẗ_d; lengths were checked by the caller ([`check_step`]).
+    fn step(&mut self, q: &[f64], t: &[f64], t_dot: &[f64], t_ddot: &[f64], dt: f64) -> Step;
+}
+
+/// Refuses a hand step's inputs of the wrong length or not finite, in one line.
+pub fn check_step(d: crate::registry::Dims, q: &[f64], desired: [&[f64]; 3], dt: f64) -> Result<(), String> {
+    if q.len() != d.nq {
+        return Err(format!("`q` needs {} numbers, got {}", d.nq, q.len()));
+    }
+    for (what, v) in ["t", "t_dot", "t_ddot"].iter().zip(desired) {
+        if v.len() != d.nt {
+            return Err(format!("`{what}` needs {} numbers, got {}", d.nt, v.len()));
+        }
+    }
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(format!("`dt` must be a positive number of seconds, got {dt}"));
+    }
+    Ok(())
+}
+
+/// A model under a law; `NP` only names the model's Kinematics.
+struct Hand<M, const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize> {
+    model: M,
+    robot: ClosedLoop<Law<f64, NT, NM, MP>, f64, NQ, NT, NM, MP, NPHI>,
+    started: bool,
+}
+
+impl<M, const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize> Stepper
+    for Hand<M, NQ, NT, NM, NP, NPHI, MP>
+where
+    M: Kinematics<f64, NQ, NT, NM, NP, NPHI, MP> + Send,
+{
+    fn step(&mut self, q: &[f64], t: &[f64], t_dot: &[f64], t_ddot: &[f64], dt: f64) -> Step {
+        let hand = self;
+        hand.robot.q = vector(q);
+        hand.robot.period = dt;
+        let desired = Desired { t: vector(t), t_dot: vector(t_dot), t_ddot: vector(t_ddot) };
+        // A failed initialisation (non-finite ṫ_d) leaves law (10) at rest; its step then fails too.
+        if !hand.started {
+            hand.started = hand.robot.initialize(&hand.model, &desired.t_dot).is_ok();
+        }
+        let Applied { command: c, failed, clamped } = hand.robot.control(&hand.model, &desired);
+        let nan_if_failed = |x: f64| if failed { f64::NAN } else { x };
+        Step {
+            u: c.u_m.iter().chain(c.u_p.iter()).chain(c.u_phi.iter()).copied().collect(),
+            task: c.task.iter().copied().collect(),
+            error: c.error.iter().copied().collect(),
+            failed,
+            sigma_min: nan_if_failed(c.inversion.sigma_min()),
+            filtered: c.inversion.filtered,
+            saturated: c.saturation.count(),
+            clamped,
+            scale: nan_if_failed(c.saturation.scale),
+        }
+    }
+}
+
+/// A [`Stepper`] running `spec`'s law on `model` (whose variables are named `configuration`
+/// and `inputs`, for the limits' overrides).
+pub fn stepper<
+    M,
+    const NQ: usize,
+    const NT: usize,
+    const NM: usize,
+    const NP: usize,
+    const NPHI: usize,
+    const MP: usize,
+>(
+    model: M,
+    spec: &ControlSpec,
+    configuration: &[&str],
+    inputs: &[&str],
+) -> Box<dyn Stepper>
+where
+    M: Kinematics<f64, NQ, NT, NM, NP, NPHI, MP> + Send + 'static,
+{
+    let law = law_of::<f64, NT, NM, MP>(&spec.law, &spec.filter);
+    let limits = limits_of::<f64, _, NQ, NT, NM, NP, NPHI, MP>(&model, &spec.limits, configuration, inputs);
+    let robot = ClosedLoop { law, limits, mode: spec.limits.mode, period: 1e-3, q: SVector::zeros() };
+    Box::new(Hand::<M, NQ, NT, NM, NP, NPHI, MP> { model, robot, started: false })
 }
 
 /// The model's limits with the scenario's overrides applied (by variable name).
