@@ -46,6 +46,9 @@ pub mod models;
 pub use nmm_tools::{check, derivative_tests, interpret, output, plot, registry_entry, report, sim, summary, thin};
 
 #[cfg(feature = "std")]
+pub mod load;
+
+#[cfg(feature = "std")]
 pub mod registry {
     //! Every model behind one dynamic interface: nmm-tools' [`registry`](nmm_tools::registry),
     //! and [`find`] over nmm's built-in models.

@@ -12,7 +12,6 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use nmm::registry::Model;
 
 /// Generated kinematic controllers for nonholonomic mobile manipulators with steering wheels.
 ///
@@ -162,19 +161,10 @@ fn run(cli: Cli) -> Result<Outcome, String> {
     }
 }
 
-/// What a model argument names: a built-in model, or a model file (any path, UTF-8 or not).
-pub enum Target {
-    /// A built-in model's name.
-    Builtin(String),
-    /// A model file.
-    File(PathBuf),
-}
+pub use nmm::load::{builtin, model, Target};
 
 fn target(arg: &std::path::Path) -> Target {
-    match arg.to_str() {
-        Some(s) if !nmm::scenario::is_model_file(s) => Target::Builtin(s.to_string()),
-        _ => Target::File(arg.to_path_buf()),
-    }
+    Target::of(arg)
 }
 
 /// Messages may quote user input: control characters are escaped so an error stays one line.
@@ -188,39 +178,5 @@ pub fn print(text: &str) -> Result<(), String> {
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(format!("cannot write output: {e}")),
         _ => Ok(()),
-    }
-}
-
-/// The built-in model called `name`, or a message listing the known ones.
-pub fn builtin(name: &str) -> Result<&'static nmm::registry::Entry, String> {
-    nmm::registry::find(name).ok_or_else(|| {
-        let known: Vec<&str> = nmm::models::REGISTRY.iter().map(|e| e.name).collect();
-        format!("unknown model `{name}` (known: {}; or give a model file, FILE.json)", known.join(", "))
-    })
-}
-
-/// A built-in model, or a model file loaded into the interpreter.
-pub enum Loaded {
-    /// Generated code, compiled into nmm.
-    Builtin(&'static nmm::registry::Entry),
-    /// A model file, evaluated by the interpreter.
-    File(Box<nmm::interpret::Interpreted>),
-}
-
-impl Loaded {
-    /// The model behind the dynamic interface.
-    pub fn get(&self) -> &dyn Model {
-        match self {
-            Loaded::Builtin(e) => *e,
-            Loaded::File(m) => m.as_ref(),
-        }
-    }
-}
-
-/// A built-in model by name, or a model file loaded into the interpreter.
-pub fn model(target: &Target) -> Result<Loaded, String> {
-    match target {
-        Target::File(path) => Ok(Loaded::File(Box::new(nmm::interpret::Interpreted::load(path)?))),
-        Target::Builtin(name) => Ok(Loaded::Builtin(builtin(name)?)),
     }
 }

@@ -7,13 +7,13 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
+use nmm::load::ScenarioRun;
 use nmm::registry::Scalar;
-use nmm::scenario::{is_model_file, parse_with, Scenario};
 use nmm::sim::Sink;
 use nmm::summary::{Summarizer, Summary};
 use nmm::thin::Thinned;
 
-use super::{model, print, Loaded, Outcome, RunOptions, Target};
+use super::{print, Outcome, RunOptions};
 
 /// The paper's Sect. V-A runs, in the order of its figures.
 pub const PAPER: [&str; 4] = [
@@ -41,51 +41,10 @@ fn scenario_text(file: &Path) -> Result<String, String> {
     }
 }
 
-/// Largest scenario file read.
-const MAX_SCENARIO_BYTES: u64 = 1 << 20;
-
-/// A scenario and the model it runs on.
-pub struct ScenarioRun {
-    scenario: Scenario,
-    model: Loaded,
-    /// The model as `nmm report` finds it again: a built-in name or the model file's path.
-    source: String,
-}
-
 /// Reads a scenario; a `model` that is a file path is resolved relative to the scenario file.
 fn load(file: &Path) -> Result<ScenarioRun, String> {
-    let shown = file.display().to_string();
     let text = scenario_text(file)?;
-    if text.len() as u64 > MAX_SCENARIO_BYTES {
-        return Err(format!("{shown}: larger than {MAX_SCENARIO_BYTES} bytes"));
-    }
-    let base = file.parent().unwrap_or(Path::new("."));
-    let source = std::cell::RefCell::new(String::new());
-    let resolve = |name: &str| -> Result<Loaded, String> {
-        if is_model_file(name) {
-            *source.borrow_mut() = base.join(name).display().to_string();
-            model(&Target::File(base.join(name)))
-        } else {
-            *source.borrow_mut() = name.to_string();
-            model(&Target::Builtin(name.to_string()))
-        }
-    };
-    let loaded = std::cell::RefCell::new(None);
-    let scenario = parse_with(&shown, &text, &|name| {
-        let m = resolve(name)?;
-        let model = m.get();
-        let info = nmm::scenario::ModelInfo {
-            dims: model.dims(),
-            configuration: model.configuration().iter().map(|s| s.to_string()).collect(),
-            inputs: model.inputs().iter().map(|s| s.to_string()).collect(),
-            rotation: model.rotation(),
-        };
-        *loaded.borrow_mut() = Some(m);
-        Ok(info)
-    })
-    .map_err(|e| e.to_string())?;
-    let model = loaded.into_inner().ok_or_else(|| format!("{shown}: no model"))?;
-    Ok(ScenarioRun { scenario, model, source: source.into_inner() })
+    nmm::load::scenario(&file.display().to_string(), &text, file.parent().unwrap_or(Path::new(".")))
 }
 
 /// `log.csv`, every `every`-th row and the last one.
@@ -247,13 +206,7 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
         let title = format!("{} law {}", s.name, s.law.name());
         nmm::plot::figures(&dir, &plot, m, &title)?;
         if output == Output::Everything {
-            let mut json = summary.to_json();
-            if let Some(map) = json.as_object_mut() {
-                // What `nmm report` needs to draw the run again from its folder.
-                map.insert("scenario".into(), s.name.clone().into());
-                map.insert("model".into(), r.source.clone().into());
-                map.insert("law".into(), s.law.name().into());
-            }
+            let json = nmm::load::summary_json(&summary, r);
             let text = serde_json::to_string_pretty(&json).map_err(|err| err.to_string())?;
             nmm::output::write(&dir.join("summary.json"), text.as_bytes())?;
             nmm::report::write(&dir, &plot, m, &nmm::report::Run { title: &title, summary: &json })?;
