@@ -10,8 +10,10 @@
 
 use std::path::PathBuf;
 
-use numpy::ndarray::{ArrayD, IxDyn};
-use numpy::{AllowTypeChange, IntoPyArray, PyArrayLikeDyn};
+use numpy::ndarray::{ArrayD, ArrayView2, ArrayView3, IxDyn};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods,
+};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyMemoryError, PyValueError};
 use pyo3::prelude::*;
@@ -35,6 +37,8 @@ create_exception!(
 );
 
 type Array<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
+/// A Python argument that becomes numbers (see [`Rows::from_py`]).
+type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
 
 /// One argument as rows of `width` numbers: a single point (1-D) or a batch (2-D).
 struct Rows {
@@ -45,25 +49,33 @@ struct Rows {
 }
 
 impl Rows {
-    fn of(name: &str, a: &Array<'_>, width: usize) -> PyResult<Rows> {
-        let view = a.as_array();
-        let shape = view.shape().to_vec();
-        let shown = match shape.as_slice() {
-            [n] => format!("({n},)"),
-            s => format!("({})", s.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(", ")),
-        };
-        let (rows, batched) = match shape.as_slice() {
-            [w] if *w == width => (1, false),
-            [n, w] if *w == width => (*n, true),
-            _ => {
-                return Err(PyValueError::new_err(format!(
-                    "`{name}` needs {width} numbers (shape ({width},), or (N, {width}) for a batch), got shape {shown}"
-                )))
+    /// `ob` as rows: float64 arrays (1-D, or C-ordered 2-D) are read in place; anything else
+    /// NumPy can turn into float64 numbers (lists, integer, float32, Fortran-ordered or strided
+    /// arrays) goes through `numpy.asarray`.
+    fn from_py(name: &str, ob: &Bound<'_, PyAny>, width: usize) -> PyResult<Rows> {
+        if let Ok(a) = ob.cast::<PyArray1<f64>>() {
+            let a = a.readonly();
+            if let Ok(s) = a.as_slice() {
+                if s.len() != width {
+                    return Err(shape_error(name, width, &format!("({},)", s.len())));
+                }
+                return Rows::finite(name, s.to_vec(), 1, width, false);
             }
-        };
-        let mut data = Vec::new();
-        data.try_reserve_exact(rows * width).map_err(|_| PyMemoryError::new_err(format!("`{name}`: {rows} rows")))?;
-        data.extend(view.iter().copied());
+        } else if let Ok(a) = ob.cast::<PyArray2<f64>>() {
+            let a = a.readonly();
+            if let (true, Ok(s)) = (a.is_c_contiguous(), a.as_slice()) {
+                let [n, w] = [a.shape()[0], a.shape()[1]];
+                if w != width {
+                    return Err(shape_error(name, width, &format!("({n}, {w})")));
+                }
+                return Rows::finite(name, s.to_vec(), n, width, true);
+            }
+        }
+        let a: Array<'_> = ob.extract()?;
+        Rows::of(name, &a, width)
+    }
+
+    fn finite(name: &str, data: Vec<f64>, rows: usize, width: usize, batched: bool) -> PyResult<Rows> {
         if let Some(i) = data.iter().position(|x| !x.is_finite()) {
             let at = if batched {
                 format!("row {}, entry {}", i / width.max(1), i % width.max(1))
@@ -75,14 +87,44 @@ impl Rows {
         Ok(Rows { data, rows, width, batched })
     }
 
+    fn of(name: &str, a: &Array<'_>, width: usize) -> PyResult<Rows> {
+        let view = a.as_array();
+        let shape = view.shape().to_vec();
+        let shown = match shape.as_slice() {
+            [n] => format!("({n},)"),
+            s => format!("({})", s.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(", ")),
+        };
+        let (rows, batched) = match shape.as_slice() {
+            [w] if *w == width => (1, false),
+            [n, w] if *w == width => (*n, true),
+            _ => return Err(shape_error(name, width, &shown)),
+        };
+        let mut data = Vec::new();
+        data.try_reserve_exact(rows * width).map_err(|_| PyMemoryError::new_err(format!("`{name}`: {rows} rows")))?;
+        data.extend(view.iter().copied());
+        Rows::finite(name, data, rows, width, batched)
+    }
+
+    /// Zeros for an input every object is evaluated with but this one does not read.
     fn zeros(width: usize) -> Rows {
         Rows { data: vec![0.0; width], rows: 1, width, batched: false }
+    }
+
+    /// An input the function does not read: nothing (the model fills in zeros if it needs to).
+    fn unread() -> Rows {
+        Rows { data: Vec::new(), rows: 1, width: 0, batched: false }
     }
 
     fn row(&self, i: usize) -> &[f64] {
         let i = if self.batched { i } else { 0 };
         &self.data[i * self.width..(i + 1) * self.width]
     }
+}
+
+fn shape_error(name: &str, width: usize, shown: &str) -> PyErr {
+    PyValueError::new_err(format!(
+        "`{name}` needs {width} numbers (shape ({width},), or (N, {width}) for a batch), got shape {shown}"
+    ))
 }
 
 /// The number of points of a call: the batched inputs' common N (1 if none is batched).
@@ -111,8 +153,17 @@ fn output(py: Python<'_>, data: Vec<f64>, n: usize, batched: bool, shape: &[usiz
     }
     let full: Vec<usize> =
         if batched { std::iter::once(n).chain(shape.iter().copied()).collect() } else { shape.to_vec() };
-    let array = ArrayD::from_shape_vec(IxDyn(&full), data).map_err(|e| value_error(e.to_string()))?;
-    Ok(array.into_pyarray(py).into_any().unbind())
+    let bad = |e: numpy::ndarray::ShapeError| value_error(e.to_string());
+    // Fixed-rank arrays NumPy allocates, the numbers copied in: cheaper than a dynamic rank or
+    // than handing NumPy the Vec, for the small results of a single call.
+    Ok(match *full.as_slice() {
+        [_] => PyArray1::from_slice(py, &data).into_any().unbind(),
+        [r, c] => PyArray2::from_array(py, &ArrayView2::from_shape((r, c), &data).map_err(bad)?).into_any().unbind(),
+        [a, r, c] => {
+            PyArray3::from_array(py, &ArrayView3::from_shape((a, r, c), &data).map_err(bad)?).into_any().unbind()
+        }
+        _ => ArrayD::from_shape_vec(IxDyn(&full), data).map_err(bad)?.into_pyarray(py).into_any().unbind(),
+    })
 }
 
 /// A robot model: one of nmm's built-in (generated, compiled) models, or a model file loaded
@@ -128,13 +179,13 @@ impl PyModel {
     }
 
     /// The rows of u_m or u_p a function reads, or zeros if it does not.
-    fn input_rows(&self, f: Function, u_m: Option<&Array<'_>>, u_p: Option<&Array<'_>>) -> PyResult<(Rows, Rows)> {
+    fn input_rows(&self, f: Function, u_m: Option<Arg<'_, '_>>, u_p: Option<Arg<'_, '_>>) -> PyResult<(Rows, Rows)> {
         let d = self.model().dims();
         let (reads_m, reads_p) = f.reads();
-        let get = |name: &str, a: Option<&Array<'_>>, width: usize, reads: bool| match (reads, a) {
-            (true, Some(a)) => Rows::of(name, a, width),
+        let get = |name: &str, a: Option<Arg<'_, '_>>, width: usize, reads: bool| match (reads, a) {
+            (true, Some(a)) => Rows::from_py(name, a, width),
             (true, None) => Err(PyValueError::new_err(format!("`{}` needs `{name}`", f.name()))),
-            (false, _) => Ok(Rows::zeros(width)),
+            (false, _) => Ok(Rows::unread()),
         };
         Ok((get("u_m", u_m, d.nm, reads_m)?, get("u_p", u_p, d.mp, reads_p)?))
     }
@@ -143,12 +194,12 @@ impl PyModel {
         &self,
         py: Python<'_>,
         f: Function,
-        q: &Array<'_>,
-        u_m: Option<&Array<'_>>,
-        u_p: Option<&Array<'_>>,
+        q: Arg<'_, '_>,
+        u_m: Option<Arg<'_, '_>>,
+        u_p: Option<Arg<'_, '_>>,
     ) -> PyResult<Py<PyAny>> {
         let d = self.model().dims();
-        let q = Rows::of("q", q, d.nq)?;
+        let q = Rows::from_py("q", q, d.nq)?;
         let (u_m, u_p) = self.input_rows(f, u_m, u_p)?;
         let (n, batched) = points(&[("q", &q), ("u_m", &u_m), ("u_p", &u_p)])?;
         let model = self.model();
@@ -186,15 +237,14 @@ impl PyModel {
         &self,
         py: Python<'_>,
         name: &str,
-        q: &Array<'_>,
-        u_m: Option<&Array<'_>>,
-        u_p: Option<&Array<'_>>,
+        q: Arg<'_, '_>,
+        u_m: Option<Arg<'_, '_>>,
+        u_p: Option<Arg<'_, '_>>,
     ) -> PyResult<Py<PyAny>> {
         let d = self.model().dims();
-        let q = Rows::of("q", q, d.nq)?;
+        let q = Rows::from_py("q", q, d.nq)?;
         let needs = name == "acceleration_terms";
-        let (u_m, u_p) =
-            if needs { self.input_rows(Function::B, u_m, u_p)? } else { (Rows::zeros(d.nm), Rows::zeros(d.mp)) };
+        let (u_m, u_p) = if needs { self.input_rows(Function::B, u_m, u_p)? } else { (Rows::zeros(d.nm), Rows::zeros(d.mp)) };
         let (n, batched) = points(&[("q", &q), ("u_m", &u_m), ("u_p", &u_p)])?;
         let model = self.model();
         let fields = py.detach(|| -> Result<Vec<(&'static str, Vec<f64>)>, String> {
@@ -370,76 +420,82 @@ impl PyModel {
     }
 
     /// t = f(q): (σ_t,), or (N, σ_t).
-    fn f(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::F, &q, None, None)
+    fn f(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::F, q, None, None)
     }
     /// J_m = ∂f/∂q_m: (σ_t, μ_m).
-    fn jm(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::Jm, &q, None, None)
+    fn jm(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::Jm, q, None, None)
     }
     /// J_p = ∂f/∂p: (σ_t, ν_p).
-    fn jp(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::Jp, &q, None, None)
+    fn jp(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::Jp, q, None, None)
     }
     /// G_p(q), the base's input matrix: (ν_p, μ_p).
-    fn gp(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::Gp, &q, None, None)
+    fn gp(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::Gp, q, None, None)
     }
     /// J̄ = (J_m  J_p G_p): (σ_t, μ_m + μ_p).
-    fn jbar(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::Jbar, &q, None, None)
+    fn jbar(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::Jbar, q, None, None)
     }
     /// ∂G_p/∂φ_i for each steering angle: (μ_φ, ν_p, μ_p).
-    fn dgp_dphi(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::DgpDphi, &q, None, None)
+    fn dgp_dphi(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::DgpDphi, q, None, None)
     }
     /// A(q, u_p) of ẗ = A w + b: (σ_t, μ_u).
-    fn a(&self, py: Python<'_>, q: Array<'_>, u_p: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::A, &q, None, Some(&u_p))
+    fn a(&self, py: Python<'_>, q: Arg<'_, '_>, u_p: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::A, q, None, Some(u_p))
     }
     /// b(q, u_m, u_p) of ẗ = A w + b: (σ_t,).
-    fn b(&self, py: Python<'_>, q: Array<'_>, u_m: Array<'_>, u_p: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::B, &q, Some(&u_m), Some(&u_p))
+    fn b(&self, py: Python<'_>, q: Arg<'_, '_>, u_m: Arg<'_, '_>, u_p: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::B, q, Some(u_m), Some(u_p))
     }
     /// H = sqrt(det J̄ J̄ᵀ): a float, or (N,).
-    fn h(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::H, &q, None, None)
+    fn h(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::H, q, None, None)
     }
     /// ∇_q H: (ν_q,).
-    fn grad_h(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::GradH, &q, None, None)
+    fn grad_h(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::GradH, q, None, None)
     }
     /// The bounded manipulability H̃ (G_p's columns scaled to unit length): a float, or (N,).
-    fn h_bounded(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::HBounded, &q, None, None)
+    fn h_bounded(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::HBounded, q, None, None)
     }
     /// ∇_q H̃: (ν_q,).
-    fn grad_h_bounded(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::GradHBounded, &q, None, None)
+    fn grad_h_bounded(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::GradHBounded, q, None, None)
     }
     /// Each wheel's orientation w.r.t. the body under u_p: (wheels,).
-    fn wheel_angles(&self, py: Python<'_>, q: Array<'_>, u_p: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::WheelAngles, &q, None, Some(&u_p))
+    fn wheel_angles(&self, py: Python<'_>, q: Arg<'_, '_>, u_p: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::WheelAngles, q, None, Some(u_p))
     }
     /// Each wheel's rolling speed under u_p: (wheels,).
-    fn wheel_speeds(&self, py: Python<'_>, q: Array<'_>, u_p: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.call(py, Function::WheelSpeeds, &q, None, Some(&u_p))
+    fn wheel_speeds(&self, py: Python<'_>, q: Arg<'_, '_>, u_p: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.call(py, Function::WheelSpeeds, q, None, Some(u_p))
     }
     /// Law (5)'s terms in one pass: {"f", "jm", "jpgp"}.
-    fn velocity_terms(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.fused(py, "velocity_terms", &q, None, None)
+    fn velocity_terms(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.fused(py, "velocity_terms", q, None, None)
     }
     /// Law (8)'s terms in one pass: {"f", "jm", "jpgp", "gp", "h", "grad_h"}.
-    fn gradient_terms(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.fused(py, "gradient_terms", &q, None, None)
+    fn gradient_terms(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.fused(py, "gradient_terms", q, None, None)
     }
     /// Law (8)'s terms with H̃: {"f", "jm", "jpgp", "gp", "h_bounded", "grad_h_bounded"}.
-    fn bounded_gradient_terms(&self, py: Python<'_>, q: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.fused(py, "bounded_gradient_terms", &q, None, None)
+    fn bounded_gradient_terms(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
+        self.fused(py, "bounded_gradient_terms", q, None, None)
     }
     /// Law (10)'s terms in one pass: {"f", "jm", "jpgp", "a_phi", "b"}.
-    fn acceleration_terms(&self, py: Python<'_>, q: Array<'_>, u_m: Array<'_>, u_p: Array<'_>) -> PyResult<Py<PyAny>> {
-        self.fused(py, "acceleration_terms", &q, Some(&u_m), Some(&u_p))
+    fn acceleration_terms(
+        &self,
+        py: Python<'_>,
+        q: Arg<'_, '_>,
+        u_m: Arg<'_, '_>,
+        u_p: Arg<'_, '_>,
+    ) -> PyResult<Py<PyAny>> {
+        self.fused(py, "acceleration_terms", q, Some(u_m), Some(u_p))
     }
 
     /// Runs every derivative and rolling check of `nmm check` at `points` random
@@ -636,24 +692,24 @@ impl PyLaw {
     fn step(
         &mut self,
         py: Python<'_>,
-        q: Array<'_>,
-        t: Array<'_>,
-        t_dot: Option<Array<'_>>,
-        t_ddot: Option<Array<'_>>,
+        q: Arg<'_, '_>,
+        t: Arg<'_, '_>,
+        t_dot: Option<Arg<'_, '_>>,
+        t_ddot: Option<Arg<'_, '_>>,
         dt: f64,
     ) -> PyResult<PyCommand> {
         let d = self.dims;
-        let one = |name: &str, a: &Array<'_>, width: usize| -> PyResult<Vec<f64>> {
-            let r = Rows::of(name, a, width)?;
+        let one = |name: &str, a: Arg<'_, '_>, width: usize| -> PyResult<Vec<f64>> {
+            let r = Rows::from_py(name, a, width)?;
             if r.batched {
                 return Err(PyValueError::new_err(format!("`{name}`: a law steps one configuration at a time")));
             }
             Ok(r.data)
         };
-        let q = one("q", &q, d.nq)?;
-        let t = one("t", &t, d.nt)?;
-        let t_dot = t_dot.as_ref().map(|a| one("t_dot", a, d.nt)).transpose()?.unwrap_or(vec![0.0; d.nt]);
-        let t_ddot = t_ddot.as_ref().map(|a| one("t_ddot", a, d.nt)).transpose()?.unwrap_or(vec![0.0; d.nt]);
+        let q = one("q", q, d.nq)?;
+        let t = one("t", t, d.nt)?;
+        let t_dot = t_dot.map(|a| one("t_dot", a, d.nt)).transpose()?.unwrap_or(vec![0.0; d.nt]);
+        let t_ddot = t_ddot.map(|a| one("t_ddot", a, d.nt)).transpose()?.unwrap_or(vec![0.0; d.nt]);
         nmm::sim::check_step(d, &q, [&t, &t_dot, &t_ddot], dt).map_err(value_error)?;
         let stepper = self.stepper.get_mut().unwrap_or_else(std::sync::PoisonError::into_inner);
         let s = stepper.step(&q, &t, &t_dot, &t_ddot, dt);

@@ -4,6 +4,7 @@ import csv
 import json
 import os
 import subprocess
+import sys
 import threading
 from pathlib import Path
 
@@ -264,3 +265,17 @@ def test_check_runs_every_check():
     assert all(r["skipped"] or all(e < 1e-6 for e in r["worst"].values()) for r in reports)
     skipped = [r for r in reports if r["skipped"]]
     assert [(r["check"], r["skipped"]) for r in skipped] == [("f32 vs f64", "the interpreter evaluates in f64 only")]
+
+
+def test_the_paper_example_prints_the_case_study_table(tmp_path):
+    example = subprocess.run(
+        [sys.executable, str(ROOT / "python" / "examples" / "paper.py")],
+        capture_output=True, text=True, check=True,
+    ).stdout.splitlines()
+    table = subprocess.run([cli()], capture_output=True, text=True, check=True, cwd=tmp_path).stdout.splitlines()
+    ours = {line.split()[0]: line.split()[1:5] for line in example[1:5]}
+    theirs = {line.split()[0]: line.split()[1:4] for line in table[1:5]}
+    assert list(ours) == ["paper_law5", "paper_law8", "paper_law8_alpha025", "paper_law10"] == list(theirs)
+    for name, (law, rms, final, min_h) in ours.items():
+        assert [law, rms, final] == theirs[name], name
+        assert float(min_h) > 0
