@@ -159,6 +159,24 @@ fn one_function_alone_equals_it_among_every_object() {
                 assert_eq!(f.shape(d, a.len()).iter().product::<usize>(), a.len(), "{} {}", e.name, f.name());
             }
         }
+        // Three points at once, u_m shared and u_p per point, equal the points one by one.
+        let q: Vec<f64> = rng.vec(3 * d.nq, -3.0, 3.0);
+        let (u_m, u_p) = (rng.vec(d.nm, -1.0, 1.0), rng.vec(3 * d.mp, -1.0, 1.0));
+        for f in Function::ALL {
+            let (mut batch, mut interpreted, mut one) = (Vec::new(), Vec::new(), Vec::new());
+            e.evaluate_batch(f, 3, &q, &u_m, &u_p, &mut batch).unwrap();
+            m.evaluate_batch(f, 3, &q, &u_m, &u_p, &mut interpreted).unwrap();
+            let mut looped = Vec::new();
+            for i in 0..3 {
+                let up = &u_p[i * d.mp..(i + 1) * d.mp];
+                e.evaluate(f, &q[i * d.nq..(i + 1) * d.nq], &u_m, up, &mut one).unwrap();
+                looped.extend_from_slice(&one);
+            }
+            assert_eq!(batch, looped, "{} {}: batch", e.name, f.name());
+            assert!(diff(&interpreted, &looped) <= 1e-15, "{} {}: interpreted batch", e.name, f.name());
+        }
+        let err = e.evaluate_batch(Function::B, 2, &vec![0.0; 2 * d.nq], &vec![0.0; d.nm], &[0.0; 7], &mut Vec::new());
+        assert_eq!(err.unwrap_err(), format!("`u_p` needs {0} or 2 × {0} numbers, got 7", d.mp));
         let err = e.evaluate(Function::B, &vec![0.0; d.nq], &[1.0], &vec![0.0; d.mp], &mut Vec::new()).unwrap_err();
         assert_eq!(err, format!("`u_m` needs {} numbers, got 1", d.nm));
     }

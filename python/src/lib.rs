@@ -154,8 +154,12 @@ fn output(py: Python<'_>, data: Vec<f64>, n: usize, batched: bool, shape: &[usiz
     let full: Vec<usize> =
         if batched { std::iter::once(n).chain(shape.iter().copied()).collect() } else { shape.to_vec() };
     let bad = |e: numpy::ndarray::ShapeError| value_error(e.to_string());
-    // Fixed-rank arrays NumPy allocates, the numbers copied in: cheaper than a dynamic rank or
-    // than handing NumPy the Vec, for the small results of a single call.
+    // A single call's few numbers are copied into a fixed-rank array NumPy allocates: cheaper
+    // than a dynamic rank or than handing NumPy the Vec.
+    if data.len() > 1024 {
+        // A batch's results: NumPy takes the Vec as it is, nothing copied.
+        return Ok(ArrayD::from_shape_vec(IxDyn(&full), data).map_err(bad)?.into_pyarray(py).into_any().unbind());
+    }
     Ok(match *full.as_slice() {
         [_] => PyArray1::from_slice(py, &data).into_any().unbind(),
         [r, c] => PyArray2::from_array(py, &ArrayView2::from_shape((r, c), &data).map_err(bad)?).into_any().unbind(),
@@ -217,15 +221,13 @@ impl PyModel {
             return output(py, buf, n, batched, &shape);
         }
         let data = py.detach(|| -> Result<(Vec<f64>, usize), String> {
+            // The first point gives the result's length, so that the rest is reserved at once
+            // (and refused, rather than aborting, if it does not fit).
             model.evaluate(f, q.row(0), u_m.row(0), u_p.row(0), &mut buf)?;
             let len = buf.len();
             let mut out = Vec::new();
             out.try_reserve_exact(n * len).map_err(|_| format!("{n} results of {len} numbers do not fit in memory"))?;
-            out.extend_from_slice(&buf);
-            for i in 1..n {
-                model.evaluate(f, q.row(i), u_m.row(i), u_p.row(i), &mut buf)?;
-                out.extend_from_slice(&buf);
-            }
+            model.evaluate_batch(f, n, &q.data, &u_m.data, &u_p.data, &mut out)?;
             Ok((out, len))
         });
         let (data, len) = data.map_err(value_error)?;
@@ -244,7 +246,8 @@ impl PyModel {
         let d = self.model().dims();
         let q = Rows::from_py("q", q, d.nq)?;
         let needs = name == "acceleration_terms";
-        let (u_m, u_p) = if needs { self.input_rows(Function::B, u_m, u_p)? } else { (Rows::zeros(d.nm), Rows::zeros(d.mp)) };
+        let (u_m, u_p) =
+            if needs { self.input_rows(Function::B, u_m, u_p)? } else { (Rows::zeros(d.nm), Rows::zeros(d.mp)) };
         let (n, batched) = points(&[("q", &q), ("u_m", &u_m), ("u_p", &u_p)])?;
         let model = self.model();
         let fields = py.detach(|| -> Result<Vec<(&'static str, Vec<f64>)>, String> {

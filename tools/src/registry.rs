@@ -157,6 +157,34 @@ pub fn check_inputs(function: Function, d: Dims, q: &[f64], u_m: &[f64], u_p: &[
     Ok(())
 }
 
+/// Refuses batch inputs of the wrong length for `function` at `n` points (see
+/// [`Model::evaluate_batch`]).
+pub fn check_batch(function: Function, d: Dims, n: usize, q: &[f64], u_m: &[f64], u_p: &[f64]) -> Result<(), String> {
+    if q.len() != n * d.nq {
+        return Err(format!("`q` needs {n} × {} numbers, got {}", d.nq, q.len()));
+    }
+    let (reads_um, reads_up) = function.reads();
+    for (what, v, w, read) in [("u_m", u_m, d.nm, reads_um), ("u_p", u_p, d.mp, reads_up)] {
+        if read && v.len() != w && v.len() != n * w {
+            return Err(format!("`{what}` needs {w} or {n} × {w} numbers, got {}", v.len()));
+        }
+    }
+    Ok(())
+}
+
+/// Point `i`'s `width` numbers of a batch input: its i-th row, or the only one if it is shared.
+pub fn batch_slice(xs: &[f64], width: usize, i: usize) -> &[f64] {
+    let at = if xs.len() == width { 0 } else { i * width };
+    xs.get(at..at + width).unwrap_or(&[])
+}
+
+/// [`batch_slice`] as a fixed-size vector (NaN where the input is short, which
+/// [`check_batch`] rules out).
+pub fn batch_row<const N: usize>(xs: &[f64], i: usize) -> SVector<f64, N> {
+    let at = if xs.len() == N { 0 } else { i * N };
+    SVector::from_fn(|j, _| xs.get(at + j).copied().unwrap_or(f64::NAN))
+}
+
 /// A model behind a dynamic interface: generated code ([`Entry`]) or the interpreter.
 pub trait Model {
     /// Model name.
@@ -230,6 +258,29 @@ pub trait Model {
             Function::GradHBounded => out.extend(&o.grad_h_bounded),
             Function::WheelAngles => out.extend(&o.wheel_angles),
             Function::WheelSpeeds => out.extend(&o.wheel_speeds),
+        }
+        Ok(())
+    }
+    /// [`Model::evaluate`] at `n` points in one call, their results back to back in `out`:
+    /// `q` holds n configurations one after the other, `u_m` and `u_p` either one (shared by
+    /// every point) or n. The default calls [`Model::evaluate`] point by point.
+    fn evaluate_batch(
+        &self,
+        function: Function,
+        n: usize,
+        q: &[f64],
+        u_m: &[f64],
+        u_p: &[f64],
+        out: &mut Vec<f64>,
+    ) -> Result<(), String> {
+        let d = self.dims();
+        check_batch(function, d, n, q, u_m, u_p)?;
+        out.clear();
+        let mut one = Vec::new();
+        for i in 0..n {
+            let (um, up) = (batch_slice(u_m, d.nm, i), batch_slice(u_p, d.mp, i));
+            self.evaluate(function, batch_slice(q, d.nq, i), um, up, &mut one)?;
+            out.extend_from_slice(&one);
         }
         Ok(())
     }
@@ -352,8 +403,9 @@ impl Sketch {
 /// Evaluates every generated function of a model in one scalar type.
 pub type Evaluator = fn(&Point) -> Result<Objects, String>;
 
-/// Evaluates one generated function in f64, row-major into the buffer (see [`Model::evaluate`]).
-pub type Caller = fn(Function, &[f64], &[f64], &[f64], &mut Vec<f64>) -> Result<(), String>;
+/// Evaluates one generated function in f64 at n points, row-major into the buffer (see
+/// [`Model::evaluate_batch`]).
+pub type Caller = fn(Function, usize, &[f64], &[f64], &[f64], &mut Vec<f64>) -> Result<(), String>;
 
 /// One generated model.
 pub struct Entry {
@@ -476,7 +528,19 @@ impl Model for Entry {
         u_p: &[f64],
         out: &mut Vec<f64>,
     ) -> Result<(), String> {
-        (self.evaluate)(function, q, u_m, u_p, out)
+        check_inputs(function, self.dims, q, u_m, u_p)?;
+        (self.evaluate)(function, 1, q, u_m, u_p, out)
+    }
+    fn evaluate_batch(
+        &self,
+        function: Function,
+        n: usize,
+        q: &[f64],
+        u_m: &[f64],
+        u_p: &[f64],
+        out: &mut Vec<f64>,
+    ) -> Result<(), String> {
+        (self.evaluate)(function, n, q, u_m, u_p, out)
     }
     fn sketch(&self, q: &[f64]) -> Result<Sketch, String> {
         (self.sketch)(q)
@@ -618,33 +682,45 @@ macro_rules! registry_entry {
         }
         fn evaluate(
             function: $crate::registry::Function,
+            n: usize,
             q: &[f64],
             u_m: &[f64],
             u_p: &[f64],
             out: &mut Vec<f64>,
         ) -> Result<(), String> {
-            use $crate::registry::{push_rows, vector, Function as F};
+            use $crate::registry::{batch_row, push_rows, Function as F};
+            let d =
+                $crate::registry::Dims { nq: $m::NQ, nm: $m::NM, np: $m::NP, nphi: $m::NPHI, mp: $m::MP, nt: $m::NT };
+            $crate::registry::check_batch(function, d, n, q, u_m, u_p)?;
             let (reads_um, reads_up) = function.reads();
-            let q = vector::<f64, { $m::NQ }>(q, "q")?;
-            let u_m = if reads_um { vector::<f64, { $m::NM }>(u_m, "u_m")? } else { Default::default() };
-            let u_p = if reads_up { vector::<f64, { $m::MP }>(u_p, "u_p")? } else { Default::default() };
             let k = $m::Params::<f64>::default();
             out.clear();
+            // One loop per function, so that each inlines into its own loop.
+            macro_rules! each {
+                (|$q:ident, $um:ident, $up:ident| $body:expr) => {
+                    for i in 0..n {
+                        let $q = batch_row::<{ $m::NQ }>(q, i);
+                        let $um = if reads_um { batch_row::<{ $m::NM }>(u_m, i) } else { Default::default() };
+                        let $up = if reads_up { batch_row::<{ $m::MP }>(u_p, i) } else { Default::default() };
+                        $body;
+                    }
+                };
+            }
             match function {
-                F::F => push_rows(out, &$m::f(&q, &k)),
-                F::Jm => push_rows(out, &$m::jm(&q, &k)),
-                F::Jp => push_rows(out, &$m::jp(&q, &k)),
-                F::Gp => push_rows(out, &$m::gp(&q, &k)),
-                F::Jbar => push_rows(out, &$m::jbar(&q, &k)),
-                F::DgpDphi => $m::dgp_dphi(&q, &k).iter().for_each(|m| push_rows(out, m)),
-                F::A => push_rows(out, &$m::a(&q, &u_p, &k)),
-                F::B => push_rows(out, &$m::b(&q, &u_m, &u_p, &k)),
-                F::H => out.push($m::h(&q, &k)),
-                F::GradH => push_rows(out, &$m::grad_h(&q, &k)),
-                F::HBounded => out.push($m::h_bounded(&q, &k)),
-                F::GradHBounded => push_rows(out, &$m::grad_h_bounded(&q, &k)),
-                F::WheelAngles => push_rows(out, &$m::wheel_angles(&q, &u_p, &k)),
-                F::WheelSpeeds => push_rows(out, &$m::wheel_speeds(&q, &u_p, &k)),
+                F::F => each!(|q, _um, _up| push_rows(out, &$m::f(&q, &k))),
+                F::Jm => each!(|q, _um, _up| push_rows(out, &$m::jm(&q, &k))),
+                F::Jp => each!(|q, _um, _up| push_rows(out, &$m::jp(&q, &k))),
+                F::Gp => each!(|q, _um, _up| push_rows(out, &$m::gp(&q, &k))),
+                F::Jbar => each!(|q, _um, _up| push_rows(out, &$m::jbar(&q, &k))),
+                F::DgpDphi => each!(|q, _um, _up| $m::dgp_dphi(&q, &k).iter().for_each(|m| push_rows(out, m))),
+                F::A => each!(|q, _um, up| push_rows(out, &$m::a(&q, &up, &k))),
+                F::B => each!(|q, um, up| push_rows(out, &$m::b(&q, &um, &up, &k))),
+                F::H => each!(|q, _um, _up| out.push($m::h(&q, &k))),
+                F::GradH => each!(|q, _um, _up| push_rows(out, &$m::grad_h(&q, &k))),
+                F::HBounded => each!(|q, _um, _up| out.push($m::h_bounded(&q, &k))),
+                F::GradHBounded => each!(|q, _um, _up| push_rows(out, &$m::grad_h_bounded(&q, &k))),
+                F::WheelAngles => each!(|q, _um, up| push_rows(out, &$m::wheel_angles(&q, &up, &k))),
+                F::WheelSpeeds => each!(|q, _um, up| push_rows(out, &$m::wheel_speeds(&q, &up, &k))),
             }
             Ok(())
         }
