@@ -279,3 +279,13 @@ def test_the_paper_example_prints_the_case_study_table(tmp_path):
     for name, (law, rms, final, min_h) in ours.items():
         assert [law, rms, final] == theirs[name], name
         assert float(min_h) > 0
+
+
+def test_the_readme_example_runs(monkeypatch, capsys):
+    readme = (ROOT / "README.md").read_text()
+    section = readme.split("## From Python", 1)[1]
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    monkeypatch.chdir(ROOT)
+    exec(compile(code, "README.md", "exec"), {})
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("[1.7 0. ] (2, 2) 1.3928") and out[1].startswith("0.2491")
