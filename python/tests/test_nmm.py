@@ -281,11 +281,10 @@ def test_the_paper_example_prints_the_case_study_table(tmp_path):
         assert float(min_h) > 0
 
 
-def test_the_readme_example_runs(monkeypatch, capsys):
-    readme = (ROOT / "README.md").read_text()
-    section = readme.split("## From Python", 1)[1]
-    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+def test_the_guide_example_runs(monkeypatch, capsys):
+    chapter = (ROOT / "docs" / "guide" / "python.md").read_text()
+    code = chapter.split("```python\n", 1)[1].split("```", 1)[0]
     monkeypatch.chdir(ROOT)
-    exec(compile(code, "README.md", "exec"), {})
+    exec(compile(code, "docs/guide/python.md", "exec"), {})
     out = capsys.readouterr().out.splitlines()
     assert out[0].startswith("[1.7 0. ] (2, 2) 1.3928") and out[1].startswith("0.2491")

@@ -15,15 +15,15 @@ pub fn check(target: &super::Target, points: usize) -> Result<Outcome, String> {
         match run(m, c, &config) {
             Ok(report) => {
                 if let Some(why) = report.skipped {
-                    out.push_str(&format!("  {:<24} skipped: {why}\n", c.name()));
+                    out.push_str(&format!("  {} skipped: {why}\n", padded(c.name())));
                     continue;
                 }
                 let worst = report.worst.iter().map(|w| format!("{} {:.1e}", w.object, w.error)).collect::<Vec<_>>();
                 let shown = if worst.is_empty() { "nothing to check".to_string() } else { worst.join(", ") };
-                out.push_str(&format!("  {:<24} ok   worst relative error: {shown}\n", c.name()));
+                out.push_str(&format!("  {} ok   worst relative error: {shown}\n", padded(c.name())));
             }
             Err(message) => {
-                out.push_str(&format!("  {:<24} FAILED\n", c.name()));
+                out.push_str(&format!("  {} FAILED\n", padded(c.name())));
                 print(&out)?;
                 return Ok(Outcome::Failed(message));
             }
@@ -32,4 +32,11 @@ pub fn check(target: &super::Target, points: usize) -> Result<Outcome, String> {
     out.push_str(&format!("every check passed (bound {:e})\n", config.tol));
     print(&out)?;
     Ok(Outcome::Success)
+}
+
+/// `name` padded to a column of 24, counting what a terminal shows: combining marks (the bar
+/// of J̄, the tilde of H̃) take no column of their own.
+fn padded(name: &str) -> String {
+    let shown = name.chars().filter(|c| !('\u{300}'..='\u{36f}').contains(c)).count();
+    format!("{name}{}", " ".repeat(24usize.saturating_sub(shown)))
 }

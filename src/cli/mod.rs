@@ -39,8 +39,10 @@ pub struct RunOptions {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Run scenario files: log.csv, summary.json, figures and report.html per scenario, an
-    /// index.html, one table.
+    /// Run scenario files: log, summary, figures and report per scenario, and one table.
+    ///
+    /// Each scenario's log.csv, summary.json, figures and report.html go into a folder of
+    /// their own, with an index.html for all of them.
     Run {
         /// Scenario files (JSON).
         #[arg(required = true, value_name = "SCENARIO")]
@@ -48,7 +50,7 @@ enum Command {
         #[command(flatten)]
         options: RunOptions,
     },
-    /// Regenerate the README figures (default: the paper's four runs into docs/figures/).
+    /// Redraw the guide's figures (default: the paper's four runs into docs/figures/).
     Figures {
         /// Scenario files (default: the paper's four).
         #[arg(value_name = "SCENARIO")]
@@ -65,7 +67,7 @@ enum Command {
         #[arg(value_name = "MODEL|FILE.json")]
         model: PathBuf,
     },
-    /// Check every function of a model against finite differences, and its wheels' rolling.
+    /// Check every function of a model against finite differences and its rolling constraints.
     Check {
         /// A built-in model's name or a model file (evaluated by the interpreter).
         #[arg(value_name = "MODEL|FILE.json")]
@@ -87,9 +89,18 @@ enum Command {
         model: PathBuf,
     },
     /// How the generator grows with the arm, and every model's codegen time.
-    Scaling,
-    /// Write report.html of runs made before (from log.csv and summary.json), and index.html
-    /// for a folder of runs.
+    Scaling {
+        /// The largest arm generated: planar arms of 2 to min(N, 16) links, spatial chains
+        /// of 6, 12, ... joints up to N.
+        #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u64).range(2..=64))]
+        up_to: u64,
+        /// Timed generations per row (the median is printed; default 5, 3 for spatial chains).
+        #[arg(long, value_name = "R", value_parser = clap::value_parser!(u64).range(1..=100))]
+        runs: Option<u64>,
+    },
+    /// Write report.html for runs made before, and index.html for a folder of runs.
+    ///
+    /// The reports are made from each run's log.csv and summary.json.
     Report {
         /// Run folders, or folders of run folders (like `out`).
         #[arg(required = true, value_name = "DIR")]
@@ -156,7 +167,9 @@ fn run(cli: Cli) -> Result<Outcome, String> {
         Some(Command::Check { model, points }) => check::check(&target(&model), points as usize),
         Some(Command::Codegen { model }) => info::codegen(&target(&model)).map(|()| Outcome::Success),
         Some(Command::Ops { model }) => info::ops(&target(&model)).map(|()| Outcome::Success),
-        Some(Command::Scaling) => scaling::scaling().map(|()| Outcome::Success),
+        Some(Command::Scaling { up_to, runs }) => {
+            scaling::scaling(up_to as usize, runs.map(|r| r as usize)).map(|()| Outcome::Success)
+        }
         Some(Command::Report { dirs, model }) => report::reports(&dirs, model.as_deref()),
     }
 }

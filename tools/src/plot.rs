@@ -453,13 +453,19 @@ pub(crate) fn robot_outline(s: &Sketch) -> (Vec<Polyline>, Vec<Polyline>) {
     (body, wheels)
 }
 
+/// The configuration at row k of the log, its columns read once (each read copies a column).
+fn configuration_at(log: &Log, names: &[impl AsRef<str>]) -> impl Fn(usize) -> Vec<f64> {
+    let columns: Vec<Option<Vec<f64>>> = names.iter().map(|n| log.column(n.as_ref())).collect();
+    move |k| columns.iter().map(|c| c.as_ref().map_or(0.0, |c| c[k])).collect()
+}
+
 /// `motion.png`: four snapshots at 0, T/3, 2T/3 and T.
 fn motion(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
     let d = entry.dims();
     let task = entry.task();
     let configuration = entry.configuration();
     let t = log.column("t").unwrap_or_default();
-    let q_of = |k: usize| -> Vec<f64> { configuration.iter().map(|n| log.column(n).map_or(0.0, |c| c[k])).collect() };
+    let q_of = configuration_at(log, &configuration);
     let sketches: Vec<Sketch> =
         (0..t.len()).step_by((t.len() / 600).max(1)).map(|k| entry.sketch(&q_of(k))).collect::<Result<_, _>>()?;
     let desired: Vec<(f64, f64)> = if d.nt >= 2 {
@@ -531,7 +537,7 @@ fn side(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), St
     let configuration = entry.configuration();
     let t = log.column("t").unwrap_or_default();
     let stride = (t.len() / 600).max(1);
-    let q_of = |k: usize| -> Vec<f64> { configuration.iter().map(|n| log.column(n).map_or(0.0, |c| c[k])).collect() };
+    let q_of = configuration_at(log, &configuration);
     let sketches: Vec<Sketch> =
         (0..t.len()).step_by(stride).map(|k| entry.sketch(&q_of(k))).collect::<Result<_, _>>()?;
     // The desired path in x–z when the task has a height.

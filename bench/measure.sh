@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# Reruns every command whose numbers the guide's performance, checks and Python chapters
+# quote, in the order they appear there, and keeps what each printed in target/measure/<step>.txt
+# (with the date, the commit and the machine at the top of each). Slow: most of it goes to the
+# benchmarks, the rebuild timings and the release build of the Python package.
+#
+#   bench/measure.sh            every step
+#   bench/measure.sh compare    only the steps whose names are given:
+#                               compare bench scenario scaling chains check rebuild python
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+out="$root/target/measure"
+mkdir -p "$out"
+steps=("$@")
+[ ${#steps[@]} -gt 0 ] || steps=(compare bench scenario scaling chains check rebuild python)
+
+# Writes the header of a step's file and then everything the step prints, to screen and file.
+begin() {
+    file="$out/$1.txt"
+    {
+        echo "# $1: $(date -u +%Y-%m-%dT%H:%MZ), commit $(git rev-parse --short HEAD)$(git diff --quiet || echo ' (modified)')"
+        echo "# $(nproc) cores, $(uname -m), $(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)"
+    } >"$file"
+    echo "== $1 -> $file"
+}
+log() { tee -a "$file"; }
+
+cargo build --release --quiet --bin nmm
+nmm="$root/target/release/nmm"
+
+for step in "${steps[@]}"; do
+    case "$step" in
+    compare)
+        # "Against CasADi and a hand-written reference": both tables from one run.
+        begin compare
+        bench/compare/run.sh --callgrind 2>&1 | log
+        ;;
+    bench)
+        # "cargo bench": each group on its own, twice; the tables give the lower median.
+        begin bench
+        cargo bench --no-run --quiet --bench kinematics --bench control
+        for bench in kinematics control; do
+            exe=$(find target/release/deps -maxdepth 1 -type f -perm -u+x -name "$bench-*" | head -n 1)
+            for round in 1 2; do
+                echo "-- $bench, round $round" | log
+                "$exe" --bench 2>&1 | log
+            done
+        done
+        ;;
+    scenario)
+        # The paper's law (10) scenario as `nmm run` does it, log included.
+        begin scenario
+        for round in 1 2 3; do
+            /usr/bin/time -f "nmm run scenarios/paper_law10.json: %e s, %M KB" \
+                "$nmm" run scenarios/paper_law10.json --out "$out/scenario" 2>&1 | log
+        done
+        ;;
+    scaling)
+        # "Scaling": planar arms, spatial chains and every model of models/.
+        begin scaling
+        "$nmm" scaling 2>&1 | log
+        ;;
+    chains)
+        # Generation of long spatial-pose URDF chains, time and memory, and the refusal.
+        begin chains
+        for n in 30 45 62; do
+            model=$(python3 bench/urdf_chain.py "$n" "$out/chains")
+            /usr/bin/time -f "$n joints: %e s, %M KB" "$nmm" ops "$model" 2>&1 >/dev/null | log
+        done
+        /usr/bin/time -f "200 joints (refused): %e s, %M KB" \
+            "$nmm" ops tests/bad_models/too_many_arm_joints.json 2>&1 | log || true
+        ;;
+    check)
+        # "What the checks prove": `nmm check` at the default 500 configurations.
+        begin check
+        for f in models/*.json tests/near_singular/ur10_cycab.json; do
+            /usr/bin/time -f "$f: %e s" "$nmm" check "$f" 2>&1 >/dev/null | log || true
+        done
+        ;;
+    rebuild)
+        # Rebuilding nmm after a model file changes, three times.
+        begin rebuild
+        for round in 1 2 3; do
+            touch models/car_2r.json
+            /usr/bin/time -f "touch models/car_2r.json && cargo build --release: %e s" \
+                cargo build --release --quiet 2>&1 | log
+        done
+        bench/build_cost.sh 2>&1 | log
+        ;;
+    python)
+        # "From Python": the package built in release into a venv, then python/bench.py.
+        begin python
+        venv="$out/venv"
+        [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+        "$venv/bin/pip" install --quiet "./python[test]" casadi==3.8.2 sympy matplotlib
+        "$venv/bin/python" python/bench.py 2>&1 | log
+        ;;
+    *)
+        echo "bench/measure.sh: unknown step \`$step\` (known: compare bench scenario scaling chains check rebuild python)" >&2
+        exit 2
+        ;;
+    esac
+done
