@@ -6,14 +6,14 @@
 #
 #   bench/measure.sh            every step
 #   bench/measure.sh compare    only the steps whose names are given:
-#                               compare bench scenario scaling chains check rebuild python
+#                               compare pinocchio trig bench scenario scaling chains check rebuild python
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 out="$root/target/measure"
 mkdir -p "$out"
 steps=("$@")
-[ ${#steps[@]} -gt 0 ] || steps=(compare bench scenario scaling chains check rebuild python)
+[ ${#steps[@]} -gt 0 ] || steps=(compare pinocchio trig bench scenario scaling chains check rebuild python)
 
 # Writes the header of a step's file and then everything the step prints, to screen and file.
 begin() {
@@ -35,6 +35,16 @@ for step in "${steps[@]}"; do
         # "Against CasADi and a hand-written reference": both tables from one run.
         begin compare
         bench/compare/run.sh --callgrind 2>&1 | log
+        ;;
+    pinocchio)
+        # "Against Pinocchio, on the Panda".
+        begin pinocchio
+        bench/pinocchio/run.sh --callgrind 2>&1 | log
+        ;;
+    trig)
+        # "The batched kernel against Trig::Std": every function of every model, f64 and f32.
+        begin trig
+        cargo run --release --quiet --manifest-path bench/trig/Cargo.toml 2>&1 | log
         ;;
     bench)
         # "cargo bench": each group on its own, twice; the tables give the lower median.
@@ -97,7 +107,7 @@ for step in "${steps[@]}"; do
         "$venv/bin/python" python/bench.py 2>&1 | log
         ;;
     *)
-        echo "bench/measure.sh: unknown step \`$step\` (known: compare bench scenario scaling chains check rebuild python)" >&2
+        echo "bench/measure.sh: unknown step \`$step\` (known: compare pinocchio trig bench scenario scaling chains check rebuild python)" >&2
         exit 2
         ;;
     esac

@@ -67,6 +67,7 @@ fn every_rust_snippet_is_code_ci_builds() {
         }
     }
     assert!(checked >= 30, "only {checked} snippet lines checked");
+    println!("{checked} snippet lines checked");
 }
 
 #[test]
@@ -90,4 +91,5 @@ fn every_relative_link_in_the_docs_points_to_a_file() {
         }
     }
     assert!(checked >= 15, "only {checked} links checked");
+    println!("{checked} links checked");
 }

@@ -1,7 +1,8 @@
 //! nmm from Python: the `nmm` extension module. It wraps what nmm already has (the
 //! generated models' registry, the interpreter for model files, the derivative checks, the
 //! laws and the simulator) and adds no second implementation of any of them: this file only
-//! converts between NumPy arrays and the slices of nmm's dynamic [`Model`] interface.
+//! converts between NumPy arrays and the slices of nmm's dynamic
+//! [`Model`](nmm::registry::Model) interface.
 //!
 //! Every evaluation takes a configuration `q` (1-D, ν_q entries) or a batch of them (2-D,
 //! N × ν_q) and returns float64 arrays: one object, or N of them stacked along a first axis,

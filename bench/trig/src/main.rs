@@ -1,0 +1,199 @@
+//! Every generated function of every model of `models/`, with nmm's default trigonometry (the
+//! batched kernel of `nmm_runtime::trig`) and with `Trig::Std` (the platform's `sin_cos`, one
+//! call per angle), timed side by side in one interleaved run, in f64 and f32.
+//!
+//! `cargo run --release --manifest-path bench/trig/Cargo.toml [-- MODEL...]`
+//!
+//! Each function gets 31 rounds of 2,000 calls per side on 64 cycled random inputs in [−1, 1],
+//! the sides alternating which goes first; it prints the median ns per call of each side and
+//! the median of the per-round ratios (batched / std), then each function's median ratio over
+//! the models and the functions where the batched kernel is slower by more than the noise
+//! (ratio above 1.05).
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use nmm_runtime::nalgebra::{self, RealField, SVector};
+
+#[allow(dead_code, clippy::all)]
+mod batched {
+    include!(concat!(env!("OUT_DIR"), "/batched/nmm_models.rs"));
+}
+#[allow(dead_code, clippy::all)]
+mod std_trig {
+    include!(concat!(env!("OUT_DIR"), "/std/nmm_models.rs"));
+}
+
+const ROUNDS: usize = 31;
+const CALLS: usize = 2_000;
+
+/// One function of one model: median ns per call of each side, median per-round ratio.
+struct Row {
+    model: &'static str,
+    function: &'static str,
+    batched: f64,
+    std: f64,
+    ratio: f64,
+}
+
+/// 64 random (q, u_m, u_p) of a model's sizes, in [−1, 1] (the same for both sides).
+fn inputs<T: RealField + Copy, const NQ: usize, const NM: usize, const MP: usize>(
+) -> Vec<(SVector<T, NQ>, SVector<T, NM>, SVector<T, MP>)> {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        nalgebra::convert::<f64, T>((state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0)
+    };
+    (0..64)
+        .map(|_| (SVector::from_fn(|_, _| next()), SVector::from_fn(|_, _| next()), SVector::from_fn(|_, _| next())))
+        .collect()
+}
+
+/// ns per call of `f` over `CALLS` calls on the cycled inputs.
+fn time<R>(f: &mut impl FnMut(usize) -> R) -> f64 {
+    let start = Instant::now();
+    for i in 0..CALLS {
+        black_box(f(black_box(i & 63)));
+    }
+    start.elapsed().as_secs_f64() * 1e9 / CALLS as f64
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Both sides, interleaved: (batched ns, std ns, median ratio).
+fn side_by_side<A, B>(mut batched: impl FnMut(usize) -> A, mut std: impl FnMut(usize) -> B) -> (f64, f64, f64) {
+    time(&mut batched);
+    time(&mut std);
+    let (mut a, mut b, mut r) = (Vec::new(), Vec::new(), Vec::new());
+    for round in 0..ROUNDS {
+        let (ta, tb) = if round % 2 == 0 {
+            let ta = time(&mut batched);
+            (ta, time(&mut std))
+        } else {
+            let tb = time(&mut std);
+            (time(&mut batched), tb)
+        };
+        a.push(ta);
+        b.push(tb);
+        r.push(ta / tb);
+    }
+    (median(a), median(b), median(r))
+}
+
+/// The functions of the configuration alone, both sides (`a` and `s` are the two modules).
+macro_rules! q_only {
+    ($add:ident, $xs:ident, $pa:ident, $ps:ident; $($f:ident),*) => {$(
+        $add(stringify!($f), side_by_side(|i| a::$f(&$xs[i].0, &$pa), |i| s::$f(&$xs[i].0, &$ps)));
+    )*};
+}
+
+/// Every function of one model in scalar `$T`, both sides, into `$rows`.
+macro_rules! functions {
+    ($rows:ident, $model:ident, $T:ty) => {{
+        use crate::batched::$model as a;
+        use crate::std_trig::$model as s;
+        let (pa, ps) = (a::Params::<$T>::default(), s::Params::<$T>::default());
+        let xs = inputs::<$T, { a::NQ }, { a::NM }, { a::MP }>();
+        let model = stringify!($model);
+        let mut add = |function: &'static str, (batched, std, ratio): (f64, f64, f64)| {
+            $rows.push(Row { model, function, batched, std, ratio })
+        };
+        q_only!(add, xs, pa, ps; f, jm, jp, gp, jbar, dgp_dphi, h, grad_h, h_bounded, grad_h_bounded);
+        q_only!(add, xs, pa, ps; velocity_terms, gradient_terms, bounded_gradient_terms);
+        add("a", side_by_side(|i| a::a(&xs[i].0, &xs[i].2, &pa), |i| s::a(&xs[i].0, &xs[i].2, &ps)));
+        add("b", side_by_side(|i| a::b(&xs[i].0, &xs[i].1, &xs[i].2, &pa), |i| s::b(&xs[i].0, &xs[i].1, &xs[i].2, &ps)));
+        add(
+            "acceleration_terms",
+            side_by_side(
+                |i| a::acceleration_terms(&xs[i].0, &xs[i].1, &xs[i].2, &pa),
+                |i| s::acceleration_terms(&xs[i].0, &xs[i].1, &xs[i].2, &ps),
+            ),
+        );
+        add(
+            "wheel_speeds",
+            side_by_side(|i| a::wheel_speeds(&xs[i].0, &xs[i].2, &pa), |i| s::wheel_speeds(&xs[i].0, &xs[i].2, &ps)),
+        );
+    }};
+}
+
+/// `every_model!(a, b, ...)` (written by build.rs): `measure`, over the models named.
+macro_rules! every_model {
+    ($($model:ident),*) => {
+        fn measure<T: Scalar>(only: &[String]) -> Vec<Row> {
+            let mut rows = Vec::new();
+            $(
+                if only.is_empty() || only.iter().any(|m| m == stringify!($model)) {
+                    T::functions_of(stringify!($model), &mut rows);
+                }
+            )*
+            rows
+        }
+
+        /// f64 or f32: which instantiation of each model's functions to time.
+        trait Scalar {
+            const NAME: &'static str;
+            fn functions_of(model: &str, rows: &mut Vec<Row>);
+        }
+        impl Scalar for f64 {
+            const NAME: &'static str = "f64";
+            fn functions_of(model: &str, rows: &mut Vec<Row>) {
+                $(if model == stringify!($model) { functions!(rows, $model, f64) })*
+            }
+        }
+        impl Scalar for f32 {
+            const NAME: &'static str = "f32";
+            fn functions_of(model: &str, rows: &mut Vec<Row>) {
+                $(if model == stringify!($model) { functions!(rows, $model, f32) })*
+            }
+        }
+    };
+}
+include!(concat!(env!("OUT_DIR"), "/models.rs"));
+
+fn report<T: Scalar>(only: &[String]) {
+    let rows = measure::<T>(only);
+    println!(
+        "\n{}: ns per call, batched kernel (default) and Trig::Std, median of {ROUNDS} interleaved rounds",
+        T::NAME
+    );
+    println!("{:<18} {:<24} {:>10} {:>10} {:>8}", "model", "function", "batched", "std", "ratio");
+    for r in &rows {
+        println!("{:<18} {:<24} {:>10.1} {:>10.1} {:>8.2}", r.model, r.function, r.batched, r.std, r.ratio);
+    }
+    let mut functions: Vec<&str> = Vec::new();
+    for r in &rows {
+        if !functions.contains(&r.function) {
+            functions.push(r.function);
+        }
+    }
+    let by_function: Vec<String> = functions
+        .iter()
+        .map(|f| format!("{f} {:.2}", median(rows.iter().filter(|r| r.function == *f).map(|r| r.ratio).collect())))
+        .collect();
+    println!("{}: median ratio of each function over the models: {}", T::NAME, by_function.join(", "));
+    let slower: Vec<&Row> = rows.iter().filter(|r| r.ratio > 1.05).collect();
+    let ratios: Vec<f64> = rows.iter().map(|r| r.ratio).collect();
+    println!(
+        "{}: {} functions; median ratio {:.2}; slower than Trig::Std by more than 5 %: {} of them: {}",
+        T::NAME,
+        rows.len(),
+        median(ratios),
+        slower.len(),
+        if slower.is_empty() {
+            "none".to_string()
+        } else {
+            slower.iter().map(|r| format!("{} {} {:.2}", r.model, r.function, r.ratio)).collect::<Vec<_>>().join(", ")
+        }
+    );
+}
+
+fn main() {
+    let only: Vec<String> = std::env::args().skip(1).collect();
+    report::<f64>(&only);
+    report::<f32>(&only);
+}
