@@ -3,7 +3,7 @@
 
 use divan::{black_box, Bencher};
 use nmm::models::car_2r::Model;
-use nmm::runtime::nalgebra::{RealField, SVector, Vector2};
+use nmm::runtime::nalgebra::{RealField, SVector, Vector2, U1, U2};
 use nmm::runtime::{Desired, Dynamic, Gradient, Pseudoinverse, Regularization, StepSize};
 
 fn main() {
@@ -16,7 +16,7 @@ fn configurations() -> Vec<SVector<f64, 6>> {
     (0..64).map(|k| SVector::from_fn(|i, _| ((k * 7 + i * 3) as f64 * 0.37).sin())).collect()
 }
 
-fn desired() -> Desired<f64, 2> {
+fn desired() -> Desired<f64, U2> {
     Desired { t: Vector2::new(1.0, -1.0), t_dot: Vector2::new(0.1, 0.2), t_ddot: Vector2::new(0.0, 0.01) }
 }
 
@@ -61,7 +61,7 @@ fn law8_line_search_step(b: Bencher) {
 }
 
 /// Law (10) with the paper's gains and a fixed state (u_m, u_p) away from zero.
-fn paper_law10<T: RealField + Copy>() -> Dynamic<T, 2, 2, 1> {
+fn paper_law10<T: RealField + Copy>() -> Dynamic<T, U2, U2, U1> {
     let c = |x: f64| nmm::runtime::nalgebra::convert::<f64, T>(x);
     Dynamic {
         kp: Vector2::repeat(c(1.0)),

@@ -338,7 +338,7 @@ fn a_long_run_streams_its_log_in_bounded_memory() {
 
 #[test]
 fn a_scenario_the_interpreter_cannot_run_is_refused_before_any_run_starts() {
-    // A five-joint planar arm: the interpreter's simulation is instantiated for 1–4 joints.
+    // A model file asked to run in f32: the interpreter evaluates in f64 only.
     let dir = std::env::temp_dir().join(format!("nmm_refuse_first_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -363,6 +363,7 @@ fn a_scenario_the_interpreter_cannot_run_is_refused_before_any_run_starts() {
             "run",
             "scenarios/paper_law8.json",
             dir.join("five_law10.json").to_str().unwrap(),
+            "--f32",
             "--out",
             out.to_str().unwrap(),
         ],
@@ -370,7 +371,7 @@ fn a_scenario_the_interpreter_cannot_run_is_refused_before_any_run_starts() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
     let err = text(&o.stderr);
-    assert!(err.contains("five_law10: five: the interpreter cannot simulate") && err.lines().count() == 1, "{err}");
+    assert!(err.contains("five_law10: five: f32 runs need the generated code") && err.lines().count() == 1, "{err}");
     assert!(!out.exists(), "a run was written before the refusal");
 }
 

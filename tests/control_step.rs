@@ -5,7 +5,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use nmm::models::car_2r::Model;
-use nmm::runtime::nalgebra::{SVector, Vector2};
+use nmm::runtime::nalgebra::{Const, SVector, Vector2, U1, U2, U3, U6};
 use nmm::runtime::{ControlError, Desired, Dynamic, Gradient, Pseudoinverse, Regularization, StepSize};
 
 /// Counts the allocations of the current thread only: the test harness runs other tests on
@@ -31,11 +31,11 @@ static GLOBAL: Counting = Counting;
 
 const REG: Regularization<f64> = Regularization::Filtering { epsilon: 0.2, lambda_max: 0.2 };
 
-fn desired() -> Desired<f64, 2> {
+fn desired() -> Desired<f64, U2> {
     Desired { t: Vector2::new(1.0, -1.0), t_dot: Vector2::new(0.1, 0.2), t_ddot: Vector2::new(0.0, 0.01) }
 }
 
-fn dynamic() -> Dynamic<f64, 2, 2, 1> {
+fn dynamic() -> Dynamic<f64, U2, U2, U1> {
     Dynamic {
         kp: Vector2::repeat(1.0),
         kd: Vector2::repeat(2.0),
@@ -67,7 +67,7 @@ fn a_step_of_each_law_allocates_nothing() {
     };
     let mut law10 = dynamic();
     let before = ALLOCATIONS.with(Cell::get);
-    let mut sink = 0.0;
+    let mut sink = 0.0f64;
     for _ in 0..1000 {
         sink += law5.step(&model, &q, &d).unwrap().u_m[0];
         sink += law8.step(&model, &q, &d).unwrap().u_phi[0];
@@ -156,7 +156,7 @@ fn every_input_of_laws_8_and_10_is_checked_on_the_output_side() {
                 _ => dt = bad,
             }
             // Bit patterns, so that a NaN in the state compares equal to itself.
-            let bits = |l: &Dynamic<f64, 2, 2, 1>| (l.u_m.map(f64::to_bits), l.u_p.map(f64::to_bits));
+            let bits = |l: &Dynamic<f64, U2, U2, U1>| (l.u_m.map(f64::to_bits), l.u_p.map(f64::to_bits));
             let state = bits(&law10);
             assert_eq!(law10.step(&model, &q, &desired(), dt), Err(ControlError::NonFiniteInput), "law 10, gain {i}");
             assert_eq!(bits(&law10), state, "a failed step leaves the state alone");
@@ -192,7 +192,7 @@ fn allocations_of_every_law<
     q: SVector<f64, NQ>,
 ) -> usize
 where
-    M: nmm::runtime::Kinematics<f64, NQ, NT, NM, NP, NPHI, MP>,
+    M: nmm::runtime::Kinematics<f64, Const<NQ>, Const<NT>, Const<NM>, Const<NP>, Const<NPHI>, Const<MP>>,
 {
     let t = model.task(&q);
     let d = Desired { t: t.add_scalar(0.05), t_dot: SVector::repeat(0.1), t_ddot: SVector::repeat(0.01) };
@@ -219,7 +219,7 @@ where
         u_p: SVector::repeat(0.3),
     };
     let before = ALLOCATIONS.with(Cell::get);
-    let mut sink = 0.0;
+    let mut sink = 0.0f64;
     for _ in 0..250 {
         sink += law5.step(model, &q, &d).map_or(f64::NAN, |c| c.u_m[0]);
         sink += law8.step(model, &q, &d).map_or(f64::NAN, |c| c.u_m[0]);
@@ -269,10 +269,13 @@ fn every_law_and_every_limited_law_allocates_nothing_for_every_inverse_size() {
 /// car_2r with a model error: J_m is NaN wherever θ1 > 1 (a finite configuration).
 struct Poisoned(Model<f64>);
 
-impl nmm::runtime::Kinematics<f64, 6, 2, 2, 3, 1, 1> for Poisoned {
+impl nmm::runtime::Kinematics<f64, U6, U2, U2, U3, U1, U1> for Poisoned {
     const NAME: &'static str = "poisoned";
-    const CONFIGURATION: [&'static str; 6] = Model::<f64>::CONFIGURATION;
-    const TASK: [&'static str; 2] = Model::<f64>::TASK;
+    const CONFIGURATION: &'static [&'static str] = Model::<f64>::CONFIGURATION;
+    const TASK: &'static [&'static str] = Model::<f64>::TASK;
+    fn shape(&self) -> nmm::runtime::Shape<U6, U2, U2, U3, U1, U1> {
+        nmm::runtime::Shape::FIXED
+    }
     fn task(&self, q: &SVector<f64, 6>) -> SVector<f64, 2> {
         self.0.task(q)
     }
@@ -282,17 +285,17 @@ impl nmm::runtime::Kinematics<f64, 6, 2, 2, 3, 1, 1> for Poisoned {
     fn h(&self, q: &SVector<f64, 6>) -> f64 {
         self.0.h(q)
     }
-    fn velocity_terms(&self, q: &SVector<f64, 6>) -> nmm::runtime::VelocityTerms<f64, 2, 2, 1> {
+    fn velocity_terms(&self, q: &SVector<f64, 6>) -> nmm::runtime::VelocityTerms<f64, U2, U2, U1> {
         let mut v = self.0.velocity_terms(q);
         v.jm[(0, 0)] = if q[0] > 1.0 { f64::NAN } else { v.jm[(0, 0)] };
         v
     }
-    fn gradient_terms(&self, q: &SVector<f64, 6>) -> nmm::runtime::GradientTerms<f64, 2, 2, 3, 1, 1> {
+    fn gradient_terms(&self, q: &SVector<f64, 6>) -> nmm::runtime::GradientTerms<f64, U2, U2, U3, U1, U1> {
         let mut g = self.0.gradient_terms(q);
         g.jm[(0, 0)] = if q[0] > 1.0 { f64::NAN } else { g.jm[(0, 0)] };
         g
     }
-    fn bounded_gradient_terms(&self, q: &SVector<f64, 6>) -> nmm::runtime::GradientTerms<f64, 2, 2, 3, 1, 1> {
+    fn bounded_gradient_terms(&self, q: &SVector<f64, 6>) -> nmm::runtime::GradientTerms<f64, U2, U2, U3, U1, U1> {
         let mut g = self.0.bounded_gradient_terms(q);
         g.jm[(0, 0)] = if q[0] > 1.0 { f64::NAN } else { g.jm[(0, 0)] };
         g
@@ -302,7 +305,7 @@ impl nmm::runtime::Kinematics<f64, 6, 2, 2, 3, 1, 1> for Poisoned {
         q: &SVector<f64, 6>,
         u_m: &SVector<f64, 2>,
         u_p: &SVector<f64, 1>,
-    ) -> nmm::runtime::AccelerationTerms<f64, 2, 2, 1, 1> {
+    ) -> nmm::runtime::AccelerationTerms<f64, U2, U2, U1, U1> {
         let mut a = self.0.acceleration_terms(q, u_m, u_p);
         a.jm[(0, 0)] = if q[0] > 1.0 { f64::NAN } else { a.jm[(0, 0)] };
         a

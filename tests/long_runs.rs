@@ -3,14 +3,14 @@
 //! figures that decide the test.
 
 use nmm::models::car_2r::Model;
-use nmm::runtime::nalgebra::{SVector, Vector2};
+use nmm::runtime::nalgebra::{SVector, Vector2, U1, U2};
 use nmm::runtime::{Circle, Dynamic, Fixed, Gradient, Regularization, StepSize, Trajectory};
 use nmm::sim::advance;
 
 const DT: f64 = 1e-3;
 const REG: Regularization<f64> = Regularization::Filtering { epsilon: 0.2, lambda_max: 0.2 };
 
-fn dynamic() -> Dynamic<f64, 2, 2, 1> {
+fn dynamic() -> Dynamic<f64, U2, U2, U1> {
     Dynamic {
         kp: Vector2::repeat(1.0),
         kd: Vector2::repeat(2.0),
@@ -31,7 +31,7 @@ struct Run {
     max_distance: f64,
 }
 
-fn run_dynamic(traj: &dyn Trajectory<f64, 2>, seconds: f64, settle: f64) -> Run {
+fn run_dynamic(traj: &dyn Trajectory<f64, U2>, seconds: f64, settle: f64) -> Run {
     let model = Model::<f64>::default();
     let mut q = SVector::<f64, 6>::zeros();
     let mut law = dynamic();

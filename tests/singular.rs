@@ -25,7 +25,7 @@ fn singular_configurations() -> Vec<SVector<f64, 6>> {
     out
 }
 
-fn desired() -> Desired<f64, 2> {
+fn desired() -> Desired<f64, nmm::runtime::nalgebra::U2> {
     Desired { t: Vector2::new(2.0, -1.0), t_dot: Vector2::new(0.3, -0.4), t_ddot: Vector2::new(0.05, 0.02) }
 }
 

@@ -14,7 +14,7 @@ fn replay(model: &dyn Model, file: &str) -> usize {
     let TrajectorySpec::Line { start, end, accel_time, coast_time } = &s.trajectory else {
         panic!("{file}: not a line")
     };
-    let line = Line::<f64, 2> {
+    let line = Line::<f64, nmm::runtime::nalgebra::U2> {
         start: SVector::from_column_slice(start),
         end: SVector::from_column_slice(end),
         accel_time: *accel_time,

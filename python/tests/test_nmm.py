@@ -288,3 +288,49 @@ def test_the_guide_example_runs(monkeypatch, capsys):
     exec(compile(code, "docs/guide/python.md", "exec"), {})
     out = capsys.readouterr().out.splitlines()
     assert out[0].startswith("[1.7 0. ] (2, 2) 1.3928") and out[1].startswith("0.2491")
+
+
+def spatial_chain(n):
+    """A spatial DH arm of `n` joints with a geometric pose task (σ_t = 6) on a car-like base:
+    the chain `nmm scaling` measures (nmm_codegen::synthetic::spatial_chain)."""
+    joints = [
+        {"name": f"q{k}", "a": 0.05 if k % 3 == 0 else 0.1, "alpha": "pi/2" if k % 2 else "-pi/2",
+         "d": 0.08 if k % 2 == 0 else 0.0, "theta": 0.1 * (k % 6)}
+        for k in range(1, n + 1)
+    ]
+    return {"name": f"chain_{n}", "parameters": {"l": 0.7},
+            "arm": {"kind": "dh", "mount": [0.3, 0, 0.4], "joints": joints},
+            "base": {"kind": "car_like", "drive": "front", "wheelbase": "l"},
+            "task": {"kind": "spatial_pose", "orientation": "geometric"}}
+
+
+@pytest.mark.parametrize("n", [5, 9, 13])
+def test_arms_of_any_size_run_and_step(n, tmp_path):
+    # None of these dimensions is built in: the laws run on dynamically sized matrices.
+    file = tmp_path / f"chain_{n}.json"
+    file.write_text(json.dumps(spatial_chain(n)))
+    m = nmm.Model.load(file)
+    assert (m.nm, m.nt) == (n, 6)
+    q0 = np.array([0.3] * n + [0.0, 0.0, 0.0, 0.1])
+    point = m.f(q0) + np.array([0.05, 0.03, -0.02, 0.0, 0.0, 0.0])
+    spec = {"name": f"chain_{n}", "model": str(file),
+            "law": {"kind": "dynamic", "kp": 1.0, "kd": 2.0, "dm": 1.0, "dp": 1.0},
+            "filter": {"kind": "filtering", "epsilon": 0.05, "lambda_max": 0.05},
+            "trajectory": {"kind": "fixed", "point": point.tolist()}, "initial": q0.tolist(),
+            "duration": 5.0, "step": 0.001}
+    run = nmm.run(spec)
+    scenario = tmp_path / f"chain_{n}_law10.json"
+    scenario.write_text(json.dumps(spec))
+    subprocess.run([cli(), "run", str(scenario), "--out", str(tmp_path / "out")], capture_output=True, check=True)
+    assert run.summary == json.loads((tmp_path / "out" / f"chain_{n}" / "summary.json").read_text())
+    # Law (10)+(11) with F_P = 1, F_D = 2 from rest: e(t) = e₀ (1 + t) exp(−t).
+    e0 = np.linalg.norm([0.05, 0.03, -0.02])
+    assert run.summary["failed_steps"] == 0
+    assert abs(run.summary["pose_errors"]["final_position_m"] / (e0 * 6 * np.exp(-5)) - 1) < 0.01
+    # The same law stepped by hand from the run's configurations gives the run's commands.
+    law = nmm.Law.dynamic(m, kp=1.0, kd=2.0, dm=1.0, dp=1.0, filter=spec["filter"])
+    zero = np.zeros(6)
+    for k in range(200):
+        q = np.array([run.log[c][k] for c in m.configuration])
+        c = law.step(q, point, zero, zero, dt=0.001)
+        np.testing.assert_allclose(c.u, [run.log[name][k] for name in m.inputs], rtol=1e-9, atol=1e-12)

@@ -2,11 +2,16 @@
 //!
 //! Each law is a value with a `step` that takes the model, the configuration and the desired
 //! values, and returns the inputs u = (u_m, u_p, u_φ) to hold until the next step. A step never
-//! allocates and never panics; a non-finite input or intermediate result gives an error and
-//! the caller should command zero velocities ([`Command::stop`]).
+//! allocates (on a fixed-size model) and never panics; a non-finite input or intermediate
+//! result gives an error and the caller should command zero velocities ([`Command::stop`]).
+//!
+//! The laws are generic over nalgebra dimensions (see [`crate::dims`]): the same code runs a
+//! generated model on fixed-size matrices and an interpreted one on dynamically sized ones.
 
-use nalgebra::{RealField, SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, DimName, OMatrix, OVector, RealField, U1};
 
+use crate::dims::{ModelStorage, Shape, TaskStorage};
 use crate::kinematics::{GradientTerms, Kinematics};
 use crate::limits::{saturate, Inputs, Limits, Saturation, TaskMap};
 use crate::pinv::{GramInverse, InversionReport, Regularization};
@@ -22,18 +27,21 @@ pub enum ControlError {
 }
 
 /// Inputs to apply, and what the step saw.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Command<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Command<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim, NPHI: Dim>
+where
+    DefaultAllocator: TaskStorage<NT, NM, MP, NPHI>,
+{
     /// Arm joint velocities u_m.
-    pub u_m: SVector<T, NM>,
+    pub u_m: OVector<T, NM>,
     /// Driving velocities u_p.
-    pub u_p: SVector<T, MP>,
+    pub u_p: OVector<T, MP>,
     /// Steering velocities u_φ.
-    pub u_phi: SVector<T, NPHI>,
+    pub u_phi: OVector<T, NPHI>,
     /// Task t = f(q) and error e = t_d ⊖ t (`Kinematics::task_error`) at this step.
-    pub task: SVector<T, NT>,
+    pub task: OVector<T, NT>,
     /// e = t_d ⊖ t: t_d − t, with the orientation error log(R_d Rᵀ) for a geometric pose.
-    pub error: SVector<T, NT>,
+    pub error: OVector<T, NT>,
     /// The inversion of J̄ (laws (5), (8)) or A (law (10)): σ_min, sqrt(det), filtering.
     pub inversion: InversionReport<T>,
     /// What the limits did (`step_limited`): the task scale and the inputs held at a bound.
@@ -44,17 +52,33 @@ pub struct Command<T: RealField + Copy, const NT: usize, const NM: usize, const 
     pub step_size: T,
 }
 
-impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize>
-    Command<T, NT, NM, MP, NPHI>
+impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize> Copy
+    for Command<T, Const<NT>, Const<NM>, Const<MP>, Const<NPHI>>
+{
+}
+
+impl<T: RealField + Copy, NT: DimName, NM: DimName, MP: DimName, NPHI: DimName> Command<T, NT, NM, MP, NPHI>
+where
+    DefaultAllocator: TaskStorage<NT, NM, MP, NPHI>,
 {
     /// Zero velocities: what to send when a step fails.
     pub fn stop() -> Self {
+        Self::stop_of(NT::name(), NM::name(), MP::name(), NPHI::name())
+    }
+}
+
+impl<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim, NPHI: Dim> Command<T, NT, NM, MP, NPHI>
+where
+    DefaultAllocator: TaskStorage<NT, NM, MP, NPHI>,
+{
+    /// [`Command::stop`] of the given sizes (σ_t, μ_m, μ_p, μ_φ).
+    pub fn stop_of(nt: NT, nm: NM, mp: MP, nphi: NPHI) -> Self {
         Command {
-            u_m: SVector::zeros(),
-            u_p: SVector::zeros(),
-            u_phi: SVector::zeros(),
-            task: SVector::zeros(),
-            error: SVector::zeros(),
+            u_m: OVector::zeros_generic(nm, U1),
+            u_p: OVector::zeros_generic(mp, U1),
+            u_phi: OVector::zeros_generic(nphi, U1),
+            task: OVector::zeros_generic(nt, U1),
+            error: OVector::zeros_generic(nt, U1),
             inversion: InversionReport::none(),
             saturation: Saturation::none(),
             step_size: T::zero(),
@@ -83,20 +107,30 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, con
 
 /// Whether every entry is finite. Checks every entry without an early exit, so that the
 /// check is a few branch-free vector operations (it runs on every input of every step).
-fn all_finite<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
+fn all_finite<T: RealField + Copy, R: Dim, C: Dim>(m: &OMatrix<T, R, C>) -> bool
+where
+    DefaultAllocator: Allocator<R, C>,
+{
     m.iter().fold(true, |ok, x| ok & x.is_finite())
 }
 
-fn desired_finite<T: RealField + Copy, const NT: usize>(d: &Desired<T, NT>) -> bool {
+fn desired_finite<T: RealField + Copy, NT: Dim>(d: &Desired<T, NT>) -> bool
+where
+    DefaultAllocator: Allocator<NT>,
+{
     all_finite(&d.t) & all_finite(&d.t_dot) & all_finite(&d.t_ddot)
 }
 
 /// J̄ J̄ᵀ from its blocks.
-fn gram2<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>(
-    jm: &SMatrix<T, NT, NM>,
-    jpgp: &SMatrix<T, NT, MP>,
-) -> SMatrix<T, NT, NT> {
-    let mut g = SMatrix::zeros();
+fn gram2<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim>(
+    jm: &OMatrix<T, NT, NM>,
+    jpgp: &OMatrix<T, NT, MP>,
+) -> OMatrix<T, NT, NT>
+where
+    DefaultAllocator: Allocator<NT, NT> + Allocator<NT, NM> + Allocator<NT, MP>,
+{
+    let nt = jm.shape_generic().0;
+    let mut g = OMatrix::zeros_generic(nt, nt);
     add_gram(&mut g, jm);
     add_gram(&mut g, jpgp);
     mirror(g)
@@ -104,11 +138,15 @@ fn gram2<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>
 
 /// Adds M Mᵀ to the upper triangle of `g`: a Gram matrix is symmetric, so half its
 /// products are never computed.
-fn add_gram<T: RealField + Copy, const R: usize, const C: usize>(g: &mut SMatrix<T, R, R>, m: &SMatrix<T, R, C>) {
-    for i in 0..R {
-        for j in i..R {
+fn add_gram<T: RealField + Copy, R: Dim, C: Dim>(g: &mut OMatrix<T, R, R>, m: &OMatrix<T, R, C>)
+where
+    DefaultAllocator: Allocator<R, R> + Allocator<R, C>,
+{
+    let (rows, cols) = m.shape();
+    for i in 0..rows {
+        for j in i..rows {
             let mut sum = g[(i, j)];
-            for k in 0..C {
+            for k in 0..cols {
                 sum += m[(i, k)] * m[(j, k)];
             }
             g[(i, j)] = sum;
@@ -117,8 +155,11 @@ fn add_gram<T: RealField + Copy, const R: usize, const C: usize>(g: &mut SMatrix
 }
 
 /// `g` with its lower triangle copied from the upper one.
-fn mirror<T: RealField + Copy, const R: usize>(mut g: SMatrix<T, R, R>) -> SMatrix<T, R, R> {
-    for i in 0..R {
+fn mirror<T: RealField + Copy, R: Dim>(mut g: OMatrix<T, R, R>) -> OMatrix<T, R, R>
+where
+    DefaultAllocator: Allocator<R, R>,
+{
+    for i in 0..g.nrows() {
         for j in 0..i {
             g[(i, j)] = g[(j, i)];
         }
@@ -128,45 +169,67 @@ fn mirror<T: RealField + Copy, const R: usize>(mut g: SMatrix<T, R, R>) -> SMatr
 
 /// The velocity-level part shared by laws (5) and (8): e = t_d ⊖ t (given) and
 /// ū = J̄†(ṫ_d + F e), returned with the inverse for reuse.
-struct TaskVelocity<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> {
-    error: SVector<T, NT>,
+struct TaskVelocity<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim>
+where
+    DefaultAllocator: Allocator<NT> + Allocator<NT, NT> + Allocator<NM> + Allocator<MP>,
+{
+    error: OVector<T, NT>,
     inverse: GramInverse<T, NT>,
-    u_m: SVector<T, NM>,
-    u_p: SVector<T, MP>,
+    u_m: OVector<T, NM>,
+    u_p: OVector<T, MP>,
 }
 
-fn task_velocity<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>(
-    error: SVector<T, NT>,
-    jm: &SMatrix<T, NT, NM>,
-    jpgp: &SMatrix<T, NT, MP>,
+fn task_velocity<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim>(
+    error: OVector<T, NT>,
+    jm: &OMatrix<T, NT, NM>,
+    jpgp: &OMatrix<T, NT, MP>,
     desired: &Desired<T, NT>,
-    gain: &SVector<T, NT>,
+    gain: &OVector<T, NT>,
     regularization: Regularization<T>,
-) -> TaskVelocity<T, NT, NM, MP> {
+) -> TaskVelocity<T, NT, NM, MP>
+where
+    DefaultAllocator: Allocator<NT>
+        + Allocator<NT, NT>
+        + Allocator<NT, NM>
+        + Allocator<NT, MP>
+        + Allocator<NM, NT>
+        + Allocator<MP, NT>
+        + Allocator<NM>
+        + Allocator<MP>,
+{
     let inverse = GramInverse::new(&gram2(jm, jpgp), regularization);
-    let s = inverse.solve(&(desired.t_dot + gain.component_mul(&error)));
-    TaskVelocity { error, u_m: jm.transpose() * s, u_p: jpgp.transpose() * s, inverse }
+    let s = inverse.solve(&(&desired.t_dot + gain.component_mul(&error)));
+    TaskVelocity { error, u_m: jm.transpose() * &s, u_p: jpgp.transpose() * &s, inverse }
 }
 
 /// Law (5): u = J†(ṫ_d + F e), so u_φ ≡ 0.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pseudoinverse<T: RealField + Copy, const NT: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pseudoinverse<T: RealField + Copy, NT: Dim>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// Diagonal of the positive definite gain F.
-    pub gain: SVector<T, NT>,
+    pub gain: OVector<T, NT>,
     /// How J̄† is regularised near singularities.
     pub regularization: Regularization<T>,
 }
 
-impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
+impl<T: RealField + Copy, const NT: usize> Copy for Pseudoinverse<T, Const<NT>> {}
+
+impl<T: RealField + Copy, NT: Dim> Pseudoinverse<T, NT>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// One step at q toward `desired`: u = J̄†(ṫ_d + F e), u_φ = 0. Allocates nothing, never panics.
-    pub fn step<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+    pub fn step<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
         &self,
         model: &M,
-        q: &SVector<T, NQ>,
+        q: &OVector<T, NQ>,
         desired: &Desired<T, NT>,
     ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+        DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
         if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) {
             return Err(ControlError::NonFiniteInput);
@@ -177,7 +240,7 @@ impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
         let cmd = Command {
             u_m: tv.u_m,
             u_p: tv.u_p,
-            u_phi: SVector::zeros(),
+            u_phi: OVector::zeros_generic(model.shape().nphi, U1),
             task: v.f,
             error: tv.error,
             inversion: tv.inverse.report,
@@ -188,32 +251,38 @@ impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
     }
 }
 
-impl<T: RealField + Copy, const NT: usize> Pseudoinverse<T, NT> {
+impl<T: RealField + Copy, NT: Dim> Pseudoinverse<T, NT>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// Law (5) within `limits` for a control period `period` (SNS, see [`crate::limits`]):
     /// an input that would exceed its bound is held there and the task redistributed over the
     /// others; when the task velocity cannot be met the step scales it down, reporting the
     /// scale. No input of the result leaves its box; u_φ stays 0 unless a steering angle is
     /// outside its range.
-    pub fn step_limited<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+    pub fn step_limited<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
         &self,
         model: &M,
-        q: &SVector<T, NQ>,
+        q: &OVector<T, NQ>,
         desired: &Desired<T, NT>,
         limits: &Limits<T, NM, MP, NPHI>,
         period: T,
     ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+        DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
         if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) || !period.is_finite() {
             return Err(ControlError::NonFiniteInput);
         }
         let v = model.velocity_terms(q);
+        let shape = model.shape();
         let error = model.task_error(&desired.t, &v.f);
-        let y = desired.t_dot + self.gain.component_mul(&error);
-        let map = TaskMap { m: v.jm, p: v.jpgp, phi: SMatrix::zeros() };
-        let (lo, hi) = limits.velocity_box(&arm_of::<T, NQ, NM>(q), &steering_of::<T, NQ, NPHI>(q, NM + NP), period);
-        let s = saturate(&map, &y, &Inputs::zeros(), &lo, &hi, self.regularization);
+        let y = &desired.t_dot + self.gain.component_mul(&error);
+        let map = TaskMap { m: v.jm, p: v.jpgp, phi: OMatrix::zeros_generic(shape.nt, shape.nphi) };
+        let (q_m, phi) = arm_and_steering(q, &model.shape());
+        let (lo, hi) = limits.velocity_box(&q_m, &phi, period);
+        let s = saturate(&map, &y, &lo.zeros_like(), &lo, &hi, self.regularization);
         let cmd = Command {
             u_m: s.command.m,
             u_p: s.command.p,
@@ -268,10 +337,13 @@ pub enum Measure {
 }
 
 /// Law (8): u = (J̄†(ṫ_d + F e) + α P̄ (∇_{q_m}H, G_pᵀ ∇_p H),  α ∇_φ H).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Gradient<T: RealField + Copy, const NT: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gradient<T: RealField + Copy, NT: Dim>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// Diagonal of the positive definite gain F.
-    pub gain: SVector<T, NT>,
+    pub gain: OVector<T, NT>,
     /// The step size α of the null-space term.
     pub step: StepSize<T>,
     /// How J̄† is regularised near singularities.
@@ -280,16 +352,22 @@ pub struct Gradient<T: RealField + Copy, const NT: usize> {
     pub measure: Measure,
 }
 
-impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
+impl<T: RealField + Copy, const NT: usize> Copy for Gradient<T, Const<NT>> {}
+
+impl<T: RealField + Copy, NT: Dim> Gradient<T, NT>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// One step of law (8) at q toward `desired`. Allocates nothing, never panics.
-    pub fn step<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+    pub fn step<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
         &self,
         model: &M,
-        q: &SVector<T, NQ>,
+        q: &OVector<T, NQ>,
         desired: &Desired<T, NT>,
     ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+        DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
         // No check up front: q reaches the task, t_d the error, ṫ_d, F and α the inputs, all
         // by arithmetic, so a non-finite one shows in the outputs (checked at the end).
@@ -299,26 +377,26 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
         // ∇H is unbounded where H = 0; there the null-space term is dropped.
         let gradient_ok = all_finite(&g.grad_m) && all_finite(&g.grad_p) && all_finite(&g.grad_phi);
         let (w_m, w_p, w_phi) = if gradient_ok {
-            (g.grad_m, g.gp.transpose() * g.grad_p, g.grad_phi)
+            (g.grad_m.clone(), g.gp.transpose() * &g.grad_p, g.grad_phi.clone())
         } else {
-            (SVector::zeros(), SVector::zeros(), SVector::zeros())
+            (g.grad_m.map(|_| T::zero()), task_p.map(|_| T::zero()), g.grad_phi.map(|_| T::zero()))
         };
         // P̄ w̄ = w̄ − J̄† J̄ w̄.
-        let back = inv.solve(&(g.jm * w_m + g.jpgp * w_p));
-        let (null_m, null_p) = (w_m - g.jm.transpose() * back, w_p - g.jpgp.transpose() * back);
+        let back = inv.solve(&(&g.jm * &w_m + &g.jpgp * &w_p));
+        let (null_m, null_p) = (&w_m - g.jm.transpose() * &back, &w_p - g.jpgp.transpose() * &back);
         let command = |alpha: T| Command {
-            u_m: task_m + null_m * alpha,
-            u_p: task_p + null_p * alpha,
-            u_phi: w_phi * alpha,
-            task: g.f,
-            error,
+            u_m: &task_m + &null_m * alpha,
+            u_p: &task_p + &null_p * alpha,
+            u_phi: &w_phi * alpha,
+            task: g.f.clone(),
+            error: error.clone(),
             inversion: inv.report,
             saturation: Saturation::none(),
             step_size: alpha,
         };
         let cmd = match self.step {
             StepSize::Constant(alpha) => command(alpha),
-            StepSize::LineSearch { .. } => self.line_search(model, q, &(w_m, w_p, w_phi), command),
+            StepSize::LineSearch { .. } => self.line_search(model, q, (&w_m, &w_p, &w_phi), command),
         };
         if cmd.reported_finite() {
             Ok(cmd)
@@ -331,7 +409,10 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
     /// model or the inversion. Off the hot path.
     #[cold]
     #[inline(never)]
-    fn failure<const NQ: usize>(&self, q: &SVector<T, NQ>, desired: &Desired<T, NT>) -> ControlError {
+    fn failure<NQ: Dim>(&self, q: &OVector<T, NQ>, desired: &Desired<T, NT>) -> ControlError
+    where
+        DefaultAllocator: Allocator<NQ>,
+    {
         let alpha_ok = match self.step {
             StepSize::Constant(alpha) => alpha.is_finite(),
             StepSize::LineSearch { max, shrink, horizon, sufficient, .. } => {
@@ -346,13 +427,14 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
         }
     }
 
-    fn terms<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+    fn terms<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
         &self,
         model: &M,
-        q: &SVector<T, NQ>,
+        q: &OVector<T, NQ>,
     ) -> GradientTerms<T, NT, NM, NP, NPHI, MP>
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+        DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
         match self.measure {
             Measure::Manipulability => model.gradient_terms(q),
@@ -363,15 +445,16 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
     /// The command of [`StepSize::LineSearch`]'s rule; `command(α)` gives u(α), `w` is H's
     /// gradient in the inputs. The command's `step_size` is the α chosen.
     #[allow(clippy::type_complexity)]
-    fn line_search<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+    fn line_search<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
         &self,
         model: &M,
-        q: &SVector<T, NQ>,
-        w: &(SVector<T, NM>, SVector<T, MP>, SVector<T, NPHI>),
+        q: &OVector<T, NQ>,
+        w: (&OVector<T, NM>, &OVector<T, MP>, &OVector<T, NPHI>),
         command: impl Fn(T) -> Command<T, NT, NM, MP, NPHI>,
     ) -> Command<T, NT, NM, MP, NPHI>
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+        DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
         let StepSize::LineSearch { max, shrink, tries, horizon, sufficient } = self.step else {
             return command(T::zero());
@@ -382,29 +465,27 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
         let still = command(T::zero());
         let base = ahead(&still);
         let mut alpha = max;
-        let mut last = still;
+        let mut last = None;
         for _ in 0..tries.max(1) {
             let c = command(alpha);
-            let predicted =
-                (w.0.dot(&(c.u_m - still.u_m)) + w.1.dot(&(c.u_p - still.u_p)) + w.2.dot(&(c.u_phi - still.u_phi)))
-                    * horizon;
+            let predicted = (w.0.dot(&(&c.u_m - &still.u_m))
+                + w.1.dot(&(&c.u_p - &still.u_p))
+                + w.2.dot(&(&c.u_phi - &still.u_phi)))
+                * horizon;
             let h = ahead(&c);
             if predicted > T::zero() && h.is_finite() && h - base >= sufficient * predicted {
                 return c;
             }
-            last = c;
+            last = Some(c);
             alpha *= shrink;
         }
-        last
+        last.unwrap_or(still)
     }
 
-    fn measure_at<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
-        &self,
-        model: &M,
-        q: &SVector<T, NQ>,
-    ) -> T
+    fn measure_at<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(&self, model: &M, q: &OVector<T, NQ>) -> T
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+        DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
         match self.measure {
             Measure::Manipulability => model.h(q),
@@ -417,36 +498,39 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
     /// exceed its bound is held there, and when the task velocity cannot be met the step
     /// scales it down, reporting the scale. With a line search each α is tried with the
     /// limits applied. No input of the result leaves its box.
-    pub fn step_limited<M, const NQ: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+    pub fn step_limited<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
         &self,
         model: &M,
-        q: &SVector<T, NQ>,
+        q: &OVector<T, NQ>,
         desired: &Desired<T, NT>,
         limits: &Limits<T, NM, MP, NPHI>,
         period: T,
     ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+        DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
         if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) || !period.is_finite() {
             return Err(ControlError::NonFiniteInput);
         }
         let g = self.terms(model, q);
+        let shape = model.shape();
         let error = model.task_error(&desired.t, &g.f);
-        let y = desired.t_dot + self.gain.component_mul(&error);
+        let y = &desired.t_dot + self.gain.component_mul(&error);
         let gradient_ok = all_finite(&g.grad_m) && all_finite(&g.grad_p) && all_finite(&g.grad_phi);
         let w = if gradient_ok {
-            Inputs { m: g.grad_m, p: g.gp.transpose() * g.grad_p, phi: g.grad_phi }
+            Inputs { m: g.grad_m.clone(), p: g.gp.transpose() * &g.grad_p, phi: g.grad_phi.clone() }
         } else {
-            Inputs::zeros()
+            Inputs::zeros_of(shape.nm, shape.mp, shape.nphi)
         };
-        let map = TaskMap { m: g.jm, p: g.jpgp, phi: SMatrix::zeros() };
-        let (lo, hi) = limits.velocity_box(&arm_of::<T, NQ, NM>(q), &steering_of::<T, NQ, NPHI>(q, NM + NP), period);
+        let map = TaskMap { m: g.jm.clone(), p: g.jpgp.clone(), phi: OMatrix::zeros_generic(shape.nt, shape.nphi) };
+        let (q_m, phi) = arm_and_steering(q, &model.shape());
+        let (lo, hi) = limits.velocity_box(&q_m, &phi, period);
         let command = |alpha: T| {
             let s = saturate(
                 &map,
                 &y,
-                &Inputs { m: w.m * alpha, p: w.p * alpha, phi: w.phi * alpha },
+                &Inputs { m: &w.m * alpha, p: &w.p * alpha, phi: &w.phi * alpha },
                 &lo,
                 &hi,
                 self.regularization,
@@ -455,8 +539,8 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
                 u_m: s.command.m,
                 u_p: s.command.p,
                 u_phi: s.command.phi,
-                task: g.f,
-                error,
+                task: g.f.clone(),
+                error: error.clone(),
                 inversion: s.inversion,
                 saturation: s.saturation,
                 step_size: alpha,
@@ -464,65 +548,77 @@ impl<T: RealField + Copy, const NT: usize> Gradient<T, NT> {
         };
         let cmd = match self.step {
             StepSize::Constant(alpha) => command(alpha),
-            StepSize::LineSearch { .. } => self.line_search(model, q, &(w.m, w.p, w.phi), command),
+            StepSize::LineSearch { .. } => self.line_search(model, q, (&w.m, &w.p, &w.phi), command),
         };
         cmd.checked()
     }
 }
 
-/// q_m, the first NM entries of q.
-fn arm_of<T: RealField + Copy, const NQ: usize, const NM: usize>(q: &SVector<T, NQ>) -> SVector<T, NM> {
-    SVector::from_fn(|i, _| q[i])
-}
-
-/// φ, the NPHI entries of q from `start`.
-fn steering_of<T: RealField + Copy, const NQ: usize, const NPHI: usize>(
-    q: &SVector<T, NQ>,
-    start: usize,
-) -> SVector<T, NPHI> {
-    SVector::from_fn(|i, _| q[start + i])
+/// q_m and φ: the first μ_m entries of q and the μ_φ after the pose.
+#[allow(clippy::type_complexity)]
+fn arm_and_steering<T: RealField + Copy, NQ: Dim, NT: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
+    q: &OVector<T, NQ>,
+    s: &Shape<NQ, NT, NM, NP, NPHI, MP>,
+) -> (OVector<T, NM>, OVector<T, NPHI>)
+where
+    DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
+{
+    let start = s.nm.value() + s.np.value();
+    (OVector::from_fn_generic(s.nm, U1, |i, _| q[i]), OVector::from_fn_generic(s.nphi, U1, |i, _| q[start + i]))
 }
 
 /// Law (10)+(11): dynamic feedback linearisation with controller state (u_m, u_p).
 ///
 /// (u̇_m, u̇_p, u_φ) = A†(ẗ_d + F_D ė + F_P e − b) + (I − A†A) z, z = (−D_m u_m, −D_p u_p, 0);
 /// the state is integrated with the control period.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Dynamic<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dynamic<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim>
+where
+    DefaultAllocator: Allocator<NT> + Allocator<NM> + Allocator<MP>,
+{
     /// Diagonal of F_P, the gain on e.
-    pub kp: SVector<T, NT>,
+    pub kp: OVector<T, NT>,
     /// Diagonal of F_D, the gain on ė.
-    pub kd: SVector<T, NT>,
+    pub kd: OVector<T, NT>,
     /// Diagonal of D_m, the arm damping of eq. (11).
-    pub dm: SVector<T, NM>,
+    pub dm: OVector<T, NM>,
     /// Diagonal of D_p, the base damping of eq. (11).
-    pub dp: SVector<T, MP>,
+    pub dp: OVector<T, MP>,
     /// How A† is regularised near singularities.
     pub regularization: Regularization<T>,
     /// Controller state: the arm velocities u_m currently applied.
-    pub u_m: SVector<T, NM>,
+    pub u_m: OVector<T, NM>,
     /// Controller state: the driving velocities u_p currently applied.
-    pub u_p: SVector<T, MP>,
+    pub u_p: OVector<T, MP>,
 }
 
-impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dynamic<T, NT, NM, MP> {
+impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Copy
+    for Dynamic<T, Const<NT>, Const<NM>, Const<MP>>
+{
+}
+
+impl<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim> Dynamic<T, NT, NM, MP>
+where
+    DefaultAllocator: Allocator<NT> + Allocator<NM> + Allocator<MP>,
+{
     /// Sets the state to match the desired task velocity: (u_m, u_p) = J̄† ṫ_d (the paper's
     /// suggestion).
-    pub fn initialize<M, const NQ: usize, const NP: usize, const NPHI: usize>(
+    pub fn initialize<M, NQ: Dim, NP: Dim, NPHI: Dim>(
         &mut self,
         model: &M,
-        q: &SVector<T, NQ>,
-        t_dot: &SVector<T, NT>,
+        q: &OVector<T, NQ>,
+        t_dot: &OVector<T, NT>,
     ) -> Result<(), ControlError>
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+        DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
         if !all_finite(q) || !all_finite(t_dot) {
             return Err(ControlError::NonFiniteInput);
         }
         let v = model.velocity_terms(q);
         let s = GramInverse::new(&gram2(&v.jm, &v.jpgp), self.regularization).solve(t_dot);
-        let (u_m, u_p) = (v.jm.transpose() * s, v.jpgp.transpose() * s);
+        let (u_m, u_p) = (v.jm.transpose() * &s, v.jpgp.transpose() * &s);
         if !all_finite(&u_m) || !all_finite(&u_p) {
             return Err(ControlError::NonFiniteCommand);
         }
@@ -532,23 +628,25 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
 
     /// One step: the command to hold for `dt` (the current state and the new u_φ), then the
     /// state advanced by `dt`. On error the state is left unchanged.
-    pub fn step<M, const NQ: usize, const NP: usize, const NPHI: usize>(
+    pub fn step<M, NQ: Dim, NP: Dim, NPHI: Dim>(
         &mut self,
         model: &M,
-        q: &SVector<T, NQ>,
+        q: &OVector<T, NQ>,
         desired: &Desired<T, NT>,
         dt: T,
     ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+        DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
         // No check up front: every input reaches the task, the error, u_φ or the next state
         // by arithmetic alone (0 · NaN is NaN), so the outputs are checked at the end.
         let k = model.acceleration_terms(q, &self.u_m, &self.u_p);
         let error = model.task_error(&desired.t, &k.f);
-        let error_dot = desired.t_dot - (k.jm * self.u_m + k.jpgp * self.u_p);
-        let r = desired.t_ddot + self.kd.component_mul(&error_dot) + self.kp.component_mul(&error) - k.b;
-        let mut gram = SMatrix::zeros();
+        let error_dot = &desired.t_dot - (&k.jm * &self.u_m + &k.jpgp * &self.u_p);
+        let r = &desired.t_ddot + self.kd.component_mul(&error_dot) + self.kp.component_mul(&error) - &k.b;
+        let nt = k.f.shape_generic().0;
+        let mut gram = OMatrix::zeros_generic(nt, nt);
         add_gram(&mut gram, &k.jm);
         add_gram(&mut gram, &k.jpgp);
         add_gram(&mut gram, &k.a_phi);
@@ -556,12 +654,13 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
         let inv = GramInverse::new(&gram, self.regularization);
         let (z_m, z_p) = (-self.dm.component_mul(&self.u_m), -self.dp.component_mul(&self.u_p));
         // A† r + z − A† A z, with A z = J_m z_m + J_p G_p z_p (z_φ = 0).
-        let s = inv.solve(&(r - (k.jm * z_m + k.jpgp * z_p)));
-        let (du_m, du_p) = (k.jm.transpose() * s + z_m, k.jpgp.transpose() * s + z_p);
-        let u_phi = k.a_phi.transpose() * s;
+        let s = inv.solve(&(r - (&k.jm * &z_m + &k.jpgp * &z_p)));
+        let (du_m, du_p) = (k.jm.transpose() * &s + z_m, k.jpgp.transpose() * &s + z_p);
+        let u_phi = k.a_phi.transpose() * &s;
+        let (next_m, next_p) = (&self.u_m + du_m * dt, &self.u_p + du_p * dt);
         let cmd = Command {
-            u_m: self.u_m,
-            u_p: self.u_p,
+            u_m: self.u_m.clone(),
+            u_p: self.u_p.clone(),
             u_phi,
             task: k.f,
             error,
@@ -569,7 +668,6 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
             saturation: Saturation::none(),
             step_size: T::zero(),
         };
-        let (next_m, next_p) = (self.u_m + du_m * dt, self.u_p + du_p * dt);
         if !(cmd.reported_finite() & all_finite(&next_m) & all_finite(&next_p)) {
             return Err(self.failure(q, desired, dt));
         }
@@ -581,7 +679,10 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
     /// or else the model or the inversion. Off the hot path.
     #[cold]
     #[inline(never)]
-    fn failure<const NQ: usize>(&self, q: &SVector<T, NQ>, desired: &Desired<T, NT>, dt: T) -> ControlError {
+    fn failure<NQ: Dim>(&self, q: &OVector<T, NQ>, desired: &Desired<T, NT>, dt: T) -> ControlError
+    where
+        DefaultAllocator: Allocator<NQ>,
+    {
         let gains = all_finite(&self.kp) & all_finite(&self.kd) & all_finite(&self.dm) & all_finite(&self.dp);
         let state = all_finite(&self.u_m) & all_finite(&self.u_p);
         if all_finite(q) & desired_finite(desired) & gains & state & dt.is_finite() {
@@ -598,16 +699,17 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
     /// task redistributed; when the task acceleration cannot be met it is scaled down, and
     /// the step reports the scale. The command applied now (the current state) was within
     /// bounds when it was chosen. On error the state is left unchanged.
-    pub fn step_limited<M, const NQ: usize, const NP: usize, const NPHI: usize>(
+    pub fn step_limited<M, NQ: Dim, NP: Dim, NPHI: Dim>(
         &mut self,
         model: &M,
-        q: &SVector<T, NQ>,
+        q: &OVector<T, NQ>,
         desired: &Desired<T, NT>,
         dt: T,
         limits: &Limits<T, NM, MP, NPHI>,
     ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
     where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+        DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
         let gains_ok = all_finite(&self.kp) & all_finite(&self.kd) & all_finite(&self.dm) & all_finite(&self.dp);
         if !(all_finite(q) & desired_finite(desired) & gains_ok & dt.is_finite()) {
@@ -619,25 +721,21 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
         self.u_p = self.u_p.zip_zip_map(&limits.drive_velocity, &limits.drive_velocity, |u, v, _| u.max(-v).min(v));
         let k = model.acceleration_terms(q, &self.u_m, &self.u_p);
         let error = model.task_error(&desired.t, &k.f);
-        let error_dot = desired.t_dot - (k.jm * self.u_m + k.jpgp * self.u_p);
-        let r = desired.t_ddot + self.kd.component_mul(&error_dot) + self.kp.component_mul(&error) - k.b;
+        let error_dot = &desired.t_dot - (&k.jm * &self.u_m + &k.jpgp * &self.u_p);
+        let r = &desired.t_ddot + self.kd.component_mul(&error_dot) + self.kp.component_mul(&error) - &k.b;
         let z = Inputs {
             m: -self.dm.component_mul(&self.u_m),
             p: -self.dp.component_mul(&self.u_p),
-            phi: SVector::zeros(),
+            phi: OVector::zeros_generic(model.shape().nphi, U1),
         };
         let map = TaskMap { m: k.jm, p: k.jpgp, phi: k.a_phi };
-        let (lo, hi) = limits.acceleration_box(
-            &arm_of::<T, NQ, NM>(q),
-            &steering_of::<T, NQ, NPHI>(q, NM + NP),
-            &self.u_m,
-            &self.u_p,
-            dt,
-        );
+        let (q_m, phi) = arm_and_steering(q, &model.shape());
+        let (lo, hi) = limits.acceleration_box(&q_m, &phi, &self.u_m, &self.u_p, dt);
         let s = saturate(&map, &r, &z, &lo, &hi, self.regularization);
+        let (next_m, next_p) = (&self.u_m + &s.command.m * dt, &self.u_p + &s.command.p * dt);
         let cmd = Command {
-            u_m: self.u_m,
-            u_p: self.u_p,
+            u_m: self.u_m.clone(),
+            u_p: self.u_p.clone(),
             u_phi: s.command.phi,
             task: k.f,
             error,
@@ -645,7 +743,6 @@ impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize> Dyn
             saturation: s.saturation,
             step_size: T::zero(),
         };
-        let (next_m, next_p) = (self.u_m + s.command.m * dt, self.u_p + s.command.p * dt);
         if !(cmd.finite() & all_finite(&next_m) & all_finite(&next_p)) {
             return Err(ControlError::NonFiniteCommand);
         }

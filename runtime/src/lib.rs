@@ -1,7 +1,9 @@
-//! nmm-runtime: the controllers of the paper on fixed-size nalgebra types.
+//! nmm-runtime: the controllers of the paper on nalgebra types.
 //!
 //! `#![no_std]`, no heap, no panics in a control step. Generated models implement
-//! [`Kinematics`]; the laws are generic over it and over the scalar (f32 or f64).
+//! [`Kinematics`]; the laws are generic over it, over the scalar (f32 or f64) and over the
+//! dimensions ([`dims`]): fixed-size (`Const`, no allocation) for generated models, `Dyn` for
+//! models known only at run time.
 #![no_std]
 // One audited exception, `sqrt::fpu` (the FPU's square root by inline assembly on hard-float
 // ARM), allows it locally.
@@ -14,6 +16,7 @@ extern crate std;
 pub use nalgebra;
 
 pub mod closed_loop;
+pub mod dims;
 mod kinematics;
 pub mod laws;
 pub mod limits;
@@ -24,9 +27,10 @@ pub mod trajectory;
 pub mod trig;
 pub mod waypoints;
 
+pub use dims::{InputStorage, ModelStorage, Shape, TaskStorage};
 pub use kinematics::{matrix, AccelerationTerms, GradientTerms, Kinematics, VelocityTerms};
 pub use laws::{Command, ControlError, Dynamic, Gradient, Measure, Pseudoinverse, StepSize};
-pub use limits::{saturate, Inputs, Limits, Saturated, Saturation, TaskMap};
+pub use limits::{saturate, InputBox, Inputs, Limits, Saturated, Saturation, TaskMap};
 pub use pinv::{InversionReport, Regularization};
 pub use trajectory::{trapezoid_phases, Circle, Desired, Fixed, Line, PoseLine, Trajectory};
 pub use waypoints::{WaypointError, Waypoints, MAX_WAYPOINTS};

@@ -13,44 +13,55 @@
 //! of inputs, nothing allocates, and the result never leaves the box.
 
 use crate::sqrt::sqrt;
-use nalgebra::{RealField, SMatrix, SVector};
+use nalgebra::{Const, DefaultAllocator, Dim, DimName, OMatrix, OVector, RealField, U1};
+
+use crate::dims::{InputStorage, TaskStorage};
 
 use crate::pinv::{GramInverse, InversionReport, Regularization};
 
 /// Ranges and bounds of a model's inputs; an absent limit is ±∞ ([`Limits::unlimited`]).
 /// Angles in rad, lengths in m, per second and per second squared.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limits<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Limits<T: RealField + Copy, NM: Dim, MP: Dim, NPHI: Dim>
+where
+    DefaultAllocator: InputStorage<NM, MP, NPHI>,
+{
     /// Lower end of each arm joint's range.
-    pub arm_min: SVector<T, NM>,
+    pub arm_min: OVector<T, NM>,
     /// Upper end of each arm joint's range.
-    pub arm_max: SVector<T, NM>,
+    pub arm_max: OVector<T, NM>,
     /// |u_m| bound: the arm joints' top speeds.
-    pub arm_velocity: SVector<T, NM>,
+    pub arm_velocity: OVector<T, NM>,
     /// |u̇_m| bound (law (10), which commands arm accelerations).
-    pub arm_acceleration: SVector<T, NM>,
+    pub arm_acceleration: OVector<T, NM>,
     /// |u_p| bound: the driving speeds.
-    pub drive_velocity: SVector<T, MP>,
+    pub drive_velocity: OVector<T, MP>,
     /// |u̇_p| bound (law (10)).
-    pub drive_acceleration: SVector<T, MP>,
+    pub drive_acceleration: OVector<T, MP>,
     /// Lower end of each steering angle's range.
-    pub steering_min: SVector<T, NPHI>,
+    pub steering_min: OVector<T, NPHI>,
     /// Upper end of each steering angle's range.
-    pub steering_max: SVector<T, NPHI>,
+    pub steering_max: OVector<T, NPHI>,
     /// |u_φ| bound: the steering rates.
-    pub steering_rate: SVector<T, NPHI>,
+    pub steering_rate: OVector<T, NPHI>,
 }
 
 /// A vector over a model's inputs in three blocks: arm, drive, steering.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Inputs<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Inputs<T: RealField + Copy, NM: Dim, MP: Dim, NPHI: Dim>
+where
+    DefaultAllocator: InputStorage<NM, MP, NPHI>,
+{
     /// The arm block (u_m or u̇_m).
-    pub m: SVector<T, NM>,
+    pub m: OVector<T, NM>,
     /// The drive block (u_p or u̇_p).
-    pub p: SVector<T, MP>,
+    pub p: OVector<T, MP>,
     /// The steering block (u_φ).
-    pub phi: SVector<T, NPHI>,
+    pub phi: OVector<T, NPHI>,
 }
+
+/// A box lo ≤ w ≤ hi on the inputs: (lo, hi).
+pub type InputBox<T, NM, MP, NPHI> = (Inputs<T, NM, MP, NPHI>, Inputs<T, NM, MP, NPHI>);
 
 /// What [`saturate`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,46 +95,73 @@ fn inf<T: RealField + Copy>() -> T {
     nalgebra::convert(f64::INFINITY)
 }
 
-impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> Limits<T, NM, MP, NPHI> {
+impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> Copy
+    for Limits<T, Const<NM>, Const<MP>, Const<NPHI>>
+{
+}
+
+impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> Copy
+    for Inputs<T, Const<NM>, Const<MP>, Const<NPHI>>
+{
+}
+
+impl<T: RealField + Copy, NM: DimName, MP: DimName, NPHI: DimName> Limits<T, NM, MP, NPHI>
+where
+    DefaultAllocator: InputStorage<NM, MP, NPHI>,
+{
     /// No limits at all: every range and bound infinite.
     pub fn unlimited() -> Self {
+        Self::unlimited_of(NM::name(), MP::name(), NPHI::name())
+    }
+}
+
+impl<T: RealField + Copy, NM: Dim, MP: Dim, NPHI: Dim> Limits<T, NM, MP, NPHI>
+where
+    DefaultAllocator: InputStorage<NM, MP, NPHI>,
+{
+    /// [`Limits::unlimited`] of the given sizes (μ_m, μ_p, μ_φ).
+    pub fn unlimited_of(nm: NM, mp: MP, nphi: NPHI) -> Self {
         let (lo, hi) = (-inf::<T>(), inf::<T>());
         Limits {
-            arm_min: SVector::repeat(lo),
-            arm_max: SVector::repeat(hi),
-            arm_velocity: SVector::repeat(hi),
-            arm_acceleration: SVector::repeat(hi),
-            drive_velocity: SVector::repeat(hi),
-            drive_acceleration: SVector::repeat(hi),
-            steering_min: SVector::repeat(lo),
-            steering_max: SVector::repeat(hi),
-            steering_rate: SVector::repeat(hi),
+            arm_min: OVector::repeat_generic(nm, U1, lo),
+            arm_max: OVector::repeat_generic(nm, U1, hi),
+            arm_velocity: OVector::repeat_generic(nm, U1, hi),
+            arm_acceleration: OVector::repeat_generic(nm, U1, hi),
+            drive_velocity: OVector::repeat_generic(mp, U1, hi),
+            drive_acceleration: OVector::repeat_generic(mp, U1, hi),
+            steering_min: OVector::repeat_generic(nphi, U1, lo),
+            steering_max: OVector::repeat_generic(nphi, U1, hi),
+            steering_rate: OVector::repeat_generic(nphi, U1, hi),
         }
+    }
+
+    /// Every input zero, in these limits' sizes.
+    fn zero_inputs(&self) -> Inputs<T, NM, MP, NPHI> {
+        Inputs::zeros_of(
+            self.arm_min.shape_generic().0,
+            self.drive_velocity.shape_generic().0,
+            self.steering_min.shape_generic().0,
+        )
     }
 
     /// The box on velocity commands (u_m, u_p, u_φ) for the next `period` at (q_m, φ): each
     /// speed bound, shrunk so that holding the command for one period keeps every joint and
     /// steering angle in its range. A configuration already outside its range gets a box that
     /// moves it back (as fast as allowed).
-    pub fn velocity_box(
-        &self,
-        q_m: &SVector<T, NM>,
-        phi: &SVector<T, NPHI>,
-        period: T,
-    ) -> (Inputs<T, NM, MP, NPHI>, Inputs<T, NM, MP, NPHI>) {
+    pub fn velocity_box(&self, q_m: &OVector<T, NM>, phi: &OVector<T, NPHI>, period: T) -> InputBox<T, NM, MP, NPHI> {
         let range = |x: T, lo: T, hi: T, v: T| {
             let (a, b) = ((lo - x) / period, (hi - x) / period);
             ordered((-v).max(a), v.min(b), v)
         };
-        let mut lo = Inputs::zeros();
-        let mut hi = Inputs::zeros();
-        for i in 0..NM {
+        let mut lo = self.zero_inputs();
+        let mut hi = self.zero_inputs();
+        for i in 0..self.arm_min.len() {
             (lo.m[i], hi.m[i]) = range(q_m[i], self.arm_min[i], self.arm_max[i], self.arm_velocity[i]);
         }
-        for i in 0..MP {
+        for i in 0..self.drive_velocity.len() {
             (lo.p[i], hi.p[i]) = (-self.drive_velocity[i], self.drive_velocity[i]);
         }
-        for i in 0..NPHI {
+        for i in 0..self.steering_min.len() {
             (lo.phi[i], hi.phi[i]) = range(phi[i], self.steering_min[i], self.steering_max[i], self.steering_rate[i]);
         }
         (lo, hi)
@@ -137,20 +175,20 @@ impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> L
     /// cannot bring the state back in one step, it wins: the box is then full braking.
     pub fn acceleration_box(
         &self,
-        q_m: &SVector<T, NM>,
-        phi: &SVector<T, NPHI>,
-        u_m: &SVector<T, NM>,
-        u_p: &SVector<T, MP>,
+        q_m: &OVector<T, NM>,
+        phi: &OVector<T, NPHI>,
+        u_m: &OVector<T, NM>,
+        u_p: &OVector<T, MP>,
         dt: T,
-    ) -> (Inputs<T, NM, MP, NPHI>, Inputs<T, NM, MP, NPHI>) {
+    ) -> InputBox<T, NM, MP, NPHI> {
         let two: T = nalgebra::convert(2.0);
-        let mut lo = Inputs::zeros();
-        let mut hi = Inputs::zeros();
+        let mut lo = self.zero_inputs();
+        let mut hi = self.zero_inputs();
         let accel = |u: T, v_lo: T, v_hi: T, a: T| {
             let (l, h) = ((v_lo - u) / dt, (v_hi - u) / dt);
             ordered((-a).max(l), a.min(h), a)
         };
-        for i in 0..NM {
+        for i in 0..self.arm_min.len() {
             let (v, a) = (self.arm_velocity[i], self.arm_acceleration[i]);
             // Where the joint is after this step (it moves with the current state u).
             let next = q_m[i] + u_m[i] * dt;
@@ -162,11 +200,11 @@ impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> L
             let v_lo = -(v.min(sqrt(two * a * room_down)).min(room_down / dt));
             (lo.m[i], hi.m[i]) = accel(u_m[i], v_lo, v_hi, a);
         }
-        for i in 0..MP {
+        for i in 0..self.drive_velocity.len() {
             let v = self.drive_velocity[i];
             (lo.p[i], hi.p[i]) = accel(u_p[i], -v, v, self.drive_acceleration[i]);
         }
-        for i in 0..NPHI {
+        for i in 0..self.steering_min.len() {
             let (a, b) = ((self.steering_min[i] - phi[i]) / dt, (self.steering_max[i] - phi[i]) / dt);
             let w = self.steering_rate[i];
             (lo.phi[i], hi.phi[i]) = ordered((-w).max(a), w.min(b), w);
@@ -179,8 +217,8 @@ impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> L
     /// during `period`. This is the simulator's model of the robot, not a control law.
     pub fn actuate(
         &self,
-        q_m: &SVector<T, NM>,
-        phi: &SVector<T, NPHI>,
+        q_m: &OVector<T, NM>,
+        phi: &OVector<T, NPHI>,
         command: &Inputs<T, NM, MP, NPHI>,
         period: T,
     ) -> Inputs<T, NM, MP, NPHI> {
@@ -202,34 +240,60 @@ fn ordered<T: RealField + Copy>(lo: T, hi: T, v: T) -> (T, T) {
     }
 }
 
-impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> Inputs<T, NM, MP, NPHI> {
+impl<T: RealField + Copy, NM: DimName, MP: DimName, NPHI: DimName> Inputs<T, NM, MP, NPHI>
+where
+    DefaultAllocator: InputStorage<NM, MP, NPHI>,
+{
     /// Every entry zero.
     pub fn zeros() -> Self {
-        Inputs { m: SVector::zeros(), p: SVector::zeros(), phi: SVector::zeros() }
+        Self::zeros_of(NM::name(), MP::name(), NPHI::name())
+    }
+}
+
+impl<T: RealField + Copy, NM: Dim, MP: Dim, NPHI: Dim> Inputs<T, NM, MP, NPHI>
+where
+    DefaultAllocator: InputStorage<NM, MP, NPHI>,
+{
+    /// Every entry zero, of the given sizes (μ_m, μ_p, μ_φ).
+    pub fn zeros_of(nm: NM, mp: MP, nphi: NPHI) -> Self {
+        Inputs {
+            m: OVector::zeros_generic(nm, U1),
+            p: OVector::zeros_generic(mp, U1),
+            phi: OVector::zeros_generic(nphi, U1),
+        }
+    }
+
+    /// Every entry zero, of this one's sizes.
+    pub fn zeros_like(&self) -> Self {
+        Self::zeros_of(self.m.shape_generic().0, self.p.shape_generic().0, self.phi.shape_generic().0)
     }
 
     /// The number of inputs, μ_u = μ_m + μ_p + μ_φ.
-    pub const LEN: usize = NM + MP + NPHI;
+    pub fn count(&self) -> usize {
+        self.m.len() + self.p.len() + self.phi.len()
+    }
 
     /// Entry `i` in the order (u_m, u_p, u_φ).
     pub fn get(&self, i: usize) -> T {
-        if i < NM {
+        let (nm, mp) = (self.m.len(), self.p.len());
+        if i < nm {
             self.m[i]
-        } else if i < NM + MP {
-            self.p[i - NM]
+        } else if i < nm + mp {
+            self.p[i - nm]
         } else {
-            self.phi[i - NM - MP]
+            self.phi[i - nm - mp]
         }
     }
 
     /// Sets entry `i` in the order (u_m, u_p, u_φ).
     pub fn set(&mut self, i: usize, x: T) {
-        if i < NM {
+        let (nm, mp) = (self.m.len(), self.p.len());
+        if i < nm {
             self.m[i] = x;
-        } else if i < NM + MP {
-            self.p[i - NM] = x;
+        } else if i < nm + mp {
+            self.p[i - nm] = x;
         } else {
-            self.phi[i - NM - MP] = x;
+            self.phi[i - nm - mp] = x;
         }
     }
 
@@ -246,13 +310,13 @@ impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> I
     }
 
     fn scale(&self, s: T) -> Self {
-        Inputs { m: self.m * s, p: self.p * s, phi: self.phi * s }
+        Inputs { m: &self.m * s, p: &self.p * s, phi: &self.phi * s }
     }
 
     /// Entries whose bit is set in `mask` set to zero.
     fn without(&self, mask: u64) -> Self {
-        let mut out = *self;
-        for i in 0..Self::LEN {
+        let mut out = self.clone();
+        for i in 0..self.count() {
             if mask >> i & 1 == 1 {
                 out.set(i, T::zero());
             }
@@ -267,7 +331,7 @@ impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> I
 
     /// Whether every entry is within [lo − tol, hi + tol].
     pub fn within(&self, lo: &Self, hi: &Self, tol: T) -> bool {
-        (0..Self::LEN).all(|i| {
+        (0..self.count()).all(|i| {
             let x = self.get(i);
             x >= lo.get(i) - tol && x <= hi.get(i) + tol
         })
@@ -275,60 +339,73 @@ impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> I
 
     /// Whether every entry is finite.
     pub fn finite(&self) -> bool {
-        (0..Self::LEN).all(|i| self.get(i).is_finite())
+        (0..self.count()).all(|i| self.get(i).is_finite())
     }
 }
 
 /// A σ × μ_u map over the inputs in blocks: M = (M_m  M_p  M_φ) (J̄ with M_φ = 0 for laws (5)
 /// and (8), A for law (10)).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TaskMap<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskMap<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim, NPHI: Dim>
+where
+    DefaultAllocator: TaskStorage<NT, NM, MP, NPHI>,
+{
     /// Columns of the arm inputs.
-    pub m: SMatrix<T, NT, NM>,
+    pub m: OMatrix<T, NT, NM>,
     /// Columns of the driving inputs.
-    pub p: SMatrix<T, NT, MP>,
+    pub p: OMatrix<T, NT, MP>,
     /// Columns of the steering inputs.
-    pub phi: SMatrix<T, NT, NPHI>,
+    pub phi: OMatrix<T, NT, NPHI>,
 }
 
-impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize>
-    TaskMap<T, NT, NM, MP, NPHI>
+impl<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize> Copy
+    for TaskMap<T, Const<NT>, Const<NM>, Const<MP>, Const<NPHI>>
 {
-    fn apply(&self, u: &Inputs<T, NM, MP, NPHI>) -> SVector<T, NT> {
-        self.m * u.m + self.p * u.p + self.phi * u.phi
+}
+
+impl<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim, NPHI: Dim> TaskMap<T, NT, NM, MP, NPHI>
+where
+    DefaultAllocator: TaskStorage<NT, NM, MP, NPHI>,
+{
+    fn apply(&self, u: &Inputs<T, NM, MP, NPHI>) -> OVector<T, NT> {
+        &self.m * &u.m + &self.p * &u.p + &self.phi * &u.phi
     }
 
-    fn transpose_apply(&self, s: &SVector<T, NT>) -> Inputs<T, NM, MP, NPHI> {
+    fn transpose_apply(&self, s: &OVector<T, NT>) -> Inputs<T, NM, MP, NPHI> {
         Inputs { m: self.m.transpose() * s, p: self.p.transpose() * s, phi: self.phi.transpose() * s }
     }
 
     /// The map with the columns in `mask` zeroed (those inputs taken out).
     fn without(&self, mask: u64) -> Self {
-        let mut out = *self;
-        for i in 0..NM + MP + NPHI {
+        let mut out = self.clone();
+        let (nm, mp, nphi) = (self.m.ncols(), self.p.ncols(), self.phi.ncols());
+        for i in 0..nm + mp + nphi {
             if mask >> i & 1 == 1 {
-                if i < NM {
+                if i < nm {
                     out.m.column_mut(i).fill(T::zero());
-                } else if i < NM + MP {
-                    out.p.column_mut(i - NM).fill(T::zero());
+                } else if i < nm + mp {
+                    out.p.column_mut(i - nm).fill(T::zero());
                 } else {
-                    out.phi.column_mut(i - NM - MP).fill(T::zero());
+                    out.phi.column_mut(i - nm - mp).fill(T::zero());
                 }
             }
         }
         out
     }
 
-    fn gram(&self) -> SMatrix<T, NT, NT> {
-        let g = self.m * self.m.transpose() + self.p * self.p.transpose() + self.phi * self.phi.transpose();
+    fn gram(&self) -> OMatrix<T, NT, NT> {
+        let g = &self.m * self.m.transpose() + &self.p * self.p.transpose() + &self.phi * self.phi.transpose();
         // Exactly symmetric, whatever the rounding of the products.
-        (g + g.transpose()) * nalgebra::convert::<f64, T>(0.5)
+        (&g + g.transpose()) * nalgebra::convert::<f64, T>(0.5)
     }
 }
 
 /// The result of [`saturate`]: the command, what was saturated, and the last inversion.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Saturated<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Saturated<T: RealField + Copy, NM: Dim, MP: Dim, NPHI: Dim>
+where
+    DefaultAllocator: InputStorage<NM, MP, NPHI>,
+{
     /// The command, within the box.
     pub command: Inputs<T, NM, MP, NPHI>,
     /// Task scale and saturated inputs.
@@ -347,14 +424,17 @@ pub struct Saturated<T: RealField + Copy, const NM: usize, const MP: usize, cons
 /// seen is used. At most μ_u + 1 inversions; the final command is clamped to the box, so no
 /// bound is ever exceeded even where regularisation or the null-space term would.
 #[allow(clippy::too_many_arguments)]
-pub fn saturate<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize>(
+pub fn saturate<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim, NPHI: Dim>(
     map: &TaskMap<T, NT, NM, MP, NPHI>,
-    y: &SVector<T, NT>,
+    y: &OVector<T, NT>,
     z: &Inputs<T, NM, MP, NPHI>,
     lo: &Inputs<T, NM, MP, NPHI>,
     hi: &Inputs<T, NM, MP, NPHI>,
     regularization: Regularization<T>,
-) -> Saturated<T, NM, MP, NPHI> {
+) -> Saturated<T, NM, MP, NPHI>
+where
+    DefaultAllocator: TaskStorage<NT, NM, MP, NPHI>,
+{
     match sns(map, y, z, lo, hi, regularization) {
         Ok(met) => met,
         Err(mut short) => {
@@ -376,19 +456,25 @@ pub fn saturate<T: RealField + Copy, const NT: usize, const NM: usize, const MP:
 
 /// Where SNS cannot meet the task whole: the best scale its greedy choice of held inputs
 /// found, those inputs, the (clamped) command and the inversion that gave it.
-struct Shortfall<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> {
+struct Shortfall<T: RealField + Copy, NM: Dim, MP: Dim, NPHI: Dim>
+where
+    DefaultAllocator: InputStorage<NM, MP, NPHI>,
+{
     scale: T,
     held: u64,
     command: Inputs<T, NM, MP, NPHI>,
     inversion: InversionReport<T>,
 }
 
-impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> Shortfall<T, NM, MP, NPHI> {
+impl<T: RealField + Copy, NM: Dim, MP: Dim, NPHI: Dim> Shortfall<T, NM, MP, NPHI>
+where
+    DefaultAllocator: InputStorage<NM, MP, NPHI>,
+{
     /// The command, with the inputs at a bound that the solve did not hold (clamped)
     /// reported as saturated too.
     fn finish(self, lo: &Inputs<T, NM, MP, NPHI>, hi: &Inputs<T, NM, MP, NPHI>) -> Saturated<T, NM, MP, NPHI> {
         let (w, mut clamped) = (self.command, self.held);
-        for i in 0..NM + MP + NPHI {
+        for i in 0..w.count() {
             let x = w.get(i);
             if x <= lo.get(i) || x >= hi.get(i) {
                 clamped |= 1 << i;
@@ -402,15 +488,19 @@ impl<T: RealField + Copy, const NM: usize, const MP: usize, const NPHI: usize> S
     }
 }
 
-fn sns<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize>(
+#[allow(clippy::type_complexity)]
+fn sns<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim, NPHI: Dim>(
     map: &TaskMap<T, NT, NM, MP, NPHI>,
-    y: &SVector<T, NT>,
+    y: &OVector<T, NT>,
     z: &Inputs<T, NM, MP, NPHI>,
     lo: &Inputs<T, NM, MP, NPHI>,
     hi: &Inputs<T, NM, MP, NPHI>,
     regularization: Regularization<T>,
-) -> Result<Saturated<T, NM, MP, NPHI>, Shortfall<T, NM, MP, NPHI>> {
-    let n = NM + MP + NPHI;
+) -> Result<Saturated<T, NM, MP, NPHI>, Shortfall<T, NM, MP, NPHI>>
+where
+    DefaultAllocator: TaskStorage<NT, NM, MP, NPHI>,
+{
+    let n = lo.count();
     // Thresholds relative to the scalar's precision: f64's, or f32's on a microcontroller.
     let eps: T = precision::<T>(1e-12, 10.0);
     let tol: T = precision::<T>(1e-9, 1e3);
@@ -427,7 +517,7 @@ fn sns<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, c
         (a, b, inv.report)
     };
     let mut mask = 0u64;
-    let mut held = Inputs::zeros();
+    let mut held = lo.zeros_like();
     let (mut a, mut b, mut report) = solve(mask, &held);
     let mut best: Option<(T, u64, Inputs<T, NM, MP, NPHI>)> = None;
     let mut scale = T::one();
@@ -467,8 +557,8 @@ fn sns<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, c
             }
         }
         let feasible = if s_min > s_max || s_max < T::zero() { T::zero() } else { s_max.min(T::one()) };
-        if best.is_none_or(|(s, _, _)| feasible > s) {
-            best = Some((feasible, mask, held));
+        if best.as_ref().is_none_or(|(s, _, _)| feasible > *s) {
+            best = Some((feasible, mask, held.clone()));
         }
         let Some((j, _)) = critical else { break };
         // Hold the critical input at the bound it runs into.
@@ -476,7 +566,7 @@ fn sns<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, c
         mask |= 1 << j;
         held.set(j, bound);
         let free_count = n - mask.count_ones() as usize;
-        if free_count < NT {
+        if free_count < y.len() {
             break;
         }
         (a, b, report) = solve(mask, &held);
@@ -486,7 +576,7 @@ fn sns<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, c
         scale = T::one();
     }
     // The task cannot be met within the box: the best scale seen.
-    let (s, m, h) = best.unwrap_or((T::zero(), 0, Inputs::zeros()));
+    let (s, m, h) = best.unwrap_or_else(|| (T::zero(), 0, lo.zeros_like()));
     let (a, b, report) = solve(m, &h);
     Err(Shortfall { scale: s, held: m, command: b.add(&a.scale(s)).clamp(lo, hi), inversion: report })
 }
@@ -505,25 +595,30 @@ const LP_COLS: usize = LP_MAX_INPUTS + 1 + LP_MAX_ROWS;
 /// box admits no w with M w = 0, or the iteration limit is reached.
 // A dense simplex tableau reads best with explicit row and column indices.
 #[allow(clippy::needless_range_loop)]
-pub fn largest_scale<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize, const NPHI: usize>(
+pub fn largest_scale<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim, NPHI: Dim>(
     map: &TaskMap<T, NT, NM, MP, NPHI>,
-    y: &SVector<T, NT>,
+    y: &OVector<T, NT>,
     lo: &Inputs<T, NM, MP, NPHI>,
     hi: &Inputs<T, NM, MP, NPHI>,
-) -> Option<(T, Inputs<T, NM, MP, NPHI>)> {
-    let n = NM + MP + NPHI;
-    if NT > LP_MAX_ROWS || n > LP_MAX_INPUTS {
+) -> Option<(T, Inputs<T, NM, MP, NPHI>)>
+where
+    DefaultAllocator: TaskStorage<NT, NM, MP, NPHI>,
+{
+    let n = lo.count();
+    let nt = y.len();
+    if nt > LP_MAX_ROWS || n > LP_MAX_INPUTS {
         return None;
     }
     let eps: T = precision::<T>(1e-11, 100.0);
-    let cols = n + 1 + NT;
+    let cols = n + 1 + nt;
+    let (nm, mp) = (lo.m.len(), lo.p.len());
     let column = |j: usize, i: usize| -> T {
-        if j < NM {
+        if j < nm {
             map.m[(i, j)]
-        } else if j < NM + MP {
-            map.p[(i, j - NM)]
+        } else if j < nm + mp {
+            map.p[(i, j - nm)]
         } else {
-            map.phi[(i, j - NM - MP)]
+            map.phi[(i, j - nm - mp)]
         }
     };
     // Bounds and the starting point of every variable: w, then s, then the artificials.
@@ -541,7 +636,7 @@ pub fn largest_scale<T: RealField + Copy, const NT: usize, const NM: usize, cons
     // Tableau B⁻¹ [M | −y | σ]: with the artificials basic, B = diag(σ).
     let mut tab = [[T::zero(); LP_COLS]; LP_MAX_ROWS];
     let mut basis = [0usize; LP_MAX_ROWS];
-    for i in 0..NT {
+    for i in 0..nt {
         let mut r = T::zero();
         for j in 0..n {
             r -= column(j, i) * x[j];
@@ -556,7 +651,7 @@ pub fn largest_scale<T: RealField + Copy, const NT: usize, const NM: usize, cons
         (lower[n + 1 + i], upper[n + 1 + i], x[n + 1 + i]) = (T::zero(), nalgebra::convert(f64::INFINITY), r.abs());
     }
     let mut is_basic = [false; LP_COLS];
-    for &b in &basis[..NT] {
+    for &b in &basis[..nt] {
         is_basic[b] = true;
     }
     for phase in 0..2 {
@@ -569,7 +664,7 @@ pub fn largest_scale<T: RealField + Copy, const NT: usize, const NM: usize, cons
             cost[n] = -T::one();
         }
         let mut optimal = false;
-        for _ in 0..50 * (cols + NT) {
+        for _ in 0..50 * (cols + nt) {
             // Entering: the first nonbasic variable whose move along its free direction lowers
             // the cost (Bland's rule).
             let mut entering = None;
@@ -578,7 +673,7 @@ pub fn largest_scale<T: RealField + Copy, const NT: usize, const NM: usize, cons
                     continue;
                 }
                 let mut d = cost[j];
-                for i in 0..NT {
+                for i in 0..nt {
                     d -= cost[basis[i]] * tab[i][j];
                 }
                 if d < -eps && x[j] < upper[j] {
@@ -599,7 +694,7 @@ pub fn largest_scale<T: RealField + Copy, const NT: usize, const NM: usize, cons
             // from where x_j is, not from its other bound.
             let mut theta = if dir > T::zero() { upper[j] - x[j] } else { x[j] - lower[j] };
             let mut leaving = None;
-            for i in 0..NT {
+            for i in 0..nt {
                 let delta = dir * tab[i][j];
                 let b = basis[i];
                 let limit = if delta > eps {
@@ -617,7 +712,7 @@ pub fn largest_scale<T: RealField + Copy, const NT: usize, const NM: usize, cons
             if !theta.is_finite() {
                 return None;
             }
-            for i in 0..NT {
+            for i in 0..nt {
                 let b = basis[i];
                 x[b] -= dir * theta * tab[i][j];
             }
@@ -629,7 +724,7 @@ pub fn largest_scale<T: RealField + Copy, const NT: usize, const NM: usize, cons
                 for c in 0..cols {
                     tab[r][c] /= p;
                 }
-                for i in 0..NT {
+                for i in 0..nt {
                     if i != r {
                         let f = tab[i][j];
                         if f != T::zero() {
@@ -659,7 +754,7 @@ pub fn largest_scale<T: RealField + Copy, const NT: usize, const NM: usize, cons
             }
         }
     }
-    let mut w = Inputs::zeros();
+    let mut w = lo.zeros_like();
     for j in 0..n {
         w.set(j, x[j].max(lower[j]).min(upper[j]));
     }

@@ -11,7 +11,8 @@
 //! Working on the σ × σ Gram matrix keeps everything fixed-size and allocation-free.
 
 use crate::sqrt::sqrt;
-use nalgebra::{RealField, SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, RealField, U1};
 
 /// How a pseudoinverse is regularised near singularities.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -106,8 +107,11 @@ impl<T: RealField + Copy> InversionReport<T> {
 }
 
 /// The regularised inverse of a Gram matrix: apply with [`GramInverse::solve`].
-pub struct GramInverse<T: RealField + Copy, const N: usize> {
-    inverse: SMatrix<T, N, N>,
+pub struct GramInverse<T: RealField + Copy, N: Dim>
+where
+    DefaultAllocator: Allocator<N, N>,
+{
+    inverse: OMatrix<T, N, N>,
     /// What the inversion did: σ_min, sqrt(det), whether it filtered.
     pub report: InversionReport<T>,
 }
@@ -115,14 +119,19 @@ pub struct GramInverse<T: RealField + Copy, const N: usize> {
 /// Eigen-decomposition of a symmetric matrix by cyclic Jacobi rotations: (values, vectors).
 /// A fixed number of sweeps, so it always terminates; 30 sweeps are far more than the
 /// quadratic convergence of Jacobi needs for the small matrices here.
-pub fn symmetric_eigen<T: RealField + Copy, const N: usize>(m: &SMatrix<T, N, N>) -> (SVector<T, N>, SMatrix<T, N, N>) {
-    let mut a = *m;
-    let mut v = SMatrix::<T, N, N>::identity();
+pub fn symmetric_eigen<T: RealField + Copy, N: Dim>(m: &OMatrix<T, N, N>) -> (OVector<T, N>, OMatrix<T, N, N>)
+where
+    DefaultAllocator: Allocator<N, N> + Allocator<N>,
+{
+    let (dim, _) = m.shape_generic();
+    let n = dim.value();
+    let mut a = m.clone();
+    let mut v = OMatrix::<T, N, N>::identity_generic(dim, dim);
     let two: T = nalgebra::convert(2.0);
     for _ in 0..30 {
         let mut off = T::zero();
-        for p in 0..N {
-            for q in p + 1..N {
+        for p in 0..n {
+            for q in p + 1..n {
                 off += a[(p, q)] * a[(p, q)];
             }
         }
@@ -130,8 +139,8 @@ pub fn symmetric_eigen<T: RealField + Copy, const N: usize>(m: &SMatrix<T, N, N>
         {
             break;
         }
-        for p in 0..N {
-            for q in p + 1..N {
+        for p in 0..n {
+            for q in p + 1..n {
                 if a[(p, q)] == T::zero() {
                     continue;
                 }
@@ -140,17 +149,17 @@ pub fn symmetric_eigen<T: RealField + Copy, const N: usize>(m: &SMatrix<T, N, N>
                 let t = if theta == T::zero() { T::one() } else { t };
                 let c = T::one() / sqrt(t * t + T::one());
                 let s = t * c;
-                for k in 0..N {
+                for k in 0..n {
                     let (akp, akq) = (a[(k, p)], a[(k, q)]);
                     a[(k, p)] = c * akp - s * akq;
                     a[(k, q)] = s * akp + c * akq;
                 }
-                for k in 0..N {
+                for k in 0..n {
                     let (apk, aqk) = (a[(p, k)], a[(q, k)]);
                     a[(p, k)] = c * apk - s * aqk;
                     a[(q, k)] = s * apk + c * aqk;
                 }
-                for k in 0..N {
+                for k in 0..n {
                     let (vkp, vkq) = (v[(k, p)], v[(k, q)]);
                     v[(k, p)] = c * vkp - s * vkq;
                     v[(k, q)] = s * vkp + c * vkq;
@@ -158,7 +167,7 @@ pub fn symmetric_eigen<T: RealField + Copy, const N: usize>(m: &SMatrix<T, N, N>
             }
         }
     }
-    (SVector::from_fn(|i, _| a[(i, i)]), v)
+    (OVector::from_fn_generic(dim, U1, |i, _| a[(i, i)]), v)
 }
 
 /// The damping δ(σ) that `reg` adds along a singular direction with singular value σ.
@@ -177,21 +186,25 @@ fn damping_squared<T: RealField + Copy>(reg: Regularization<T>, sigma2: T) -> T 
     }
 }
 
-impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
+impl<T: RealField + Copy, N: Dim> GramInverse<T, N>
+where
+    DefaultAllocator: Allocator<N, N> + Allocator<N>,
+{
     /// Regularised inverse of the Gram matrix `gram` = M Mᵀ.
     #[inline]
-    pub fn new(gram: &SMatrix<T, N, N>, reg: Regularization<T>) -> Self {
-        if N == 2 {
+    pub fn new(gram: &OMatrix<T, N, N>, reg: Regularization<T>) -> Self {
+        let (dim, _) = gram.shape_generic();
+        if dim.value() == 2 {
             return Self::closed_form_2(gram, reg);
         }
         let (values, vectors) = symmetric_eigen(gram);
         // Rounding can leave eigenvalues of a PSD matrix slightly negative.
         let values = values.map(|l| l.max(T::zero()));
-        let mut inverse_values = SVector::<T, N>::zeros();
+        let mut inverse_values = OVector::<T, N>::zeros_generic(dim, U1);
         let mut filtered = false;
         let mut smallest = T::max_value().unwrap_or(T::one());
         let mut det = T::one();
-        for i in 0..N {
+        for i in 0..dim.value() {
             let sigma = sqrt(values[i]);
             smallest = smallest.min(values[i]);
             det *= values[i];
@@ -200,7 +213,7 @@ impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
             let d = values[i] + delta;
             inverse_values[i] = if d > T::zero() { T::one() / d } else { T::zero() };
         }
-        let inverse = vectors * SMatrix::from_diagonal(&inverse_values) * vectors.transpose();
+        let inverse = &vectors * OMatrix::from_diagonal(&inverse_values) * vectors.transpose();
         GramInverse { inverse, report: InversionReport { smallest, half_trace: false, gram_det: det, filtered } }
     }
 
@@ -208,7 +221,7 @@ impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
     /// eigenvalues (a+c)/2 ± sqrt(((a−c)/2)² + b²), the eigenvector of the smaller one from a
     /// row of G − λI, and the inverse of G + Δ by the 2×2 formula.
     #[inline]
-    fn closed_form_2(gram: &SMatrix<T, N, N>, reg: Regularization<T>) -> Self {
+    fn closed_form_2(gram: &OMatrix<T, N, N>, reg: Regularization<T>) -> Self {
         let half: T = nalgebra::convert(0.5);
         let (a, b, c) = (gram[(0, 0)], gram[(0, 1)], gram[(1, 1)]);
         let mean = (a + c) * half;
@@ -225,7 +238,8 @@ impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
         };
         let (g00, g01, g11, filtered) = if clear { (a, b, c, false) } else { Self::damped_2(a, b, c, mean, reg) };
         let det = g00 * g11 - g01 * g01;
-        let mut inverse = SMatrix::<T, N, N>::zeros();
+        let (dim, _) = gram.shape_generic();
+        let mut inverse = OMatrix::<T, N, N>::zeros_generic(dim, dim);
         if det > T::zero() {
             let r = T::one() / det;
             inverse[(0, 0)] = g11 * r;
@@ -268,8 +282,8 @@ impl<T: RealField + Copy, const N: usize> GramInverse<T, N> {
     }
 
     /// (G + Δ)⁻¹ y.
-    pub fn solve(&self, y: &SVector<T, N>) -> SVector<T, N> {
-        self.inverse * y
+    pub fn solve(&self, y: &OVector<T, N>) -> OVector<T, N> {
+        &self.inverse * y
     }
 }
 

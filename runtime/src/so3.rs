@@ -127,15 +127,18 @@ pub fn pose<T: RealField + Copy>(p: [T; 3], r: [[T; 3]; 3]) -> SVector<T, 6> {
 /// The task error e = t_d ⊖ t: the difference of every coordinate, except that the three
 /// rows from `rotation` on (a geometric pose's rotation vector) are [`error`] of theirs.
 #[inline]
-pub fn task_error<T: RealField + Copy, const NT: usize>(
-    desired: &SVector<T, NT>,
-    t: &SVector<T, NT>,
+pub fn task_error<T: RealField + Copy, NT: nalgebra::Dim>(
+    desired: &nalgebra::OVector<T, NT>,
+    t: &nalgebra::OVector<T, NT>,
     rotation: Option<usize>,
-) -> SVector<T, NT> {
+) -> nalgebra::OVector<T, NT>
+where
+    nalgebra::DefaultAllocator: nalgebra::allocator::Allocator<NT>,
+{
     let mut e = desired - t;
     if let Some(k) = rotation {
-        if k + 3 <= NT {
-            let at = |v: &SVector<T, NT>| Vector3::new(v[k], v[k + 1], v[k + 2]);
+        if k + 3 <= e.len() {
+            let at = |v: &nalgebra::OVector<T, NT>| Vector3::new(v[k], v[k + 1], v[k + 2]);
             let o = error(&at(desired), &at(t));
             e[k] = o[0];
             e[k + 1] = o[1];

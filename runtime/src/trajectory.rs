@@ -1,37 +1,54 @@
 //! Desired task trajectories t_d(t) with their first two derivatives.
 
 use crate::sqrt::sqrt;
-use nalgebra::{RealField, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, OVector, RealField};
 
 /// Desired value, velocity and acceleration at one instant.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Desired<T: RealField + Copy, const NT: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Desired<T: RealField + Copy, NT: Dim>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// t_d.
-    pub t: SVector<T, NT>,
+    pub t: OVector<T, NT>,
     /// ṫ_d.
-    pub t_dot: SVector<T, NT>,
+    pub t_dot: OVector<T, NT>,
     /// ẗ_d.
-    pub t_ddot: SVector<T, NT>,
+    pub t_ddot: OVector<T, NT>,
 }
 
+impl<T: RealField + Copy, const NT: usize> Copy for Desired<T, Const<NT>> {}
+
 /// A desired task trajectory.
-pub trait Trajectory<T: RealField + Copy, const NT: usize> {
+pub trait Trajectory<T: RealField + Copy, NT: Dim>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// t_d, ṫ_d and ẗ_d at `time` (s).
     fn at(&self, time: T) -> Desired<T, NT>;
 }
 
 /// A fixed point: regulation.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Fixed<T: RealField + Copy, const NT: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fixed<T: RealField + Copy, NT: Dim>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// The point held.
-    pub point: SVector<T, NT>,
+    pub point: OVector<T, NT>,
 }
 
-impl<T: RealField + Copy, const NT: usize> Trajectory<T, NT> for Fixed<T, NT> {
+impl<T: RealField + Copy, NT: Dim> Trajectory<T, NT> for Fixed<T, NT>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     fn at(&self, _time: T) -> Desired<T, NT> {
-        Desired { t: self.point, t_dot: SVector::zeros(), t_ddot: SVector::zeros() }
+        Desired { t: self.point.clone(), t_dot: self.point.map(|_| T::zero()), t_ddot: self.point.map(|_| T::zero()) }
     }
 }
+
+impl<T: RealField + Copy, const NT: usize> Copy for Fixed<T, Const<NT>> {}
 
 /// Acceleration and coast times of a trapezoidal profile over `length` with the given peak
 /// speed and acceleration; a triangular profile (no coast) if the peak cannot be reached.
@@ -48,29 +65,35 @@ pub fn trapezoid_phases<T: RealField + Copy>(length: T, peak_speed: T, accelerat
 /// A straight segment travelled with a trapezoidal speed profile: constant acceleration for
 /// `accel_time`, constant speed for `coast_time`, constant deceleration for `accel_time`, then
 /// rest at `end`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Line<T: RealField + Copy, const NT: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Line<T: RealField + Copy, NT: Dim>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// Where the line starts (t = 0).
-    pub start: SVector<T, NT>,
+    pub start: OVector<T, NT>,
     /// Where it ends, at rest.
-    pub end: SVector<T, NT>,
+    pub end: OVector<T, NT>,
     /// Duration of the acceleration (and of the deceleration) phase, s.
     pub accel_time: T,
     /// Duration of the coast phase, s.
     pub coast_time: T,
 }
 
-impl<T: RealField + Copy, const NT: usize> Line<T, NT> {
+impl<T: RealField + Copy, NT: Dim> Line<T, NT>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// The segment travelled at `peak_speed` with `acceleration`; the coast time follows
     /// from the length (a triangular profile if the segment is too short to reach the peak).
-    pub fn from_speed(start: SVector<T, NT>, end: SVector<T, NT>, peak_speed: T, acceleration: T) -> Self {
-        let (accel_time, coast_time) = trapezoid_phases(sqrt((end - start).norm_squared()), peak_speed, acceleration);
+    pub fn from_speed(start: OVector<T, NT>, end: OVector<T, NT>, peak_speed: T, acceleration: T) -> Self {
+        let (accel_time, coast_time) = trapezoid_phases(sqrt((&end - &start).norm_squared()), peak_speed, acceleration);
         Line { start, end, accel_time, coast_time }
     }
 
     /// Peak speed and acceleration of the profile.
     pub fn peak(&self) -> (T, T) {
-        let length = sqrt((self.end - self.start).norm_squared());
+        let length = sqrt((&self.end - &self.start).norm_squared());
         let v = length / (self.accel_time + self.coast_time);
         (v, v / self.accel_time)
     }
@@ -81,7 +104,7 @@ impl<T: RealField + Copy, const NT: usize> Line<T, NT> {
         let half: T = nalgebra::convert(0.5);
         let (ta, tc) = (self.accel_time, self.coast_time);
         let total = ta + tc + ta;
-        let length = sqrt((self.end - self.start).norm_squared());
+        let length = sqrt((&self.end - &self.start).norm_squared());
         if time <= T::zero() {
             (T::zero(), T::zero(), T::zero())
         } else if time < ta {
@@ -97,22 +120,30 @@ impl<T: RealField + Copy, const NT: usize> Line<T, NT> {
     }
 }
 
-impl<T: RealField + Copy, const NT: usize> Trajectory<T, NT> for Line<T, NT> {
+impl<T: RealField + Copy, NT: Dim> Trajectory<T, NT> for Line<T, NT>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     fn at(&self, time: T) -> Desired<T, NT> {
-        let delta = self.end - self.start;
+        let delta = &self.end - &self.start;
         let length = sqrt(delta.norm_squared());
-        let dir = if length > T::zero() { delta / length } else { SVector::zeros() };
+        let dir = if length > T::zero() { delta / length } else { delta.map(|_| T::zero()) };
         let (s, v, a) = self.profile(time);
-        Desired { t: self.start + dir * s, t_dot: dir * v, t_ddot: dir * a }
+        Desired { t: &self.start + &dir * s, t_dot: &dir * v, t_ddot: dir * a }
     }
 }
 
+impl<T: RealField + Copy, const NT: usize> Copy for Line<T, Const<NT>> {}
+
 /// A circle in the first two task coordinates (the others stay at `center`), at constant
 /// angular rate.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Circle<T: RealField + Copy, const NT: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Circle<T: RealField + Copy, NT: Dim>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// Centre of the circle (and the value of the other coordinates).
-    pub center: SVector<T, NT>,
+    pub center: OVector<T, NT>,
     /// Radius.
     pub radius: T,
     /// Angular rate, rad/s.
@@ -121,12 +152,16 @@ pub struct Circle<T: RealField + Copy, const NT: usize> {
     pub phase: T,
 }
 
-impl<T: RealField + Copy, const NT: usize> Trajectory<T, NT> for Circle<T, NT> {
+impl<T: RealField + Copy, NT: Dim> Trajectory<T, NT> for Circle<T, NT>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     fn at(&self, time: T) -> Desired<T, NT> {
         let (s, c) = (self.phase + self.rate * time).sin_cos();
         let (r, w) = (self.radius, self.rate);
-        let mut d = Desired { t: self.center, t_dot: SVector::zeros(), t_ddot: SVector::zeros() };
-        if NT >= 2 {
+        let zero = self.center.map(|_| T::zero());
+        let mut d = Desired { t: self.center.clone(), t_dot: zero.clone(), t_ddot: zero };
+        if self.center.len() >= 2 {
             d.t[0] += r * c;
             d.t[1] += r * s;
             d.t_dot[0] = -r * w * s;
@@ -138,12 +173,17 @@ impl<T: RealField + Copy, const NT: usize> Trajectory<T, NT> for Circle<T, NT> {
     }
 }
 
+impl<T: RealField + Copy, const NT: usize> Copy for Circle<T, Const<NT>> {}
+
 /// A straight pose segment for a geometric pose task (t = (p, r), r a rotation vector at
 /// `rotation`): the position on a line and the orientation turning about one fixed world axis,
 /// R(σ) = exp(σ ψ) R_0 with ψ = log(R_1 R_0ᵀ) (slerp), both with the trapezoidal profile of
 /// one [`Line`] over (Δp, ψ): ω = ψ σ̇ and ω̇ = ψ σ̈ exactly.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PoseLine<T: RealField + Copy, const NT: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoseLine<T: RealField + Copy, NT: Dim>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// The profile: from (p_0, 0) to (p_1, ψ) in the rotation rows.
     pub line: Line<T, NT>,
     /// The first of the three rows holding the rotation vector.
@@ -152,15 +192,20 @@ pub struct PoseLine<T: RealField + Copy, const NT: usize> {
     pub start_rotation: nalgebra::Matrix3<T>,
 }
 
-impl<T: RealField + Copy, const NT: usize> PoseLine<T, NT> {
+impl<T: RealField + Copy, const NT: usize> Copy for PoseLine<T, Const<NT>> {}
+
+impl<T: RealField + Copy, NT: Dim> PoseLine<T, NT>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// From `start` to `end` (rotation vectors in rows `rotation`..`rotation + 3`) with the
     /// given acceleration and coast times.
-    pub fn new(start: SVector<T, NT>, end: SVector<T, NT>, rotation: usize, accel_time: T, coast_time: T) -> Self {
-        let k = rotation.min(NT.saturating_sub(3));
-        let at = |v: &SVector<T, NT>| nalgebra::Vector3::new(v[k], v[k + 1], v[k + 2]);
+    pub fn new(start: OVector<T, NT>, end: OVector<T, NT>, rotation: usize, accel_time: T, coast_time: T) -> Self {
+        let k = rotation.min(start.len().saturating_sub(3));
+        let at = |v: &OVector<T, NT>| nalgebra::Vector3::new(v[k], v[k + 1], v[k + 2]);
         let start_rotation = crate::so3::exp(&at(&start));
         let turn = crate::so3::error(&at(&end), &at(&start));
-        let (mut from, mut to) = (start, end);
+        let (mut from, mut to) = (start.clone(), end.clone());
         for i in 0..3 {
             from[k + i] = T::zero();
             to[k + i] = turn[i];
@@ -171,20 +216,23 @@ impl<T: RealField + Copy, const NT: usize> PoseLine<T, NT> {
     /// [`PoseLine::new`] travelled at `peak_speed` with `acceleration` (m and rad weighted
     /// alike, over the length of (Δp, ψ)).
     pub fn from_speed(
-        start: SVector<T, NT>,
-        end: SVector<T, NT>,
+        start: OVector<T, NT>,
+        end: OVector<T, NT>,
         rotation: usize,
         peak_speed: T,
         acceleration: T,
     ) -> Self {
-        let line = Self::new(start, end, rotation, T::one(), T::zero()).line;
+        let line = Self::new(start.clone(), end.clone(), rotation, T::one(), T::zero()).line;
         let (accel_time, coast_time) =
-            trapezoid_phases(sqrt((line.end - line.start).norm_squared()), peak_speed, acceleration);
+            trapezoid_phases(sqrt((&line.end - &line.start).norm_squared()), peak_speed, acceleration);
         Self::new(start, end, rotation, accel_time, coast_time)
     }
 }
 
-impl<T: RealField + Copy, const NT: usize> Trajectory<T, NT> for PoseLine<T, NT> {
+impl<T: RealField + Copy, NT: Dim> Trajectory<T, NT> for PoseLine<T, NT>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     fn at(&self, time: T) -> Desired<T, NT> {
         let mut d = self.line.at(time);
         let k = self.rotation;
@@ -202,7 +250,7 @@ mod tests {
     use super::*;
     use nalgebra::Vector2;
 
-    fn paper_line() -> Line<f64, 2> {
+    fn paper_line() -> Line<f64, nalgebra::U2> {
         Line { start: Vector2::new(1.0, -1.0), end: Vector2::new(-2.0, 4.2), accel_time: 11.0, coast_time: 4.0 }
     }
 
@@ -235,7 +283,7 @@ mod tests {
         use nalgebra::{Vector3, Vector6};
         let (start, end) = (Vector6::new(0.5, 0.2, 0.8, 0.0, 0.0, 0.0), Vector6::new(1.5, -0.4, 0.3, 0.0, 3.0, 0.5));
         let line = PoseLine::from_speed(start, end, 3, 0.2, 0.1);
-        let rot = |d: &Desired<f64, 6>| crate::so3::exp(&Vector3::new(d.t[3], d.t[4], d.t[5]));
+        let rot = |d: &Desired<f64, nalgebra::U6>| crate::so3::exp(&Vector3::new(d.t[3], d.t[4], d.t[5]));
         let total = 2.0 * line.line.accel_time + line.line.coast_time;
         let h = 1e-5;
         for k in 0..100 {

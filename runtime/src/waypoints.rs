@@ -23,7 +23,8 @@
 //! assert!(w.at(5.0).t_ddot.norm() < 1e-12);
 //! ```
 
-use nalgebra::{Matrix3, RealField, SVector, Vector3};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, Matrix3, OVector, RealField, Vector3, U1};
 
 use crate::trajectory::{Desired, Trajectory};
 
@@ -57,14 +58,17 @@ impl core::fmt::Display for WaypointError {
 }
 
 /// Cubic-spline waypoints (see the module documentation).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Waypoints<T: RealField + Copy, const NT: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Waypoints<T: RealField + Copy, NT: Dim>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     knots: usize,
     times: [T; KNOTS],
     /// Values at the knots (rotation rows: chart coordinates s).
-    values: [SVector<T, NT>; KNOTS],
+    values: [OVector<T, NT>; KNOTS],
     /// Second derivatives at the knots.
-    second: [SVector<T, NT>; KNOTS],
+    second: [OVector<T, NT>; KNOTS],
     /// The rotation rows and R_ref, for a geometric pose.
     rotation: Option<(usize, Matrix3<T>)>,
 }
@@ -73,12 +77,17 @@ fn half<T: RealField + Copy>() -> T {
     nalgebra::convert(0.5)
 }
 
-impl<T: RealField + Copy, const NT: usize> Waypoints<T, NT> {
+impl<T: RealField + Copy, const NT: usize> Copy for Waypoints<T, nalgebra::Const<NT>> {}
+
+impl<T: RealField + Copy, NT: Dim> Waypoints<T, NT>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     /// Through `points` at `times` (s, strictly increasing), at rest at both ends if `rest`;
     /// `rotation` names the first of three rows holding a rotation vector (geometric pose).
     pub fn new(
         times: &[T],
-        points: &[SVector<T, NT>],
+        points: &[OVector<T, NT>],
         rest: bool,
         rotation: Option<usize>,
     ) -> Result<Self, WaypointError> {
@@ -94,12 +103,14 @@ impl<T: RealField + Copy, const NT: usize> Waypoints<T, NT> {
         if !points.iter().all(|p| p.iter().all(|x| x.is_finite())) {
             return Err(WaypointError::Points);
         }
-        let rotation = rotation.filter(|&k| k + 3 <= NT).map(|k| {
-            let at = |v: &SVector<T, NT>| Vector3::new(v[k], v[k + 1], v[k + 2]);
+        let nt = points[0].shape_generic().0;
+        let zero = || OVector::<T, NT>::zeros_generic(nt, U1);
+        let rotation = rotation.filter(|&k| k + 3 <= nt.value()).map(|k| {
+            let at = |v: &OVector<T, NT>| Vector3::new(v[k], v[k + 1], v[k + 2]);
             (k, crate::so3::exp(&at(&points[0])))
         });
-        let chart = |p: &SVector<T, NT>| {
-            let mut v = *p;
+        let chart = |p: &OVector<T, NT>| {
+            let mut v = p.clone();
             if let Some((k, reference)) = &rotation {
                 let k = *k;
                 let r = crate::so3::exp(&Vector3::new(p[k], p[k + 1], p[k + 2]));
@@ -113,13 +124,13 @@ impl<T: RealField + Copy, const NT: usize> Waypoints<T, NT> {
         let mut w = Waypoints {
             knots: 0,
             times: [T::zero(); KNOTS],
-            values: [SVector::zeros(); KNOTS],
-            second: [SVector::zeros(); KNOTS],
+            values: core::array::from_fn(|_| zero()),
+            second: core::array::from_fn(|_| zero()),
             rotation,
         };
         // Knots: the points, and with `rest` a free knot inside the first and the last segment.
         let n = points.len();
-        let push = |w: &mut Self, t: T, v: SVector<T, NT>| {
+        let push = |w: &mut Self, t: T, v: OVector<T, NT>| {
             w.times[w.knots] = t;
             w.values[w.knots] = v;
             w.knots += 1;
@@ -128,13 +139,13 @@ impl<T: RealField + Copy, const NT: usize> Waypoints<T, NT> {
             if rest && i == n - 1 {
                 let (a, b) = (times[n - 2], times[n - 1]);
                 let f: T = if n == 2 { nalgebra::convert(2.0 / 3.0) } else { half() };
-                push(&mut w, a + (b - a) * f, SVector::zeros());
+                push(&mut w, a + (b - a) * f, zero());
             }
             push(&mut w, times[i], chart(&points[i]));
             if rest && i == 0 {
                 let (a, b) = (times[0], times[1]);
                 let f: T = if n == 2 { nalgebra::convert(1.0 / 3.0) } else { half() };
-                push(&mut w, a + (b - a) * f, SVector::zeros());
+                push(&mut w, a + (b - a) * f, zero());
             }
         }
         w.solve(rest);
@@ -151,7 +162,9 @@ impl<T: RealField + Copy, const NT: usize> Waypoints<T, NT> {
         // Unknowns: M_1 … M_(m−1), then with `rest` y_1 and y_(m−1).
         let unknowns = if rest { m + 1 } else { m - 1 };
         let mut a = [[T::zero(); KNOTS]; KNOTS];
-        let mut rhs = [SVector::<T, NT>::zeros(); KNOTS];
+        let nt = self.values[0].shape_generic().0;
+        let zero = || OVector::<T, NT>::zeros_generic(nt, U1);
+        let mut rhs: [OVector<T, NT>; KNOTS] = core::array::from_fn(|_| zero());
         let (y1, ym) = (m - 1, m);
         for i in 1..m {
             let row = i - 1;
@@ -164,14 +177,14 @@ impl<T: RealField + Copy, const NT: usize> Waypoints<T, NT> {
                 a[row][i] = hr / six;
             }
             // (y_(i+1) − y_i)/h_r − (y_i − y_(i−1))/h_l, with the free values moved left.
-            let mut r = SVector::zeros();
+            let mut r = zero();
             for (k, coef) in [(i + 1, T::one() / hr), (i, -T::one() / hr - T::one() / hl), (i - 1, T::one() / hl)] {
                 if rest && k == 1 {
                     a[row][y1] -= coef;
                 } else if rest && k == m - 1 {
                     a[row][ym] -= coef;
                 } else {
-                    r += self.values[k] * coef;
+                    r += &self.values[k] * coef;
                 }
             }
             rhs[row] = r;
@@ -181,12 +194,12 @@ impl<T: RealField + Copy, const NT: usize> Waypoints<T, NT> {
             let h0 = h(0);
             a[m - 1][0] = -h0 / six;
             a[m - 1][y1] = T::one() / h0;
-            rhs[m - 1] = self.values[0] / h0;
+            rhs[m - 1] = &self.values[0] / h0;
             // y'(t_m) = 0: M_(m−1) h/6 + (y_m − y_(m−1))/h = 0.
             let hm = h(m - 1);
             a[m][m - 2] = hm / six;
             a[m][ym] = -T::one() / hm;
-            rhs[m] = -self.values[m] / hm;
+            rhs[m] = -&self.values[m] / hm;
         }
         // Gaussian elimination with partial pivoting.
         for col in 0..unknowns {
@@ -200,53 +213,57 @@ impl<T: RealField + Copy, const NT: usize> Waypoints<T, NT> {
                 for (x, &v) in a[r][col..unknowns].iter_mut().zip(&pivot_row[col..unknowns]) {
                     *x -= f * v;
                 }
-                let v = rhs[col];
-                rhs[r] -= v * f;
+                let v = &rhs[col] * f;
+                rhs[r] -= v;
             }
         }
-        let mut x = [SVector::<T, NT>::zeros(); KNOTS];
+        let mut x: [OVector<T, NT>; KNOTS] = core::array::from_fn(|_| zero());
         for r in (0..unknowns).rev() {
-            let mut v = rhs[r];
+            let mut v = rhs[r].clone();
             for c in r + 1..unknowns {
-                v -= x[c] * a[r][c];
+                v -= &x[c] * a[r][c];
             }
             x[r] = v / a[r][r];
         }
-        self.second[1..m].copy_from_slice(&x[..m - 1]);
+        self.second[1..m].clone_from_slice(&x[..m - 1]);
         if rest {
-            self.values[1] = x[y1];
-            self.values[m - 1] = x[ym];
+            self.values[1] = x[y1].clone();
+            self.values[m - 1] = x[ym].clone();
         }
     }
 
     /// Value, first and second derivative of the splines at `time`.
-    fn spline(&self, time: T) -> (SVector<T, NT>, SVector<T, NT>, SVector<T, NT>) {
+    fn spline(&self, time: T) -> (OVector<T, NT>, OVector<T, NT>, OVector<T, NT>) {
         let last = self.knots - 1;
+        let still = |v: &OVector<T, NT>| (v.clone(), v.map(|_| T::zero()), v.map(|_| T::zero()));
         if time <= self.times[0] {
-            return (self.values[0], SVector::zeros(), SVector::zeros());
+            return still(&self.values[0]);
         }
         if time >= self.times[last] {
-            return (self.values[last], SVector::zeros(), SVector::zeros());
+            return still(&self.values[last]);
         }
         let i = (0..last).rfind(|&i| self.times[i] <= time).unwrap_or(0);
         let h = self.times[i + 1] - self.times[i];
         let (l, r) = (self.times[i + 1] - time, time - self.times[i]);
-        let (mi, mj, yi, yj) = (self.second[i], self.second[i + 1], self.values[i], self.values[i + 1]);
+        let (mi, mj, yi, yj) = (&self.second[i], &self.second[i + 1], &self.values[i], &self.values[i + 1]);
         let six: T = nalgebra::convert(6.0);
         let (ci, cj) = (yi / h - mi * (h / six), yj / h - mj * (h / six));
-        let value = mi * (l * l * l / (six * h)) + mj * (r * r * r / (six * h)) + ci * l + cj * r;
+        let value = mi * (l * l * l / (six * h)) + mj * (r * r * r / (six * h)) + &ci * l + &cj * r;
         let rate = mj * (r * r * half() / h) - mi * (l * l * half() / h) + cj - ci;
         let accel = mi * (l / h) + mj * (r / h);
         (value, rate, accel)
     }
 }
 
-impl<T: RealField + Copy, const NT: usize> Trajectory<T, NT> for Waypoints<T, NT> {
+impl<T: RealField + Copy, NT: Dim> Trajectory<T, NT> for Waypoints<T, NT>
+where
+    DefaultAllocator: Allocator<NT>,
+{
     fn at(&self, time: T) -> Desired<T, NT> {
         let (mut t, mut t_dot, mut t_ddot) = self.spline(time);
         if let Some((k, reference)) = &self.rotation {
             let k = *k;
-            let at = |v: &SVector<T, NT>| Vector3::new(v[k], v[k + 1], v[k + 2]);
+            let at = |v: &OVector<T, NT>| Vector3::new(v[k], v[k + 1], v[k + 2]);
             let (r, omega, omega_dot) = crate::so3::chart_motion(reference, &at(&t), &at(&t_dot), &at(&t_ddot));
             for i in 0..3 {
                 t[k + i] = r[i];
@@ -279,7 +296,7 @@ mod tests {
         )
     }
 
-    fn rotation_of(d: &Desired<f64, 6>) -> Matrix3<f64> {
+    fn rotation_of(d: &Desired<f64, nalgebra::U6>) -> Matrix3<f64> {
         crate::so3::exp(&Vector3::new(d.t[3], d.t[4], d.t[5]))
     }
 

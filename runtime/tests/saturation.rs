@@ -5,7 +5,7 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
-use nmm_runtime::nalgebra::{SMatrix, SVector};
+use nmm_runtime::nalgebra::{Const, SMatrix, SVector};
 use nmm_runtime::{saturate, Inputs, Regularization, TaskMap};
 
 const NM: usize = 3;
@@ -102,14 +102,14 @@ fn check<const NT: usize>(seed: u64, with_null: bool) {
             phi: m.fixed_columns::<NPHI>(NM + MP).into_owned(),
         };
         let to_inputs = |v: &[f64; N]| {
-            let mut x = Inputs::<f64, NM, MP, NPHI>::zeros();
+            let mut x = Inputs::<f64, Const<NM>, Const<MP>, Const<NPHI>>::zeros();
             for (i, &vi) in v.iter().enumerate() {
                 x.set(i, vi);
             }
             x
         };
         let (l, h) = (to_inputs(&lo), to_inputs(&hi));
-        let mut z = Inputs::<f64, NM, MP, NPHI>::zeros();
+        let mut z = Inputs::<f64, Const<NM>, Const<MP>, Const<NPHI>>::zeros();
         if with_null {
             for i in 0..N {
                 z.set(i, rng.uniform(-0.5, 0.5));

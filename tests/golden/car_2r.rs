@@ -56,6 +56,46 @@ pub mod car_2r {
     /// For a geometric pose task, the first of the three rows holding the rotation
     /// vector in t (and ω in ṫ); `None` otherwise.
     pub const ROTATION: Option<usize> = None;
+    /// The model's sizes as nalgebra dimensions, for the runtime's generic types.
+    pub type Shape = ::nmm_runtime::Shape<
+        ::nmm_runtime::nalgebra::Const<NQ>,
+        ::nmm_runtime::nalgebra::Const<NT>,
+        ::nmm_runtime::nalgebra::Const<NM>,
+        ::nmm_runtime::nalgebra::Const<NP>,
+        ::nmm_runtime::nalgebra::Const<NPHI>,
+        ::nmm_runtime::nalgebra::Const<MP>,
+    >;
+    /// What law (5) needs, at this model's sizes.
+    pub type VelocityTerms<T> = ::nmm_runtime::VelocityTerms<
+        T,
+        ::nmm_runtime::nalgebra::Const<NT>,
+        ::nmm_runtime::nalgebra::Const<NM>,
+        ::nmm_runtime::nalgebra::Const<MP>,
+    >;
+    /// What law (8) needs, at this model's sizes.
+    pub type GradientTerms<T> = ::nmm_runtime::GradientTerms<
+        T,
+        ::nmm_runtime::nalgebra::Const<NT>,
+        ::nmm_runtime::nalgebra::Const<NM>,
+        ::nmm_runtime::nalgebra::Const<NP>,
+        ::nmm_runtime::nalgebra::Const<NPHI>,
+        ::nmm_runtime::nalgebra::Const<MP>,
+    >;
+    /// What law (10) needs, at this model's sizes.
+    pub type AccelerationTerms<T> = ::nmm_runtime::AccelerationTerms<
+        T,
+        ::nmm_runtime::nalgebra::Const<NT>,
+        ::nmm_runtime::nalgebra::Const<NM>,
+        ::nmm_runtime::nalgebra::Const<NPHI>,
+        ::nmm_runtime::nalgebra::Const<MP>,
+    >;
+    /// The robot's limits, at this model's sizes.
+    pub type Limits<T> = ::nmm_runtime::Limits<
+        T,
+        ::nmm_runtime::nalgebra::Const<NM>,
+        ::nmm_runtime::nalgebra::Const<MP>,
+        ::nmm_runtime::nalgebra::Const<NPHI>,
+    >;
     /// Parameter names and the model file's values.
     pub const PARAMS: [(&str, f64); 4] = [
         ("l", 0.7),
@@ -93,12 +133,7 @@ pub mod car_2r {
     /// | theta2 | [-2.9, 2.9] | 1.5 | 3 |
     /// | v | — | 1 | 1 |
     /// | phi | [-1.37, 1.37] | 2 | — |
-    pub fn limits<T: ::nmm_runtime::nalgebra::RealField + Copy>() -> ::nmm_runtime::Limits<
-        T,
-        NM,
-        MP,
-        NPHI,
-    > {
+    pub fn limits<T: ::nmm_runtime::nalgebra::RealField + Copy>() -> Limits<T> {
         ::nmm_runtime::Limits {
             arm_min: ::nmm_runtime::nalgebra::SVector::<
                 T,
@@ -156,7 +191,7 @@ pub mod car_2r {
         /// The parameter values the model is evaluated with.
         pub params: Params<T>,
         /// The ranges and bounds the limited laws and a limited simulation respect.
-        pub limits: ::nmm_runtime::Limits<T, NM, MP, NPHI>,
+        pub limits: Limits<T>,
     }
     impl<T: ::nmm_runtime::nalgebra::RealField + Copy> Default for Model<T> {
         fn default() -> Self {
@@ -660,7 +695,7 @@ pub mod car_2r {
     pub fn velocity_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
-    ) -> ::nmm_runtime::VelocityTerms<T, NT, NM, MP> {
+    ) -> VelocityTerms<T> {
         let [theta1, theta2, x, y, theta, phi] = q.data.0[0];
         let l = params.l;
         let d = params.d;
@@ -699,7 +734,7 @@ pub mod car_2r {
     pub fn gradient_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
-    ) -> ::nmm_runtime::GradientTerms<T, NT, NM, NP, NPHI, MP> {
+    ) -> GradientTerms<T> {
         let [theta1, theta2, x, y, theta, phi] = q.data.0[0];
         let l = params.l;
         let d = params.d;
@@ -772,7 +807,7 @@ pub mod car_2r {
     pub fn bounded_gradient_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
-    ) -> ::nmm_runtime::GradientTerms<T, NT, NM, NP, NPHI, MP> {
+    ) -> GradientTerms<T> {
         let [theta1, theta2, x, y, theta, phi] = q.data.0[0];
         let l = params.l;
         let d = params.d;
@@ -854,7 +889,7 @@ pub mod car_2r {
         u_m: &::nmm_runtime::nalgebra::SVector<T, NM>,
         u_p: &::nmm_runtime::nalgebra::SVector<T, MP>,
         params: &Params<T>,
-    ) -> ::nmm_runtime::AccelerationTerms<T, NT, NM, NPHI, MP> {
+    ) -> AccelerationTerms<T> {
         let [theta1, theta2, x, y, theta, phi] = q.data.0[0];
         let [theta1_dot, theta2_dot] = u_m.data.0[0];
         let [v] = u_p.data.0[0];
@@ -910,11 +945,22 @@ pub mod car_2r {
     }
     impl<
         T: ::nmm_runtime::nalgebra::RealField + Copy,
-    > ::nmm_runtime::Kinematics<T, NQ, NT, NM, NP, NPHI, MP> for Model<T> {
+    > ::nmm_runtime::Kinematics<
+        T,
+        ::nmm_runtime::nalgebra::Const<NQ>,
+        ::nmm_runtime::nalgebra::Const<NT>,
+        ::nmm_runtime::nalgebra::Const<NM>,
+        ::nmm_runtime::nalgebra::Const<NP>,
+        ::nmm_runtime::nalgebra::Const<NPHI>,
+        ::nmm_runtime::nalgebra::Const<MP>,
+    > for Model<T> {
         const NAME: &'static str = NAME;
-        const CONFIGURATION: [&'static str; NQ] = CONFIGURATION;
-        const TASK: [&'static str; NT] = TASK;
+        const CONFIGURATION: &'static [&'static str] = &CONFIGURATION;
+        const TASK: &'static [&'static str] = &TASK;
         const ROTATION: Option<usize> = ROTATION;
+        fn shape(&self) -> Shape {
+            Shape::FIXED
+        }
         fn task(
             &self,
             q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
@@ -930,28 +976,28 @@ pub mod car_2r {
         fn h(&self, q: &::nmm_runtime::nalgebra::SVector<T, NQ>) -> T {
             h(q, &self.params)
         }
-        fn limits(&self) -> ::nmm_runtime::Limits<T, NM, MP, NPHI> {
+        fn limits(&self) -> Limits<T> {
             self.limits
         }
         #[inline(always)]
         fn velocity_terms(
             &self,
             q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
-        ) -> ::nmm_runtime::VelocityTerms<T, NT, NM, MP> {
+        ) -> VelocityTerms<T> {
             velocity_terms(q, &self.params)
         }
         #[inline(always)]
         fn gradient_terms(
             &self,
             q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
-        ) -> ::nmm_runtime::GradientTerms<T, NT, NM, NP, NPHI, MP> {
+        ) -> GradientTerms<T> {
             gradient_terms(q, &self.params)
         }
         #[inline(always)]
         fn bounded_gradient_terms(
             &self,
             q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
-        ) -> ::nmm_runtime::GradientTerms<T, NT, NM, NP, NPHI, MP> {
+        ) -> GradientTerms<T> {
             bounded_gradient_terms(q, &self.params)
         }
         #[inline(always)]
@@ -960,7 +1006,7 @@ pub mod car_2r {
             q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
             u_m: &::nmm_runtime::nalgebra::SVector<T, NM>,
             u_p: &::nmm_runtime::nalgebra::SVector<T, MP>,
-        ) -> ::nmm_runtime::AccelerationTerms<T, NT, NM, NPHI, MP> {
+        ) -> AccelerationTerms<T> {
             acceleration_terms(q, u_m, u_p, &self.params)
         }
     }

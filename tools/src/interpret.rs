@@ -10,8 +10,9 @@
 use std::path::Path;
 
 use nmm_codegen::interpret::{Program, Tape};
-use nmm_runtime::nalgebra::{SMatrix, SVector};
-use nmm_runtime::{AccelerationTerms, GradientTerms, Kinematics, VelocityTerms};
+use nmm_runtime::nalgebra::allocator::Allocator;
+use nmm_runtime::nalgebra::{DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
+use nmm_runtime::{AccelerationTerms, GradientTerms, Kinematics, ModelStorage, Shape, VelocityTerms};
 
 use crate::registry::{check_inputs, Dims, Function, Model, Objects, Point, Scalar, Sketch};
 use crate::scenario::{ControlSpec, Scenario};
@@ -277,9 +278,6 @@ impl Model for Interpreted {
                 self.name()
             ));
         }
-        if !simulable(self.dims) {
-            return Err(cannot_simulate(self));
-        }
         Ok(())
     }
 
@@ -293,179 +291,156 @@ impl Model for Interpreted {
     }
 }
 
-/// The interpreted model as a [`Kinematics`] of fixed dimensions, for the runtime's laws.
-struct Fixed<const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
-    std::sync::Arc<Interpreted>,
-);
-
-fn vector<const N: usize>(v: &[f64]) -> SVector<f64, N> {
-    SVector::from_fn(|i, _| v.get(i).copied().unwrap_or(f64::NAN))
+/// The interpreted model as a [`Kinematics`] for the runtime's laws, with every dimension
+/// `Dyn`: the laws a generated model runs on fixed-size matrices run here on dynamically
+/// sized ones, so any model the loader accepts simulates.
+struct Adapter<NQ, NT, NM, NP, NPHI, MP> {
+    model: std::sync::Arc<Interpreted>,
+    shape: Shape<NQ, NT, NM, NP, NPHI, MP>,
 }
 
-fn matrix<const R: usize, const C: usize>(v: &[f64]) -> SMatrix<f64, R, C> {
-    SMatrix::from_fn(|i, j| v.get(i * C + j).copied().unwrap_or(f64::NAN))
+type Dynamic = Adapter<Dyn, Dyn, Dyn, Dyn, Dyn, Dyn>;
+
+impl Dynamic {
+    fn new(m: &Interpreted) -> Self {
+        let d = m.dims;
+        let shape =
+            Shape { nq: Dyn(d.nq), nt: Dyn(d.nt), nm: Dyn(d.nm), np: Dyn(d.np), nphi: Dyn(d.nphi), mp: Dyn(d.mp) };
+        Adapter { model: std::sync::Arc::new(m.clone()), shape }
+    }
 }
 
-impl<const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>
-    Kinematics<f64, NQ, NT, NM, NP, NPHI, MP> for Fixed<NQ, NT, NM, NP, NPHI, MP>
+/// `v` as a vector of dimension `n` (NaN where `v` is short).
+fn vector<N: Dim>(v: &[f64], n: N) -> OVector<f64, N>
+where
+    DefaultAllocator: Allocator<N>,
+{
+    OVector::from_fn_generic(n, U1, |i, _| v.get(i).copied().unwrap_or(f64::NAN))
+}
+
+/// `v` (row after row) as an `r` × `c` matrix (NaN where `v` is short).
+fn matrix<R: Dim, C: Dim>(v: &[f64], r: R, c: C) -> OMatrix<f64, R, C>
+where
+    DefaultAllocator: Allocator<R, C>,
+{
+    let cols = c.value();
+    OMatrix::from_fn_generic(r, c, |i, j| v.get(i * cols + j).copied().unwrap_or(f64::NAN))
+}
+
+impl<NQ: Dim, NT: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim> Kinematics<f64, NQ, NT, NM, NP, NPHI, MP>
+    for Adapter<NQ, NT, NM, NP, NPHI, MP>
+where
+    DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
 {
     // The simulator takes names from the model at run time; these are not used.
     const NAME: &'static str = "interpreted";
-    const CONFIGURATION: [&'static str; NQ] = [""; NQ];
-    const TASK: [&'static str; NT] = [""; NT];
+    const CONFIGURATION: &'static [&'static str] = &[];
+    const TASK: &'static [&'static str] = &[];
 
-    fn task(&self, q: &SVector<f64, NQ>) -> SVector<f64, NT> {
-        vector(&self.0.call("f", q.as_slice(), &[], &[]))
+    fn shape(&self) -> Shape<NQ, NT, NM, NP, NPHI, MP> {
+        self.shape
+    }
+    fn task(&self, q: &OVector<f64, NQ>) -> OVector<f64, NT> {
+        vector(&self.model.call("f", q.as_slice(), &[], &[]), self.shape.nt)
     }
     fn rotation(&self) -> Option<usize> {
-        self.0.rotation()
+        self.model.rotation()
     }
-    fn gp(&self, q: &SVector<f64, NQ>) -> SMatrix<f64, NP, MP> {
-        matrix(&self.0.call("gp", q.as_slice(), &[], &[]))
+    fn gp(&self, q: &OVector<f64, NQ>) -> OMatrix<f64, NP, MP> {
+        matrix(&self.model.call("gp", q.as_slice(), &[], &[]), self.shape.np, self.shape.mp)
     }
-    fn h(&self, q: &SVector<f64, NQ>) -> f64 {
-        self.0.call("h", q.as_slice(), &[], &[]).first().copied().unwrap_or(f64::NAN)
+    fn h(&self, q: &OVector<f64, NQ>) -> f64 {
+        self.model.call("h", q.as_slice(), &[], &[]).first().copied().unwrap_or(f64::NAN)
     }
-    fn velocity_terms(&self, q: &SVector<f64, NQ>) -> VelocityTerms<f64, NT, NM, MP> {
-        let v = self.0.call("velocity_terms", q.as_slice(), &[], &[]);
-        let (f, rest) = v.split_at(NT);
-        let (jm, jpgp) = rest.split_at(NT * NM);
-        VelocityTerms { f: vector(f), jm: matrix(jm), jpgp: matrix(jpgp) }
+    fn velocity_terms(&self, q: &OVector<f64, NQ>) -> VelocityTerms<f64, NT, NM, MP> {
+        let s = &self.shape;
+        let (nt, nm) = (s.nt.value(), s.nm.value());
+        let v = self.model.call("velocity_terms", q.as_slice(), &[], &[]);
+        let (f, rest) = v.split_at(nt);
+        let (jm, jpgp) = rest.split_at(nt * nm);
+        VelocityTerms { f: vector(f, s.nt), jm: matrix(jm, s.nt, s.nm), jpgp: matrix(jpgp, s.nt, s.mp) }
     }
-    fn gradient_terms(&self, q: &SVector<f64, NQ>) -> GradientTerms<f64, NT, NM, NP, NPHI, MP> {
-        gradient_terms(&self.0.call("gradient_terms", q.as_slice(), &[], &[]))
+    fn gradient_terms(&self, q: &OVector<f64, NQ>) -> GradientTerms<f64, NT, NM, NP, NPHI, MP> {
+        gradient_terms(&self.model.call("gradient_terms", q.as_slice(), &[], &[]), &self.shape)
     }
     fn limits(&self) -> nmm_runtime::Limits<f64, NM, MP, NPHI> {
-        let l = &self.0.program.robot.limits;
+        let l = &self.model.program.robot.limits;
         let (lo, hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        let s = &self.shape;
+        let arm = |pick: &dyn Fn(usize) -> f64| OVector::from_fn_generic(s.nm, U1, |i, _| pick(i));
+        let drive = |pick: &dyn Fn(usize) -> f64| OVector::from_fn_generic(s.mp, U1, |i, _| pick(i));
+        let steering = |pick: &dyn Fn(usize) -> f64| OVector::from_fn_generic(s.nphi, U1, |i, _| pick(i));
         nmm_runtime::Limits {
-            arm_min: SVector::from_fn(|i, _| l.arm[i].min.unwrap_or(lo)),
-            arm_max: SVector::from_fn(|i, _| l.arm[i].max.unwrap_or(hi)),
-            arm_velocity: SVector::from_fn(|i, _| l.arm[i].velocity.unwrap_or(hi)),
-            arm_acceleration: SVector::from_fn(|i, _| l.arm[i].acceleration.unwrap_or(hi)),
-            drive_velocity: SVector::from_fn(|i, _| l.drive[i].velocity.unwrap_or(hi)),
-            drive_acceleration: SVector::from_fn(|i, _| l.drive[i].acceleration.unwrap_or(hi)),
-            steering_min: SVector::from_fn(|i, _| l.steering[i].min.unwrap_or(lo)),
-            steering_max: SVector::from_fn(|i, _| l.steering[i].max.unwrap_or(hi)),
-            steering_rate: SVector::from_fn(|i, _| l.steering[i].velocity.unwrap_or(hi)),
+            arm_min: arm(&|i| l.arm[i].min.unwrap_or(lo)),
+            arm_max: arm(&|i| l.arm[i].max.unwrap_or(hi)),
+            arm_velocity: arm(&|i| l.arm[i].velocity.unwrap_or(hi)),
+            arm_acceleration: arm(&|i| l.arm[i].acceleration.unwrap_or(hi)),
+            drive_velocity: drive(&|i| l.drive[i].velocity.unwrap_or(hi)),
+            drive_acceleration: drive(&|i| l.drive[i].acceleration.unwrap_or(hi)),
+            steering_min: steering(&|i| l.steering[i].min.unwrap_or(lo)),
+            steering_max: steering(&|i| l.steering[i].max.unwrap_or(hi)),
+            steering_rate: steering(&|i| l.steering[i].velocity.unwrap_or(hi)),
         }
     }
-    fn bounded_gradient_terms(&self, q: &SVector<f64, NQ>) -> GradientTerms<f64, NT, NM, NP, NPHI, MP> {
-        gradient_terms(&self.0.call("bounded_gradient_terms", q.as_slice(), &[], &[]))
+    fn bounded_gradient_terms(&self, q: &OVector<f64, NQ>) -> GradientTerms<f64, NT, NM, NP, NPHI, MP> {
+        gradient_terms(&self.model.call("bounded_gradient_terms", q.as_slice(), &[], &[]), &self.shape)
     }
     fn acceleration_terms(
         &self,
-        q: &SVector<f64, NQ>,
-        u_m: &SVector<f64, NM>,
-        u_p: &SVector<f64, MP>,
+        q: &OVector<f64, NQ>,
+        u_m: &OVector<f64, NM>,
+        u_p: &OVector<f64, MP>,
     ) -> AccelerationTerms<f64, NT, NM, NPHI, MP> {
-        let v = self.0.call("acceleration_terms", q.as_slice(), u_m.as_slice(), u_p.as_slice());
-        let (f, rest) = v.split_at(NT);
-        let (jm, rest) = rest.split_at(NT * NM);
-        let (jpgp, rest) = rest.split_at(NT * MP);
-        let (a_phi, b) = rest.split_at(NT * NPHI);
-        AccelerationTerms { f: vector(f), jm: matrix(jm), jpgp: matrix(jpgp), a_phi: matrix(a_phi), b: vector(b) }
+        let s = &self.shape;
+        let (nt, nm, mp) = (s.nt.value(), s.nm.value(), s.mp.value());
+        let v = self.model.call("acceleration_terms", q.as_slice(), u_m.as_slice(), u_p.as_slice());
+        let (f, rest) = v.split_at(nt);
+        let (jm, rest) = rest.split_at(nt * nm);
+        let (jpgp, rest) = rest.split_at(nt * mp);
+        let (a_phi, b) = rest.split_at(nt * s.nphi.value());
+        AccelerationTerms {
+            f: vector(f, s.nt),
+            jm: matrix(jm, s.nt, s.nm),
+            jpgp: matrix(jpgp, s.nt, s.mp),
+            a_phi: matrix(a_phi, s.nt, s.nphi),
+            b: vector(b, s.nt),
+        }
     }
 }
 
 /// The fields of a fused `*gradient_terms` output, in order.
-fn gradient_terms<const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize>(
+fn gradient_terms<NQ: Dim, NT: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
     v: &[f64],
-) -> GradientTerms<f64, NT, NM, NP, NPHI, MP> {
-    let (f, rest) = v.split_at(NT);
-    let (jm, rest) = rest.split_at(NT * NM);
-    let (jpgp, rest) = rest.split_at(NT * MP);
-    let (gp, rest) = rest.split_at(NP * MP);
+    s: &Shape<NQ, NT, NM, NP, NPHI, MP>,
+) -> GradientTerms<f64, NT, NM, NP, NPHI, MP>
+where
+    DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
+{
+    let (nt, nm, np, mp) = (s.nt.value(), s.nm.value(), s.np.value(), s.mp.value());
+    let (f, rest) = v.split_at(nt);
+    let (jm, rest) = rest.split_at(nt * nm);
+    let (jpgp, rest) = rest.split_at(nt * mp);
+    let (gp, rest) = rest.split_at(np * mp);
     let (h, rest) = rest.split_at(1);
-    let (grad_m, rest) = rest.split_at(NM);
-    let (grad_p, grad_phi) = rest.split_at(NP);
+    let (grad_m, rest) = rest.split_at(nm);
+    let (grad_p, grad_phi) = rest.split_at(np);
     GradientTerms {
-        f: vector(f),
-        jm: matrix(jm),
-        jpgp: matrix(jpgp),
-        gp: matrix(gp),
+        f: vector(f, s.nt),
+        jm: matrix(jm, s.nt, s.nm),
+        jpgp: matrix(jpgp, s.nt, s.mp),
+        gp: matrix(gp, s.np, s.mp),
         h: h[0],
-        grad_m: vector(grad_m),
-        grad_p: vector(grad_p),
-        grad_phi: vector(grad_phi),
+        grad_m: vector(grad_m, s.nm),
+        grad_p: vector(grad_p, s.np),
+        grad_phi: vector(grad_phi, s.nphi),
     }
-}
-
-/// Dimensions (μ_m, μ_φ, μ_p, σ_t) the interpreter can simulate, ν_p = 3: those of nmm's
-/// built-in models and small arms on every base kind (`interpreter_dims.rs` lists them). Each
-/// needs its own instance of the laws (they work on fixed-size matrices), which costs build time.
-pub fn supported_dims() -> Vec<(usize, usize, usize, usize)> {
-    let mut out = Vec::new();
-    macro_rules! collect {
-        ($(($nm:literal $nphi:literal $mp:literal $nt:literal))*) => {
-            { $( out.push(($nm, $nphi, $mp, $nt)); )* }
-        };
-    }
-    include!("interpreter_dims.rs");
-    out
-}
-
-/// Whether the interpreter can simulate a model of these dimensions.
-pub fn supported(d: Dims) -> bool {
-    d.np == 3 && supported_dims().contains(&(d.nm, d.nphi, d.mp, d.nt))
 }
 
 fn simulate_dispatch(m: &Interpreted, s: &Scenario, sink: &mut dyn Sink) -> Result<(), String> {
-    let d = m.dims;
-    macro_rules! collect {
-        ($(($nm:literal $nphi:literal $mp:literal $nt:literal))*) => {{
-            $(
-                if d.np == 3 && (d.nm, d.nphi, d.mp, d.nt) == ($nm, $nphi, $mp, $nt) {
-                    let fixed = Fixed::<{ $nm + 3 + $nphi }, $nt, $nm, 3, $nphi, $mp>(std::sync::Arc::new(m.clone()));
-                    return crate::sim::simulate(&fixed, s, &m.configuration(), &m.inputs(), &m.task(), sink);
-                }
-            )*
-        }};
-    }
-    include!("interpreter_dims.rs");
-    Err(cannot_simulate(m))
+    crate::sim::simulate(&Dynamic::new(m), s, &m.configuration(), &m.inputs(), &m.task(), sink)
 }
 
 fn stepper_dispatch(m: &Interpreted, spec: &ControlSpec) -> Result<Box<dyn Stepper>, String> {
-    let d = m.dims;
     let (configuration, inputs) = (m.configuration(), m.inputs());
-    macro_rules! collect {
-        ($(($nm:literal $nphi:literal $mp:literal $nt:literal))*) => {{
-            $(
-                if d.np == 3 && (d.nm, d.nphi, d.mp, d.nt) == ($nm, $nphi, $mp, $nt) {
-                    let fixed = Fixed::<{ $nm + 3 + $nphi }, $nt, $nm, 3, $nphi, $mp>(std::sync::Arc::new(m.clone()));
-                    return Ok(crate::sim::stepper(fixed, spec, &configuration, &inputs));
-                }
-            )*
-        }};
-    }
-    include!("interpreter_dims.rs");
-    Err(cannot_simulate(m))
-}
-
-/// Whether the dimensions are among those the interpreter's simulation is instantiated for.
-fn simulable(d: Dims) -> bool {
-    macro_rules! collect {
-        ($(($nm:literal $nphi:literal $mp:literal $nt:literal))*) => {{
-            $(
-                if d.np == 3 && (d.nm, d.nphi, d.mp, d.nt) == ($nm, $nphi, $mp, $nt) {
-                    return true;
-                }
-            )*
-        }};
-    }
-    include!("interpreter_dims.rs");
-    false
-}
-
-fn cannot_simulate(m: &Interpreted) -> String {
-    let d = m.dims;
-    format!(
-        "{}: the interpreter cannot simulate these dimensions (μ_m = {}, μ_φ = {}, μ_p = {}, σ_t = {}; it can: nmm's built-in models' and arms of 1–4 joints on every base kind with σ_t = 2 or 3); add the model to a crate's models to run it as generated code",
-        m.name(),
-        d.nm,
-        d.nphi,
-        d.mp,
-        d.nt
-    )
+    Ok(crate::sim::stepper(Dynamic::new(m), spec, &configuration, &inputs))
 }

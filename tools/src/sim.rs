@@ -5,10 +5,10 @@
 //! duration: `nmm run` streams them to `log.csv`; [`Log`] keeps them in memory (tests).
 
 use nmm_runtime::closed_loop::{Applied, ClosedLoop, Law};
-use nmm_runtime::nalgebra::{convert, RealField, SVector};
+use nmm_runtime::nalgebra::{convert, DefaultAllocator, Dim, OVector, RealField, U1};
 use nmm_runtime::{
-    Circle, Desired, Dynamic, Fixed, Gradient, Kinematics, Limits, Line, Measure, PoseLine, Pseudoinverse,
-    Regularization, StepSize, Trajectory, Waypoints,
+    Circle, Desired, Dynamic, Fixed, Gradient, Kinematics, Limits, Line, Measure, ModelStorage, PoseLine,
+    Pseudoinverse, Regularization, Shape, StepSize, Trajectory, Waypoints,
 };
 
 use crate::scenario::{ControlSpec, FilterSpec, LawSpec, LimitsSpec, Scenario, TrajectorySpec};
@@ -49,8 +49,12 @@ impl Log {
     }
 }
 
-fn vector<T: RealField + Copy, const N: usize>(xs: &[f64]) -> SVector<T, N> {
-    SVector::from_fn(|i, _| convert(xs[i]))
+/// The first `n` numbers of `xs` as a vector of dimension `n` (NaN past the end).
+fn vector<T: RealField + Copy, N: Dim>(xs: &[f64], n: N) -> OVector<T, N>
+where
+    DefaultAllocator: nmm_runtime::nalgebra::allocator::Allocator<N>,
+{
+    OVector::from_fn_generic(n, U1, |i, _| convert(xs.get(i).copied().unwrap_or(f64::NAN)))
 }
 
 fn f64_of<T: RealField + Copy>(x: T) -> f64 {
@@ -64,16 +68,7 @@ fn f64_of<T: RealField + Copy>(x: T) -> f64 {
 /// A step whose law fails (a non-finite input or command) applies zero velocities, as a robot
 /// would be stopped; its row logs those zeros as the inputs, the true task and error at that
 /// configuration, NaN for what the failed inversion did not produce, and 1 in `failed`.
-pub fn simulate<
-    T,
-    M,
-    const NQ: usize,
-    const NT: usize,
-    const NM: usize,
-    const NP: usize,
-    const NPHI: usize,
-    const MP: usize,
->(
+pub fn simulate<T, M, NQ: Dim, NT: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
     model: &M,
     scenario: &Scenario,
     configuration: &[&str],
@@ -84,14 +79,17 @@ pub fn simulate<
 where
     T: RealField + Copy,
     M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
 {
     let dt: T = convert(scenario.step);
-    let law = law_of::<T, NT, NM, MP>(&scenario.law, &scenario.filter);
+    let shape = model.shape();
+    let nt = shape.nt;
+    let law = law_of::<T, _, _, _, _, _, _>(&scenario.law, &scenario.filter, &shape);
     let trajectory: Box<dyn Trajectory<T, NT>> = match &scenario.trajectory {
         TrajectorySpec::Line { start, end, accel_time, coast_time } => {
             let line = Line {
-                start: vector(start),
-                end: vector(end),
+                start: vector(start, nt),
+                end: vector(end, nt),
                 accel_time: convert(*accel_time),
                 coast_time: convert(*coast_time),
             };
@@ -103,22 +101,22 @@ where
         }
         TrajectorySpec::Waypoints { times, points, rest } => {
             let times: Vec<T> = times.iter().map(|&t| convert(t)).collect();
-            let points: Vec<SVector<T, NT>> = points.iter().map(|p| vector(p)).collect();
+            let points: Vec<OVector<T, NT>> = points.iter().map(|p| vector(p, nt)).collect();
             let w = Waypoints::new(&times, &points, *rest, model.rotation())
                 .map_err(|e| format!("{}: trajectory: {e}", scenario.name))?;
             Box::new(w)
         }
         TrajectorySpec::Circle { center, radius, rate, phase } => Box::new(Circle {
-            center: vector(center),
+            center: vector(center, nt),
             radius: convert(*radius),
             rate: convert(*rate),
             phase: convert(*phase),
         }),
-        TrajectorySpec::Fixed { point } => Box::new(Fixed { point: vector(point) }),
+        TrajectorySpec::Fixed { point } => Box::new(Fixed { point: vector(point, nt) }),
     };
     let limits = limits_of::<T, _, NQ, NT, NM, NP, NPHI, MP>(model, &scenario.limits, configuration, inputs);
     let dynamic = matches!(law, Law::Dynamic(_));
-    let mut robot = ClosedLoop { law, limits, mode: scenario.limits.mode, period: dt, q: vector(&scenario.initial) };
+    let mut robot = ClosedLoop::with_limits(law, limits, scenario.limits.mode, dt, vector(&scenario.initial, shape.nq));
     robot.initialize(model, &trajectory.at(T::zero()).t_dot).map_err(|e| format!("initialisation failed: {e:?}"))?;
 
     let mut columns = vec!["t".to_string()];
@@ -149,8 +147,8 @@ where
         let time: T = convert(k as f64 * scenario.step);
         let desired: Desired<T, NT> = trajectory.at(time);
         let Applied { command: cmd, failed, clamped } = robot.control(model, &desired);
-        let q = robot.q;
-        let h = model.h(&q);
+        let q = &robot.q;
+        let h = model.h(q);
         row.clear();
         row.push(f64_of(time));
         row.extend(q.iter().map(|&x| f64_of(x)));
@@ -185,11 +183,16 @@ where
     Ok(())
 }
 
-/// The law a scenario names, in the scalar type `T`.
-fn law_of<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>(
+/// The law a scenario names, in the scalar type `T`, at a model's sizes.
+fn law_of<T: RealField + Copy, NQ: Dim, NT: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
     law: &LawSpec,
     filter: &FilterSpec,
-) -> Law<T, NT, NM, MP> {
+    shape: &Shape<NQ, NT, NM, NP, NPHI, MP>,
+) -> Law<T, NT, NM, MP>
+where
+    DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
+{
+    let (nt, nm, mp) = (shape.nt, shape.nm, shape.mp);
     let regularization = match *filter {
         FilterSpec::Filtering { epsilon, lambda_max } => {
             Regularization::Filtering { epsilon: convert(epsilon), lambda_max: convert(lambda_max) }
@@ -197,7 +200,7 @@ fn law_of<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize
         FilterSpec::Damped { lambda } => Regularization::Damped { lambda: convert(lambda) },
     };
     match law {
-        LawSpec::Pseudoinverse { gain } => Law::Pseudoinverse(Pseudoinverse { gain: vector(gain), regularization }),
+        LawSpec::Pseudoinverse { gain } => Law::Pseudoinverse(Pseudoinverse { gain: vector(gain, nt), regularization }),
         LawSpec::Gradient { gain, alpha, line_search, bounded } => {
             let step = match line_search {
                 None => StepSize::Constant(convert(*alpha)),
@@ -210,16 +213,16 @@ fn law_of<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize
                 },
             };
             let measure = if *bounded { Measure::Bounded } else { Measure::Manipulability };
-            Law::Gradient(Gradient { gain: vector(gain), step, regularization, measure })
+            Law::Gradient(Gradient { gain: vector(gain, nt), step, regularization, measure })
         }
         LawSpec::Dynamic { kp, kd, dm, dp } => Law::Dynamic(Dynamic {
-            kp: vector(kp),
-            kd: vector(kd),
-            dm: vector(dm),
-            dp: vector(dp),
+            kp: vector(kp, nt),
+            kd: vector(kd, nt),
+            dm: vector(dm, nm),
+            dp: vector(dp, mp),
             regularization,
-            u_m: SVector::zeros(),
-            u_p: SVector::zeros(),
+            u_m: OVector::zeros_generic(nm, U1),
+            u_p: OVector::zeros_generic(mp, U1),
         }),
     }
 }
@@ -274,22 +277,30 @@ pub fn check_step(d: crate::registry::Dims, q: &[f64], desired: [&[f64]; 3], dt:
 }
 
 /// A model under a law; `NP` only names the model's Kinematics.
-struct Hand<M, const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize> {
+struct Hand<M, NQ: Dim, NT: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>
+where
+    DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
+{
     model: M,
+    #[allow(clippy::type_complexity)]
     robot: ClosedLoop<Law<f64, NT, NM, MP>, f64, NQ, NT, NM, MP, NPHI>,
     started: bool,
+    pose: core::marker::PhantomData<NP>,
 }
 
-impl<M, const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const NPHI: usize, const MP: usize> Stepper
-    for Hand<M, NQ, NT, NM, NP, NPHI, MP>
+impl<M, NQ: Dim, NT: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim> Stepper for Hand<M, NQ, NT, NM, NP, NPHI, MP>
 where
     M: Kinematics<f64, NQ, NT, NM, NP, NPHI, MP> + Send,
+    DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
+    ClosedLoop<Law<f64, NT, NM, MP>, f64, NQ, NT, NM, MP, NPHI>: Send,
 {
     fn step(&mut self, q: &[f64], t: &[f64], t_dot: &[f64], t_ddot: &[f64], dt: f64) -> Step {
         let hand = self;
-        hand.robot.q = vector(q);
+        let shape = hand.model.shape();
+        hand.robot.q = vector(q, shape.nq);
         hand.robot.period = dt;
-        let desired = Desired { t: vector(t), t_dot: vector(t_dot), t_ddot: vector(t_ddot) };
+        let nt = shape.nt;
+        let desired = Desired { t: vector(t, nt), t_dot: vector(t_dot, nt), t_ddot: vector(t_ddot, nt) };
         // A failed initialisation (non-finite ṫ_d) leaves law (10) at rest; its step then fails too.
         if !hand.started {
             hand.started = hand.robot.initialize(&hand.model, &desired.t_dot).is_ok();
@@ -312,15 +323,7 @@ where
 
 /// A [`Stepper`] running `spec`'s law on `model` (whose variables are named `configuration`
 /// and `inputs`, for the limits' overrides).
-pub fn stepper<
-    M,
-    const NQ: usize,
-    const NT: usize,
-    const NM: usize,
-    const NP: usize,
-    const NPHI: usize,
-    const MP: usize,
->(
+pub fn stepper<M, NQ: Dim, NT: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
     model: M,
     spec: &ControlSpec,
     configuration: &[&str],
@@ -328,24 +331,18 @@ pub fn stepper<
 ) -> Box<dyn Stepper>
 where
     M: Kinematics<f64, NQ, NT, NM, NP, NPHI, MP> + Send + 'static,
+    DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
+    ClosedLoop<Law<f64, NT, NM, MP>, f64, NQ, NT, NM, MP, NPHI>: Send,
 {
-    let law = law_of::<f64, NT, NM, MP>(&spec.law, &spec.filter);
+    let shape = model.shape();
+    let law = law_of::<f64, _, _, _, _, _, _>(&spec.law, &spec.filter, &shape);
     let limits = limits_of::<f64, _, NQ, NT, NM, NP, NPHI, MP>(&model, &spec.limits, configuration, inputs);
-    let robot = ClosedLoop { law, limits, mode: spec.limits.mode, period: 1e-3, q: SVector::zeros() };
-    Box::new(Hand::<M, NQ, NT, NM, NP, NPHI, MP> { model, robot, started: false })
+    let robot = ClosedLoop::with_limits(law, limits, spec.limits.mode, 1e-3, OVector::zeros_generic(shape.nq, U1));
+    Box::new(Hand::<M, NQ, NT, NM, NP, NPHI, MP> { model, robot, started: false, pose: core::marker::PhantomData })
 }
 
 /// The model's limits with the scenario's overrides applied (by variable name).
-fn limits_of<
-    T,
-    M,
-    const NQ: usize,
-    const NT: usize,
-    const NM: usize,
-    const NP: usize,
-    const NPHI: usize,
-    const MP: usize,
->(
+fn limits_of<T, M, NQ: Dim, NT: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
     model: &M,
     spec: &LimitsSpec,
     configuration: &[&str],
@@ -354,22 +351,25 @@ fn limits_of<
 where
     T: RealField + Copy,
     M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+    DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
 {
     let mut l = model.limits();
+    let shape = model.shape();
+    let (nm, np, mp) = (shape.nm.value(), shape.np.value(), shape.mp.value());
     for o in &spec.overrides {
         let c = |x: f64| convert::<f64, T>(x);
-        if let Some(i) = configuration[..NM].iter().position(|n| *n == o.name) {
+        if let Some(i) = configuration[..nm].iter().position(|n| *n == o.name) {
             if let Some((lo, hi)) = o.position {
                 (l.arm_min[i], l.arm_max[i]) = (c(lo), c(hi));
             }
             o.velocity.inspect(|&v| l.arm_velocity[i] = c(v));
             o.acceleration.inspect(|&a| l.arm_acceleration[i] = c(a));
-        } else if let Some(i) = configuration[NM + NP..].iter().position(|n| *n == o.name) {
+        } else if let Some(i) = configuration[nm + np..].iter().position(|n| *n == o.name) {
             if let Some((lo, hi)) = o.position {
                 (l.steering_min[i], l.steering_max[i]) = (c(lo), c(hi));
             }
             o.velocity.inspect(|&v| l.steering_rate[i] = c(v));
-        } else if let Some(i) = inputs[NM..NM + MP].iter().position(|n| *n == o.name) {
+        } else if let Some(i) = inputs[nm..nm + mp].iter().position(|n| *n == o.name) {
             o.velocity.inspect(|&v| l.drive_velocity[i] = c(v));
             o.acceleration.inspect(|&a| l.drive_acceleration[i] = c(a));
         }

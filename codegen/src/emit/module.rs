@@ -165,28 +165,28 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
             "velocity_terms",
             "Fused: f, J_m and J_p G_p in one pass, for law (5).".to_string(),
             vec![q],
-            quote!(#rt::VelocityTerms<T, NT, NM, MP>),
+            quote!(VelocityTerms<T>),
             Value::Struct(quote!(#rt::VelocityTerms), velocity_fields()),
         ),
         f(
             "gradient_terms",
             "Fused: f, J_m, J_p G_p, G_p, H and ∇_q H (split as q_m, p, φ) in one pass, for law (8).".to_string(),
             vec![q],
-            quote!(#rt::GradientTerms<T, NT, NM, NP, NPHI, MP>),
+            quote!(GradientTerms<T>),
             Value::Struct(quote!(#rt::GradientTerms), gradient_fields),
         ),
         f(
             "bounded_gradient_terms",
             "Fused: f, J_m, J_p G_p, G_p, H̃ and ∇_q H̃ (the bounded manipulability, split as q_m, p, φ) in one pass, for law (8) with the bounded measure.".to_string(),
             vec![q],
-            quote!(#rt::GradientTerms<T, NT, NM, NP, NPHI, MP>),
+            quote!(GradientTerms<T>),
             Value::Struct(quote!(#rt::GradientTerms), bounded_fields),
         ),
         f(
             "acceleration_terms",
             "Fused: f, J_m, J_p G_p, the steering block of A and b in one pass, for law (10).".to_string(),
             vec![q, um, up],
-            quote!(#rt::AccelerationTerms<T, NT, NM, NPHI, MP>),
+            quote!(AccelerationTerms<T>),
             Value::Struct(quote!(#rt::AccelerationTerms), acceleration_fields),
         ),
     ]
@@ -411,6 +411,16 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig) -> ModuleCode {
             /// For a geometric pose task, the first of the three rows holding the rotation
             /// vector in t (and ω in ṫ); `None` otherwise.
             pub const ROTATION: Option<usize> = #rotation;
+            /// The model's sizes as nalgebra dimensions, for the runtime's generic types.
+            pub type Shape = #rt::Shape<#na::Const<NQ>, #na::Const<NT>, #na::Const<NM>, #na::Const<NP>, #na::Const<NPHI>, #na::Const<MP>>;
+            /// What law (5) needs, at this model's sizes.
+            pub type VelocityTerms<T> = #rt::VelocityTerms<T, #na::Const<NT>, #na::Const<NM>, #na::Const<MP>>;
+            /// What law (8) needs, at this model's sizes.
+            pub type GradientTerms<T> = #rt::GradientTerms<T, #na::Const<NT>, #na::Const<NM>, #na::Const<NP>, #na::Const<NPHI>, #na::Const<MP>>;
+            /// What law (10) needs, at this model's sizes.
+            pub type AccelerationTerms<T> = #rt::AccelerationTerms<T, #na::Const<NT>, #na::Const<NM>, #na::Const<NPHI>, #na::Const<MP>>;
+            /// The robot's limits, at this model's sizes.
+            pub type Limits<T> = #rt::Limits<T, #na::Const<NM>, #na::Const<MP>, #na::Const<NPHI>>;
             /// Parameter names and the model file's values.
             pub const PARAMS: [(&str, f64); #nparams] = [#(#param_pairs),*];
 
@@ -428,7 +438,7 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig) -> ModuleCode {
             }
 
             #(#[doc = #limits_doc])*
-            pub fn limits<T: #na::RealField + Copy>() -> #rt::Limits<T, NM, MP, NPHI> {
+            pub fn limits<T: #na::RealField + Copy>() -> Limits<T> {
                 #limits_body
             }
 
@@ -438,7 +448,7 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig) -> ModuleCode {
                 /// The parameter values the model is evaluated with.
                 pub params: Params<T>,
                 /// The ranges and bounds the limited laws and a limited simulation respect.
-                pub limits: #rt::Limits<T, NM, MP, NPHI>,
+                pub limits: Limits<T>,
             }
 
             impl<T: #na::RealField + Copy> Default for Model<T> {
@@ -449,11 +459,14 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig) -> ModuleCode {
 
             #(#bodies)*
 
-            impl<T: #na::RealField + Copy> #rt::Kinematics<T, NQ, NT, NM, NP, NPHI, MP> for Model<T> {
+            impl<T: #na::RealField + Copy> #rt::Kinematics<T, #na::Const<NQ>, #na::Const<NT>, #na::Const<NM>, #na::Const<NP>, #na::Const<NPHI>, #na::Const<MP>> for Model<T> {
                 const NAME: &'static str = NAME;
-                const CONFIGURATION: [&'static str; NQ] = CONFIGURATION;
-                const TASK: [&'static str; NT] = TASK;
+                const CONFIGURATION: &'static [&'static str] = &CONFIGURATION;
+                const TASK: &'static [&'static str] = &TASK;
                 const ROTATION: Option<usize> = ROTATION;
+                fn shape(&self) -> Shape {
+                    Shape::FIXED
+                }
                 fn task(&self, q: &#na::SVector<T, NQ>) -> #na::SVector<T, NT> {
                     f(q, &self.params)
                 }
@@ -463,19 +476,19 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig) -> ModuleCode {
                 fn h(&self, q: &#na::SVector<T, NQ>) -> T {
                     h(q, &self.params)
                 }
-                fn limits(&self) -> #rt::Limits<T, NM, MP, NPHI> {
+                fn limits(&self) -> Limits<T> {
                     self.limits
                 }
                 #[inline(always)]
-                fn velocity_terms(&self, q: &#na::SVector<T, NQ>) -> #rt::VelocityTerms<T, NT, NM, MP> {
+                fn velocity_terms(&self, q: &#na::SVector<T, NQ>) -> VelocityTerms<T> {
                     velocity_terms(q, &self.params)
                 }
                 #[inline(always)]
-                fn gradient_terms(&self, q: &#na::SVector<T, NQ>) -> #rt::GradientTerms<T, NT, NM, NP, NPHI, MP> {
+                fn gradient_terms(&self, q: &#na::SVector<T, NQ>) -> GradientTerms<T> {
                     gradient_terms(q, &self.params)
                 }
                 #[inline(always)]
-                fn bounded_gradient_terms(&self, q: &#na::SVector<T, NQ>) -> #rt::GradientTerms<T, NT, NM, NP, NPHI, MP> {
+                fn bounded_gradient_terms(&self, q: &#na::SVector<T, NQ>) -> GradientTerms<T> {
                     bounded_gradient_terms(q, &self.params)
                 }
                 #[inline(always)]
@@ -484,7 +497,7 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig) -> ModuleCode {
                     q: &#na::SVector<T, NQ>,
                     u_m: &#na::SVector<T, NM>,
                     u_p: &#na::SVector<T, MP>,
-                ) -> #rt::AccelerationTerms<T, NT, NM, NPHI, MP> {
+                ) -> AccelerationTerms<T> {
                     acceleration_terms(q, u_m, u_p, &self.params)
                 }
             }

@@ -7,7 +7,7 @@
 
 use nmm::models::{car_2r, justin_7dof};
 use nmm::runtime::closed_loop::{Applied, ClosedLoop, Controller, LimitMode};
-use nmm::runtime::nalgebra::{convert, RealField, SVector};
+use nmm::runtime::nalgebra::{convert, Const, RealField, SVector, U1, U2, U3, U7};
 use nmm::runtime::{
     Desired, Dynamic, Gradient, Kinematics, Line, Measure, Pseudoinverse, Regularization, StepSize, Trajectory,
 };
@@ -50,7 +50,7 @@ pub struct Case {
 pub const M4F: [Case; 6] = [
     case("car_2r_law5", "car_2r", PaperLaw::Pseudoinverse, false, 1_540, 510),
     case("car_2r_law5_limited", "car_2r", PaperLaw::Pseudoinverse, true, 4_664, 3_740),
-    case("car_2r_law8", "car_2r", PaperLaw::Gradient, false, 1_584, 818),
+    case("car_2r_law8", "car_2r", PaperLaw::Gradient, false, 1_584, 915),
     case("car_2r_law8_limited", "car_2r", PaperLaw::Gradient, true, 3_256, 3_968),
     case("car_2r_law10", "car_2r", PaperLaw::Dynamic, false, 1_496, 589),
     case("car_2r_law10_limited", "car_2r", PaperLaw::Dynamic, true, 3_696, 3_784),
@@ -74,24 +74,32 @@ const fn case(
 /// car_2r as its model file has it.
 pub type Car2r<T> = car_2r::Model<T>;
 /// The paper's car_2r under law `L`: q = (θ₁, θ₂, x, y, θ, φ).
-pub type CarLoop<L, T> = ClosedLoop<L, T, { car_2r::NQ }, { car_2r::NT }, { car_2r::NM }, 1, { car_2r::NPHI }>;
+pub type CarLoop<L, T> =
+    ClosedLoop<L, T, Const<{ car_2r::NQ }>, Const<{ car_2r::NT }>, Const<{ car_2r::NM }>, U1, Const<{ car_2r::NPHI }>>;
 /// justin_7dof as its model file has it.
 pub type Justin<T> = justin_7dof::Model<T>;
 /// justin_7dof under law `L`.
-pub type JustinLoop<L, T> =
-    ClosedLoop<L, T, { justin_7dof::NQ }, { justin_7dof::NT }, { justin_7dof::NM }, 1, { justin_7dof::NPHI }>;
+pub type JustinLoop<L, T> = ClosedLoop<
+    L,
+    T,
+    Const<{ justin_7dof::NQ }>,
+    Const<{ justin_7dof::NT }>,
+    Const<{ justin_7dof::NM }>,
+    U1,
+    Const<{ justin_7dof::NPHI }>,
+>;
 
 fn filtering<T: RealField + Copy>() -> Regularization<T> {
     Regularization::Filtering { epsilon: convert(0.2), lambda_max: convert(0.2) }
 }
 
 /// Law (5) as the paper's case runs it: gain 0.5, filtering ε = λ_max = 0.2.
-pub fn pseudoinverse<T: RealField + Copy, const NT: usize>() -> Pseudoinverse<T, NT> {
+pub fn pseudoinverse<T: RealField + Copy, const NT: usize>() -> Pseudoinverse<T, Const<NT>> {
     Pseudoinverse { gain: SVector::repeat(convert(0.5)), regularization: filtering() }
 }
 
 /// Law (8) as the paper's case runs it: gain 0.5, α = 1, on H.
-pub fn gradient<T: RealField + Copy, const NT: usize>() -> Gradient<T, NT> {
+pub fn gradient<T: RealField + Copy, const NT: usize>() -> Gradient<T, Const<NT>> {
     Gradient {
         gain: SVector::repeat(convert(0.5)),
         step: StepSize::Constant(T::one()),
@@ -101,7 +109,8 @@ pub fn gradient<T: RealField + Copy, const NT: usize>() -> Gradient<T, NT> {
 }
 
 /// Law (10)+(11) as the paper's case runs it: K_p = 1, K_d = 2, D = I.
-pub fn dynamic<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>() -> Dynamic<T, NT, NM, MP> {
+pub fn dynamic<T: RealField + Copy, const NT: usize, const NM: usize, const MP: usize>(
+) -> Dynamic<T, Const<NT>, Const<NM>, Const<MP>> {
     Dynamic {
         kp: SVector::repeat(T::one()),
         kd: SVector::repeat(convert(2.0)),
@@ -124,10 +133,10 @@ fn mode(limited: bool) -> LimitMode {
 /// The paper's case study: car_2r at q = 0 under `law` (within the model file's limits if
 /// `limited`), and its line from (1, −1) to (−2, 4.2) (11 s accelerating, 4 s coasting,
 /// 11 s braking).
-pub fn paper<L: Controller<T, 2, 2, 1>, T: RealField + Copy>(
+pub fn paper<L: Controller<T, U2, U2, U1>, T: RealField + Copy>(
     law: L,
     limited: bool,
-) -> (Car2r<T>, CarLoop<L, T>, Line<T, 2>) {
+) -> (Car2r<T>, CarLoop<L, T>, Line<T, U2>) {
     let model = Car2r::<T>::default();
     let robot = ClosedLoop::new(law, mode(limited), &model, convert(PERIOD), SVector::zeros());
     let line = Line {
@@ -141,10 +150,10 @@ pub fn paper<L: Controller<T, 2, 2, 1>, T: RealField + Copy>(
 
 /// justin_7dof from its scenario's start, arm bent, under `law`, and its spatial line (2.5 m
 /// at 0.15 m/s, 0.03 m/s²).
-pub fn justin<L: Controller<T, 3, 7, 1>, T: RealField + Copy>(
+pub fn justin<L: Controller<T, U3, U7, U1>, T: RealField + Copy>(
     law: L,
     limited: bool,
-) -> (Justin<T>, JustinLoop<L, T>, Line<T, 3>) {
+) -> (Justin<T>, JustinLoop<L, T>, Line<T, U3>) {
     let model = Justin::<T>::default();
     let mut q = SVector::zeros();
     (q[1], q[3], q[5]) = (convert(-0.6), convert(1.2), convert(-0.6));
@@ -198,21 +207,21 @@ pub fn run<
     const NPHI: usize,
 >(
     model: &M,
-    robot: &mut ClosedLoop<L, T, NQ, NT, NM, MP, NPHI>,
+    robot: &mut ClosedLoop<L, T, Const<NQ>, Const<NT>, Const<NM>, Const<MP>, Const<NPHI>>,
     trajectory: &Tr,
     steps: u32,
     mut control: impl FnMut(
-        &mut ClosedLoop<L, T, NQ, NT, NM, MP, NPHI>,
+        &mut ClosedLoop<L, T, Const<NQ>, Const<NT>, Const<NM>, Const<MP>, Const<NPHI>>,
         &M,
-        &Desired<T, NT>,
-    ) -> Applied<T, NT, NM, MP, NPHI>,
-    mut record: impl FnMut(&SVector<T, NQ>, &Applied<T, NT, NM, MP, NPHI>),
+        &Desired<T, Const<NT>>,
+    ) -> Applied<T, Const<NT>, Const<NM>, Const<MP>, Const<NPHI>>,
+    mut record: impl FnMut(&SVector<T, NQ>, &Applied<T, Const<NT>, Const<NM>, Const<MP>, Const<NPHI>>),
 ) -> Option<u32>
 where
-    L: Controller<T, NT, NM, MP>,
+    L: Controller<T, Const<NT>, Const<NM>, Const<MP>>,
     T: RealField + Copy,
-    M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
-    Tr: Trajectory<T, NT>,
+    M: Kinematics<T, Const<NQ>, Const<NT>, Const<NM>, Const<NP>, Const<NPHI>, Const<MP>>,
+    Tr: Trajectory<T, Const<NT>>,
 {
     let period = robot.period;
     robot.initialize(model, &trajectory.at(T::zero()).t_dot).ok()?;
@@ -253,7 +262,7 @@ pub fn for_each_value<
     const NPHI: usize,
 >(
     q: &SVector<T, NQ>,
-    applied: &Applied<T, NT, NM, MP, NPHI>,
+    applied: &Applied<T, Const<NT>, Const<NM>, Const<MP>, Const<NPHI>>,
     mut put: impl FnMut(Quantity, T),
 ) {
     let c = &applied.command;

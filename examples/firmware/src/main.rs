@@ -11,6 +11,7 @@ use cortex_m::peripheral::{syst::SystClkSource, Peripherals};
 use cortex_m_rt::entry;
 use firmware::{Car2r, CarLoop};
 use nmm::runtime::closed_loop::{Applied, LimitMode};
+use nmm::runtime::nalgebra::{U1, U2};
 use nmm::runtime::Desired;
 use nmm::runtime::Dynamic;
 
@@ -21,10 +22,10 @@ const CLOCK_HZ: u32 = 168_000_000;
 #[inline(never)]
 #[no_mangle]
 pub fn control_step(
-    robot: &mut CarLoop<Dynamic<f32, 2, 2, 1>, f32>,
+    robot: &mut CarLoop<Dynamic<f32, U2, U2, U1>, f32>,
     model: &Car2r<f32>,
-    desired: &Desired<f32, 2>,
-) -> Applied<f32, 2, 2, 1, 1> {
+    desired: &Desired<f32, U2>,
+) -> Applied<f32, U2, U2, U1, U1> {
     // This image runs the paper's law unlimited: said here, next to the inlined step, so
     // that the limited laws' code is left out.
     robot.mode = LimitMode::None;

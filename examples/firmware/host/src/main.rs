@@ -12,7 +12,7 @@ use std::process::ExitCode;
 
 use firmware::{Case, Quantity, Wire};
 use nmm::runtime::closed_loop::{Applied, ClosedLoop, Controller};
-use nmm::runtime::nalgebra::SVector;
+use nmm::runtime::nalgebra::{Const, SVector, U1};
 use nmm::runtime::{Desired, Kinematics, Trajectory};
 
 /// A scalar read back from a trace.
@@ -58,21 +58,23 @@ struct Worst {
 /// The case run here, compared with the chip's trace.
 fn compare<L, T, M, Tr, const NQ: usize, const NT: usize, const NM: usize, const NP: usize, const NPHI: usize>(
     model: &M,
-    robot: &mut ClosedLoop<L, T, NQ, NT, NM, 1, NPHI>,
+    robot: &mut ClosedLoop<L, T, Const<NQ>, Const<NT>, Const<NM>, U1, Const<NPHI>>,
     trajectory: &Tr,
     chip: &[u8],
 ) -> Result<BTreeMap<&'static str, Worst>, String>
 where
-    L: Controller<T, NT, NM, 1>,
+    L: Controller<T, Const<NT>, Const<NM>, U1>,
     T: Bits,
-    M: Kinematics<T, NQ, NT, NM, NP, NPHI, 1>,
-    Tr: Trajectory<T, NT>,
+    M: Kinematics<T, Const<NQ>, Const<NT>, Const<NM>, Const<NP>, Const<NPHI>, U1>,
+    Tr: Trajectory<T, Const<NT>>,
 {
     let mut worst: BTreeMap<&'static str, Worst> = BTreeMap::new();
     let mut at = 0usize;
     let mut short = false;
-    let control = |r: &mut ClosedLoop<L, T, NQ, NT, NM, 1, NPHI>, m: &M, d: &Desired<T, NT>| r.control(m, d);
-    let record = |q: &SVector<T, NQ>, a: &Applied<T, NT, NM, 1, NPHI>| {
+    let control = |r: &mut ClosedLoop<L, T, Const<NQ>, Const<NT>, Const<NM>, U1, Const<NPHI>>,
+                   m: &M,
+                   d: &Desired<T, Const<NT>>| r.control(m, d);
+    let record = |q: &SVector<T, NQ>, a: &Applied<T, Const<NT>, Const<NM>, U1, Const<NPHI>>| {
         firmware::for_each_value(q, a, |quantity, here| {
             let Some(bytes) = chip.get(at..at + T::BYTES) else {
                 short = true;

@@ -19,7 +19,7 @@ use cortex_m_rt::{entry, exception, ExceptionFrame};
 use cortex_m_semihosting::{debug, hio, nr, syscall};
 use firmware::{Case, Wire};
 use nmm::runtime::closed_loop::{Applied, ClosedLoop, Controller, LimitMode};
-use nmm::runtime::nalgebra::RealField;
+use nmm::runtime::nalgebra::{Const, RealField, U1};
 use nmm::runtime::{Desired, Kinematics, Trajectory};
 
 /// Instructions per SysTick tick: 40 ns per tick at 25 MHz, 1 ns per instruction.
@@ -36,10 +36,10 @@ macro_rules! control_step {
         #[inline(never)]
         #[no_mangle]
         fn $name(
-            robot: &mut ClosedLoop<$law, $t, $nq, $nt, $nm, 1, $nphi>,
+            robot: &mut ClosedLoop<$law, $t, Const<$nq>, Const<$nt>, Const<$nm>, U1, Const<$nphi>>,
             model: &$model,
-            desired: &Desired<$t, $nt>,
-        ) -> Applied<$t, $nt, $nm, 1, $nphi> {
+            desired: &Desired<$t, Const<$nt>>,
+        ) -> Applied<$t, Const<$nt>, Const<$nm>, U1, Const<$nphi>> {
             robot.mode = $mode;
             robot.control(model, desired)
         }
@@ -51,9 +51,9 @@ mod steps {
     use super::*;
     use firmware::Car2r;
     use nmm::runtime::{Dynamic, Gradient, Pseudoinverse};
-    type P = Pseudoinverse<f32, 2>;
-    type G = Gradient<f32, 2>;
-    type D = Dynamic<f32, 2, 2, 1>;
+    type P = Pseudoinverse<f32, Const<2>>;
+    type G = Gradient<f32, Const<2>>;
+    type D = Dynamic<f32, Const<2>, Const<2>, U1>;
     control_step!(car_2r_law5, Car2r<f32>, P, f32, 6, 2, 2, 1, LimitMode::None);
     control_step!(car_2r_law5_limited, Car2r<f32>, P, f32, 6, 2, 2, 1, LimitMode::Law);
     control_step!(car_2r_law8, Car2r<f32>, G, f32, 6, 2, 2, 1, LimitMode::None);
@@ -78,7 +78,7 @@ mod steps {
         ok
     }
 
-    fn paper<L: Controller<f32, 2, 2, 1>>(
+    fn paper<L: Controller<f32, Const<2>, Const<2>, U1>>(
         case: &Case,
         clock: &Clock,
         law: L,
@@ -94,7 +94,7 @@ mod steps {
     use super::*;
     use firmware::Justin;
     use nmm::runtime::Dynamic;
-    type D = Dynamic<f64, 3, 7, 1>;
+    type D = Dynamic<f64, Const<3>, Const<7>, U1>;
     control_step!(justin_7dof_law10_limited, Justin<f64>, D, f64, 12, 3, 7, 2, LimitMode::Law);
 
     /// Runs the Cortex-M7 case; false if it failed.
@@ -108,7 +108,11 @@ mod steps {
 
 /// A case's control step: the robot, the model and the desired values in, what was applied out.
 type StepFn<L, T, M, const NQ: usize, const NT: usize, const NM: usize, const NPHI: usize> =
-    fn(&mut ClosedLoop<L, T, NQ, NT, NM, 1, NPHI>, &M, &Desired<T, NT>) -> Applied<T, NT, NM, 1, NPHI>;
+    fn(
+        &mut ClosedLoop<L, T, Const<NQ>, Const<NT>, Const<NM>, U1, Const<NPHI>>,
+        &M,
+        &Desired<T, Const<NT>>,
+    ) -> Applied<T, Const<NT>, Const<NM>, U1, Const<NPHI>>;
 
 /// The SysTick counter, free-running over its 24 bits.
 pub struct Clock;
@@ -129,15 +133,15 @@ fn measure<L, T, M, Tr, const NQ: usize, const NT: usize, const NM: usize, const
     case: &Case,
     clock: &Clock,
     model: &M,
-    robot: &mut ClosedLoop<L, T, NQ, NT, NM, 1, NPHI>,
+    robot: &mut ClosedLoop<L, T, Const<NQ>, Const<NT>, Const<NM>, U1, Const<NPHI>>,
     trajectory: &Tr,
     step: StepFn<L, T, M, NQ, NT, NM, NPHI>,
 ) -> bool
 where
-    L: Controller<T, NT, NM, 1>,
+    L: Controller<T, Const<NT>, Const<NM>, U1>,
     T: RealField + Copy + Wire,
-    M: Kinematics<T, NQ, NT, NM, NP, NPHI, 1>,
-    Tr: Trajectory<T, NT>,
+    M: Kinematics<T, Const<NQ>, Const<NT>, Const<NM>, Const<NP>, Const<NPHI>, U1>,
+    Tr: Trajectory<T, Const<NT>>,
 {
     let Some(mut trace) = Trace::create(case.name) else { return fail(case.name, "cannot open the trace file") };
     let (mut worst, mut total, mut deepest, mut overflow) = (0u32, 0u64, 0usize, false);
