@@ -57,6 +57,17 @@ storage!(
 
 /// The sizes of a model, q = (q_m, p, φ): ν_q, σ_t, μ_m, ν_p, μ_φ, μ_p, each a nalgebra
 /// dimension (a `Const` carries its size in its type, a `Dyn` holds it).
+///
+/// ```
+/// use nmm_runtime::nalgebra::{Dyn, U1, U2, U3, U6};
+/// use nmm_runtime::Shape;
+/// // car_2r: two joints, a planar position task, one steered wheel, one driving input.
+/// let car_2r: Shape<U6, U2, U2, U3, U1, U1> = Shape::FIXED;
+/// assert_eq!(car_2r.inputs(), 4);
+/// // A 13-joint arm with a spatial pose task on the same base, sized at run time.
+/// let arm = Shape { nq: Dyn(17), nt: Dyn(6), nm: Dyn(13), np: Dyn(3), nphi: Dyn(1), mp: Dyn(1) };
+/// assert_eq!(arm.inputs(), 15);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shape<NQ, NT, NM, NP, NPHI, MP> {
     /// ν_q, the configuration's length.
