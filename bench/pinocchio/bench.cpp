@@ -1,14 +1,17 @@
-// Pinocchio's side of bench/pinocchio (run.sh): the Panda of models/panda_car.json on a planar
-// root joint at the model file's mount, its fingers locked by buildReducedModel. For each
-// configuration (nmm's order: 7 arm joints, x, y, theta, phi) one call computes what nmm's
-// `velocity_terms` returns: the tool's pose and its world-aligned 6 x 7 arm Jacobian
+// Pinocchio's side of bench/pinocchio (run.sh): the Panda of models/panda_car.json or the UR5
+// of models/ur5_car.json on a planar root joint at the model file's mount, joints off the
+// root-to-tool chain (the Panda's fingers) locked by buildReducedModel. For each configuration
+// (nmm's order: the arm joints, x, y, theta, phi) one call computes what nmm's
+// `velocity_terms` returns: the tool's pose and its world-aligned 6 x n arm Jacobian
 // (computeJointJacobians + getFrameJacobian), and, "with conversion", the rotation vector of
 // the orientation (log3) and the base's column J_p G_p of the front-drive car.
 //
-//   bench URDF values FILE      one line per configuration of FILE: f (6), J_m (6 x 7, row by
-//                               row), J_p G_p (6), to compare with nmm's
-//   bench URDF time N           median ns per call over 41 rounds of N calls, both forms
-//   bench URDF calls N FORM     N calls of one form (bare | converted), for callgrind
+//   bench ROBOT URDF values FILE   one line per configuration of FILE: f (6), J_m (6 x n, row
+//                                  by row), J_p G_p (6), to compare with nmm's
+//   bench ROBOT URDF time N        median ns per call over 41 rounds of N calls, both forms
+//   bench ROBOT URDF calls N FORM  N calls of one form (bare | converted), for callgrind
+//
+// ROBOT is `panda` (tool panda_hand_tcp, 7 joints) or `ur5` (tool ee_link, 6 joints).
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
@@ -27,21 +30,22 @@
 
 namespace pin = pinocchio;
 
-// panda_car.json: l, mount_x, mount_z, root panda_link0, tip panda_hand_tcp.
+// Both model files: the car's wheelbase l and the mount (mount_x, 0, mount_z).
 constexpr double WHEELBASE = 0.9;
-constexpr int ARM = 7;
 
 struct Robot {
   pin::Model model;
   pin::Data data;
   pin::FrameIndex tip;
+  int arm;  // arm joints
   Eigen::Matrix<double, 6, Eigen::Dynamic> J;
 };
 
-static Robot build(const std::string& urdf) {
+static Robot build(const std::string& name, const std::string& urdf) {
+  const std::string tip_name = name == "ur5" ? "ee_link" : "panda_hand_tcp";
   pin::Model arm;
   pin::urdf::buildModel(urdf, arm);
-  const pin::FrameIndex tip = arm.getFrameId("panda_hand_tcp");
+  const pin::FrameIndex tip = arm.getFrameId(tip_name);
   const auto& chain = arm.supports[arm.frames[tip].parentJoint];
   std::vector<pin::JointIndex> locked;
   for (pin::JointIndex j = 1; j < (pin::JointIndex)arm.njoints; ++j)
@@ -49,14 +53,14 @@ static Robot build(const std::string& urdf) {
   const pin::Model reduced = pin::buildReducedModel(arm, locked, pin::neutral(arm));
 
   pin::Model base;
-  const pin::JointIndex planar = base.addJoint(0, pin::JointModelPlanar(), pin::SE3::Identity(), "base");
+  const pin::JointIndex planar = base.addJoint(0, pin::JointModelPlanar(), pin::SE3::Identity(), "mobile_base_joint");
   base.addJointFrame(planar);
-  const pin::FrameIndex body = base.addBodyFrame("base_link", planar);
+  const pin::FrameIndex body = base.addBodyFrame("mobile_base", planar);
   const pin::SE3 mount(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.3, 0.0, 0.45));
-  Robot r{pin::Model(), pin::Data(), 0, {}};
+  Robot r{pin::Model(), pin::Data(), 0, reduced.nv, {}};
   pin::appendModel(base, reduced, body, mount, r.model);
   r.data = pin::Data(r.model);
-  r.tip = r.model.getFrameId("panda_hand_tcp");
+  r.tip = r.model.getFrameId(tip_name);
   r.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, r.model.nv);
   return r;
 }
@@ -64,8 +68,8 @@ static Robot build(const std::string& urdf) {
 // Pinocchio's q: planar (x, y, cos theta, sin theta), then the arm.
 static Eigen::VectorXd pin_q(const Robot& r, const std::vector<double>& q) {
   Eigen::VectorXd out(r.model.nq);
-  out << q[ARM], q[ARM + 1], std::cos(q[ARM + 2]), std::sin(q[ARM + 2]),
-      Eigen::Map<const Eigen::VectorXd>(q.data(), ARM);
+  const int n = r.arm;
+  out << q[n], q[n + 1], std::cos(q[n + 2]), std::sin(q[n + 2]), Eigen::Map<const Eigen::VectorXd>(q.data(), n);
   return out;
 }
 
@@ -92,22 +96,22 @@ static Out converted(Robot& r, const Eigen::VectorXd& q, double phi) {
   return o;
 }
 
-static std::vector<std::vector<double>> configurations(const char* file) {
+static std::vector<std::vector<double>> configurations(const char* file, int nq) {
   std::ifstream in(file);
   std::vector<std::vector<double>> out;
   std::vector<double> row;
   double v;
   while (in >> v) {
     row.push_back(v);
-    if (row.size() == ARM + 4) out.push_back(row), row.clear();
+    if ((int)row.size() == nq) out.push_back(row), row.clear();
   }
   return out;
 }
 
 // The same 64 configurations as nmm's side: a xorshift stream in [-1, 1].
-static std::vector<std::vector<double>> random_configurations() {
+static std::vector<std::vector<double>> random_configurations(int nq) {
   uint64_t s = 0x2545f4914f6cdd1dull;
-  std::vector<std::vector<double>> out(64, std::vector<double>(ARM + 4));
+  std::vector<std::vector<double>> out(64, std::vector<double>(nq));
   for (auto& q : out)
     for (auto& x : q) {
       s ^= s << 13, s ^= s >> 7, s ^= s << 17;
@@ -117,26 +121,27 @@ static std::vector<std::vector<double>> random_configurations() {
 }
 
 int main(int argc, char** argv) {
-  if (argc < 4) {
-    std::fprintf(stderr, "usage: bench URDF values FILE | time N | calls N bare|converted\n");
+  if (argc < 5) {
+    std::fprintf(stderr, "usage: bench panda|ur5 URDF values FILE | time N | calls N bare|converted\n");
     return 2;
   }
-  Robot r = build(argv[1]);
-  const std::string mode = argv[2];
+  Robot r = build(argv[1], argv[2]);
+  const int arm = r.arm, nq = arm + 4;
+  const std::string mode = argv[3];
   if (mode == "values") {
-    for (const auto& q : configurations(argv[3])) {
-      const Out o = converted(r, pin_q(r, q), q[ARM + 3]);
+    for (const auto& q : configurations(argv[4], nq)) {
+      const Out o = converted(r, pin_q(r, q), q[arm + 3]);
       for (int i = 0; i < 6; ++i) std::printf("%.17g ", o.f[i]);
-      // Pinocchio's velocity order: planar (3), then the arm (7).
+      // Pinocchio's velocity order: planar (3), then the arm.
       for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < ARM; ++j) std::printf("%.17g ", r.J(i, 3 + j));
+        for (int j = 0; j < arm; ++j) std::printf("%.17g ", r.J(i, 3 + j));
       for (int i = 0; i < 6; ++i) std::printf("%.17g ", o.jpgp[i]);
       std::printf("\n");
     }
     return 0;
   }
-  const long n = std::atol(argv[3]);
-  const auto qs = random_configurations();
+  const long n = std::atol(argv[4]);
+  const auto qs = random_configurations(nq);
   std::vector<Eigen::VectorXd> pq;
   for (const auto& q : qs) pq.push_back(pin_q(r, q));
   volatile double sink = 0;
@@ -148,12 +153,13 @@ int main(int argc, char** argv) {
   };
   auto run_converted = [&](long calls) {
     for (long k = 0; k < calls; ++k) {
-      const Out o = converted(r, pq[k & 63], qs[k & 63][ARM + 3]);
+      const Out o = converted(r, pq[k & 63], qs[k & 63][arm + 3]);
       sink = sink + o.f[3] + o.jpgp[0];
     }
   };
   if (mode == "calls") {
-    if (std::string(argv[4]) == "bare") run_bare(n); else run_converted(n);
+    if (argc < 6) return std::fprintf(stderr, "calls N bare|converted\n"), 2;
+    if (std::string(argv[5]) == "bare") run_bare(n); else run_converted(n);
     return 0;
   }
   auto ns = [&](auto& f) {

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# nmm's panda_car `velocity_terms` against Pinocchio 4.1.0 on the same robot: the Panda of
+# nmm's `velocity_terms` against Pinocchio 4.1.0 on the same robots: the Panda of
 # models/panda_car.json (panda_link0 to panda_hand_tcp, fingers locked by buildReducedModel)
+# and the UR5 of models/ur5_car.json (base_link to ee_link, on the same car and mount), each
 # on a planar root joint at the model file's mount. Pinocchio computes the tool's pose and its
 # world-aligned Jacobian (computeJointJacobians + getFrameJacobian: "bare"), and with the
 # conversion to nmm's outputs (log3 of the rotation, the car's J_p G_p column: "converted").
@@ -24,22 +25,28 @@ prefix=$("$venv/bin/python" -c "import cmeel, os; print(os.path.join(os.path.dir
 cargo build --release --quiet
 nmm=target/release/nmm-bench-pinocchio
 pin=target/bench
-urdf=../../models/urdf/panda/panda.urdf
 
-python3 - <<'PY'
-import random
+# ROBOT URDF ARM: the comparison for one robot (ARM joints, so ARM + 4 configuration variables).
+compare() {
+    local robot=$1 urdf=$2 arm=$3
+    echo "== $robot"
+    python3 - "$arm" <<'PY'
+import random, sys
 r = random.Random(20261217)
 with open("target/configurations.txt", "w") as f:
     for _ in range(200):
-        f.write(" ".join(repr(r.uniform(-3, 3)) for _ in range(11)) + "\n")
+        f.write(" ".join(repr(r.uniform(-3, 3)) for _ in range(int(sys.argv[1]) + 4)) + "\n")
 PY
-"$nmm" values target/configurations.txt >target/nmm_values.txt
-"$pin" "$urdf" values target/configurations.txt >target/pinocchio_values.txt
-python3 - <<'PY'
+    "$nmm" "$robot" values target/configurations.txt >target/nmm_values.txt
+    "$pin" "$robot" "$urdf" values target/configurations.txt >target/pinocchio_values.txt
+    python3 - "$arm" <<'PY'
+import sys
+arm = int(sys.argv[1])
 rows = lambda f: [list(map(float, l.split())) for l in open(f)]
 a, b = rows("target/nmm_values.txt"), rows("target/pinocchio_values.txt")
 assert len(a) == len(b) == 200, (len(a), len(b))
-parts = {"position": range(0, 3), "rotation vector": range(3, 6), "J_m": range(6, 48), "J_p G_p": range(48, 54)}
+jm = 6 + 6 * arm
+parts = {"position": range(0, 3), "rotation vector": range(3, 6), "J_m": range(6, jm), "J_p G_p": range(jm, jm + 6)}
 worst = {k: max(abs(x[i] - y[i]) for x, y in zip(a, b) for i in r) for k, r in parts.items()}
 print("200 configurations; largest differences: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
 # The logarithm of a rotation loses digits near the angle pi (both sides' formulas do).
@@ -47,21 +54,27 @@ assert max(v for k, v in worst.items() if k != "rotation vector") < 1e-12, "the 
 assert worst["rotation vector"] < 1e-10, "the two sides' rotation vectors disagree"
 PY
 
-for round in 1 2; do
-    "$nmm" time 2000
-    "$pin" "$urdf" time 2000
-done
+    for round in 1 2; do
+        "$nmm" "$robot" time 2000
+        "$pin" "$robot" "$urdf" time 2000
+    done
 
-if [ "${1:-}" = "--callgrind" ]; then
-    count() {
-        valgrind --tool=callgrind --callgrind-out-file=target/callgrind.out "$@" >/dev/null 2>&1
-        callgrind_annotate target/callgrind.out | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1 }'
-    }
-    per_call() { echo $(( ($(count "$@" 3000 "${extra[@]}") - $(count "$@" 1000 "${extra[@]}")) / 2000 )); }
-    extra=(); v=$(per_call "$nmm" calls)
-    extra=(f); f=$(per_call "$nmm" calls)
-    extra=(bare); bare=$(per_call "$pin" "$urdf" calls)
-    extra=(converted); converted=$(per_call "$pin" "$urdf" calls)
-    echo "instructions per call: nmm velocity_terms $v, nmm f $f; Pinocchio bare $bare, converted $converted"
-    python3 -c "print(f'nmm/Pinocchio: {$v / $bare:.2f} (bare), {$v / $converted:.2f} (converted)')"
-fi
+    if [ "$callgrind" = 1 ]; then
+        count() {
+            valgrind --tool=callgrind --callgrind-out-file=target/callgrind.out "$@" >/dev/null 2>&1
+            callgrind_annotate target/callgrind.out | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1 }'
+        }
+        per_call() { echo $(( ($(count "$@" 3000 "${extra[@]}") - $(count "$@" 1000 "${extra[@]}")) / 2000 )); }
+        extra=(); v=$(per_call "$nmm" "$robot" calls)
+        extra=(f); f=$(per_call "$nmm" "$robot" calls)
+        extra=(bare); bare=$(per_call "$pin" "$robot" "$urdf" calls)
+        extra=(converted); converted=$(per_call "$pin" "$robot" "$urdf" calls)
+        echo "instructions per call: nmm velocity_terms $v, nmm f $f; Pinocchio bare $bare, converted $converted"
+        python3 -c "print(f'nmm/Pinocchio: {$v / $bare:.2f} (bare), {$v / $converted:.2f} (converted)')"
+    fi
+}
+
+callgrind=0
+[ "${1:-}" = "--callgrind" ] && callgrind=1
+compare panda ../../models/urdf/panda/panda.urdf 7
+compare ur5 ../../models/urdf/ur5/ur5_robot.urdf 6
