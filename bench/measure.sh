@@ -6,14 +6,14 @@
 #
 #   bench/measure.sh            every step
 #   bench/measure.sh compare    only the steps whose names are given:
-#                               compare pinocchio trig bench scenario scaling chains check rebuild python
+#                               compare pinocchio trig bench laws scenario scaling chains check rebuild python
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 out="$root/target/measure"
 mkdir -p "$out"
 steps=("$@")
-[ ${#steps[@]} -gt 0 ] || steps=(compare pinocchio trig bench scenario scaling chains check rebuild python)
+[ ${#steps[@]} -gt 0 ] || steps=(compare pinocchio trig bench laws scenario scaling chains check rebuild python)
 
 # Writes the header of a step's file and then everything the step prints, to screen and file.
 begin() {
@@ -37,7 +37,7 @@ for step in "${steps[@]}"; do
         bench/compare/run.sh --callgrind 2>&1 | log
         ;;
     pinocchio)
-        # "Against Pinocchio, on the Panda".
+        # "Against Pinocchio, on the Panda and the UR5".
         begin pinocchio
         bench/pinocchio/run.sh --callgrind 2>&1 | log
         ;;
@@ -56,6 +56,22 @@ for step in "${steps[@]}"; do
                 echo "-- $bench, round $round" | log
                 "$exe" --bench 2>&1 | log
             done
+        done
+        ;;
+    laws)
+        # "Any model file at run time": each law's step of car_2r in instructions (callgrind:
+        # the bench at 3,000 and at 1,000 iterations, the difference over 2,000).
+        begin laws
+        cargo bench --no-run --quiet --bench control
+        exe=$(find target/release/deps -maxdepth 1 -type f -perm -u+x -name "control-*" | head -n 1)
+        count() {
+            valgrind --tool=callgrind --callgrind-out-file="$out/callgrind.out" "$@" >/dev/null 2>&1
+            callgrind_annotate "$out/callgrind.out" | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1 }'
+        }
+        for b in law5_step law8_step law8_line_search_step law10_step law10_step_f32; do
+            a=$(count "$exe" --bench --exact "control::$b" --sample-count 1 --sample-size 3000)
+            c=$(count "$exe" --bench --exact "control::$b" --sample-count 1 --sample-size 1000)
+            echo "$b: $(((a - c) / 2000)) instructions per step" | log
         done
         ;;
     scenario)
@@ -107,7 +123,7 @@ for step in "${steps[@]}"; do
         "$venv/bin/python" python/bench.py 2>&1 | log
         ;;
     *)
-        echo "bench/measure.sh: unknown step \`$step\` (known: compare pinocchio trig bench scenario scaling chains check rebuild python)" >&2
+        echo "bench/measure.sh: unknown step \`$step\` (known: compare pinocchio trig bench laws scenario scaling chains check rebuild python)" >&2
         exit 2
         ;;
     esac
