@@ -1,5 +1,6 @@
 //! Every model the loader accepts runs, whatever its dimensions: spatial arms of 5, 9 and 13
-//! joints with a geometric pose task (σ_t = 6) on a car-like base, none of them built in,
+//! joints with a geometric pose task (σ_t = 6) on a car-like base (the 5-joint one also on a
+//! Justin-like base with one steered wheel), none of them built in,
 //! each under law (5), (8) and (10)+(11) through `nmm run FILE`. The interpreter runs them on
 //! the runtime's laws with dynamically sized matrices (the generated models run the same
 //! laws on fixed-size ones; tests/interpreter.rs compares the two).
@@ -41,9 +42,19 @@ fn spatial_arms_of_5_9_and_13_joints_run_every_law_with_their_closed_loop_error(
         ("law10", serde_json::json!({ "kind": "dynamic", "kp": 1.0, "kd": 2.0, "dm": 1.0, "dp": 1.0 })),
     ];
     let mut scenarios = Vec::new();
-    for n in [5, 9, 13] {
-        let model = dir.join(format!("chain_{n}.json"));
-        std::fs::write(&model, nmm_codegen::synthetic::spatial_chain(n)).unwrap();
+    // The 5-joint arm twice: on the car, and on a Justin-like base with one steered wheel of
+    // three (as an SO-101 on such a base would be).
+    for (n, base) in [(5, "car"), (5, "justin"), (9, "car"), (13, "car")] {
+        let mut file: serde_json::Value = serde_json::from_str(&nmm_codegen::synthetic::spatial_chain(n)).unwrap();
+        if base == "justin" {
+            file["name"] = format!("chain_{n}_justin").into();
+            file["parameters"] = serde_json::json!({ "wx": 0.4, "wy": 0.35 });
+            file["base"] = serde_json::json!({ "kind": "justin_like", "steered": 1, "wheels": [
+                { "x": "wx", "y": 0 }, { "x": "-wx", "y": "wy" }, { "x": "-wx", "y": "-wy" }
+            ] });
+        }
+        let model = dir.join(format!("chain_{n}_{base}.json"));
+        std::fs::write(&model, file.to_string()).unwrap();
         // Arm joints at 0.3 rad, the base at the origin, the wheel steered 0.1 rad.
         let mut q0 = vec![0.3; n];
         q0.extend([0.0, 0.0, 0.0, 0.1]);
@@ -55,7 +66,7 @@ fn spatial_arms_of_5_9_and_13_joints_run_every_law_with_their_closed_loop_error(
             *x += dx;
         }
         for (law, spec) in &laws {
-            let name = format!("chain_{n}_{law}");
+            let name = format!("chain_{n}_{base}_{law}");
             let scenario = serde_json::json!({
                 "name": name, "model": model.to_str().unwrap(), "law": spec,
                 "filter": { "kind": "filtering", "epsilon": 0.05, "lambda_max": 0.05 },
