@@ -3,9 +3,9 @@
 //! interface as the generated code, so `nmm check`, `nmm eval` and `nmm run` work on a model
 //! file without a rebuild.
 //!
-//! Simulation runs the runtime's laws themselves, which work on fixed-size matrices: the model
-//! is wrapped in a [`Kinematics`] adapter for its dimensions, chosen from the set
-//! [`supported`] lists (every shipped model is in it).
+//! Simulation runs the runtime's laws themselves, generic over nalgebra's dimensions: the
+//! model is wrapped in a [`Kinematics`] adapter whose every dimension is `Dyn`, so a model of
+//! any size runs on the same code the generated models run on fixed-size matrices.
 
 use std::path::Path;
 
