@@ -59,7 +59,8 @@ for step in "${steps[@]}"; do
         done
         ;;
     laws)
-        # "Any model file at run time": each law's step of car_2r in instructions (callgrind:
+        # "Any model file at run time" and "The pseudoinverse": each law's step of car_2r, and
+        # law (10)'s of panda_car, in instructions (callgrind:
         # the bench at 3,000 and at 1,000 iterations, the difference over 2,000).
         begin laws
         cargo bench --no-run --quiet --bench control
@@ -68,7 +69,7 @@ for step in "${steps[@]}"; do
             valgrind --tool=callgrind --callgrind-out-file="$out/callgrind.out" "$@" >/dev/null 2>&1
             callgrind_annotate "$out/callgrind.out" | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1 }'
         }
-        for b in law5_step law8_step law8_line_search_step law10_step law10_step_f32; do
+        for b in law5_step law8_step law8_line_search_step law10_step law10_step_f32 law10_step_panda_car; do
             a=$(count "$exe" --bench --exact "control::$b" --sample-count 1 --sample-size 3000)
             c=$(count "$exe" --bench --exact "control::$b" --sample-count 1 --sample-size 1000)
             echo "$b: $(((a - c) / 2000)) instructions per step" | log

@@ -1,4 +1,5 @@
-//! Each law's control step on car_2r, and a whole 30 s paper scenario at 1 kHz.
+//! Each law's control step on car_2r, law (10)'s on panda_car (a spatial pose, σ_t = 6), and
+//! a whole 30 s paper scenario at 1 kHz.
 //! `cargo bench --bench control`.
 
 use divan::{black_box, Bencher};
@@ -97,6 +98,35 @@ fn law10_step(b: Bencher) {
 #[divan::bench(sample_size = 3200)]
 fn law10_step_f32(b: Bencher) {
     bench_law10::<f32>(b);
+}
+
+/// Law (10) on panda_car: seven joints and the car (ν_q = 11), the tool's full pose (σ_t = 6),
+/// so the step inverts a 6 × 6 Gram matrix.
+#[divan::bench(sample_size = 320)]
+fn law10_step_panda_car(b: Bencher) {
+    use nmm::models::panda_car;
+    let model = panda_car::Model::<f64>::default();
+    let qs: Vec<SVector<f64, 11>> =
+        (0..64).map(|k| SVector::from_fn(|i, _| ((k * 7 + i * 3) as f64 * 0.37).sin())).collect();
+    let t = panda_car::f(&qs[0], &model.params);
+    let d = Desired { t, t_dot: SVector::repeat(0.05), t_ddot: SVector::zeros() };
+    let start = Dynamic {
+        kp: SVector::<f64, 6>::repeat(1.0),
+        kd: SVector::repeat(2.0),
+        dm: SVector::<f64, 7>::repeat(1.0),
+        dp: SVector::repeat(1.0),
+        regularization: REG,
+        u_m: SVector::repeat(0.1),
+        u_p: SVector::repeat(0.3),
+    };
+    let mut law = start;
+    let mut i = 0;
+    b.bench_local(|| {
+        i = (i + 1) & 63;
+        let r = law.step(&model, black_box(&qs[i]), &d, 1e-3);
+        (law.u_m, law.u_p) = (start.u_m, start.u_p);
+        black_box(r)
+    });
 }
 
 /// The paper's law (10) scenario: 30,001 steps with RK4 and logging, as `nmm run` does it.

@@ -1,7 +1,8 @@
 //! Singularity-robust right pseudoinverses of wide matrices given as column blocks.
 //!
 //! For M = (M_1 M_2 M_3) with σ rows, the Gram matrix G = Σ M_i M_iᵀ (σ × σ) is diagonalised
-//! by Jacobi rotations, G = U Λ Uᵀ, and M† y = Mᵀ (G + Δ)⁻¹ y with Δ = U diag(δ_i) Uᵀ:
+//! (Householder tridiagonalisation and implicit QL, [`symmetric_eigen`]), G = U Λ Uᵀ, and
+//! M† y = Mᵀ (G + Δ)⁻¹ y with Δ = U diag(δ_i) Uᵀ:
 //! - numerical filtering (Maciejewski and Klein, the paper's \[17\]): damping only along the
 //!   singular directions whose singular value σ_i = sqrt(λ_i) is below `epsilon`, growing as it
 //!   falls, δ_i = λ_max² (1 − (σ_i/ε)²). With one small singular value (the usual case) this is
@@ -116,58 +117,216 @@ where
     pub report: InversionReport<T>,
 }
 
-/// Eigen-decomposition of a symmetric matrix by cyclic Jacobi rotations: (values, vectors).
-/// A fixed number of sweeps, so it always terminates; 30 sweeps are far more than the
-/// quadratic convergence of Jacobi needs for the small matrices here.
+/// Eigen-decomposition of a symmetric matrix: (values, vectors), m = V diag(values) Vᵀ with
+/// V orthogonal. Householder reduction to tridiagonal form, then the implicit QL method with
+/// Wilkinson shifts (the EISPACK procedures tred2 and tql2): about 9 n³ operations, against the
+/// 20–40 n³ of cyclic Jacobi sweeps. Each eigenvalue gets at most 30 QL iterations, so it
+/// always terminates, also on NaN (which it passes on); the eigenvalues come unordered.
 pub fn symmetric_eigen<T: RealField + Copy, N: Dim>(m: &OMatrix<T, N, N>) -> (OVector<T, N>, OMatrix<T, N, N>)
 where
     DefaultAllocator: Allocator<N, N> + Allocator<N>,
 {
     let (dim, _) = m.shape_generic();
     let n = dim.value();
-    let mut a = m.clone();
-    let mut v = OMatrix::<T, N, N>::identity_generic(dim, dim);
-    let two: T = nalgebra::convert(2.0);
-    for _ in 0..30 {
-        let mut off = T::zero();
-        for p in 0..n {
-            for q in p + 1..n {
-                off += a[(p, q)] * a[(p, q)];
+    let mut v = m.clone();
+    let mut d = OVector::<T, N>::zeros_generic(dim, U1);
+    let mut e = OVector::<T, N>::zeros_generic(dim, U1);
+    if n == 0 {
+        return (d, v);
+    }
+    tridiagonalize(&mut v, &mut d, &mut e);
+    tridiagonal_ql(&mut v, &mut d, &mut e);
+    (d, v)
+}
+
+/// sqrt(a² + b²) without overflow or underflow in the squares.
+fn hypot<T: RealField + Copy>(a: T, b: T) -> T {
+    let (a, b) = (a.abs(), b.abs());
+    let (big, small) = if a > b { (a, b) } else { (b, a) };
+    if big == T::zero() {
+        return T::zero();
+    }
+    let r = small / big;
+    big * sqrt(T::one() + r * r)
+}
+
+/// Householder reduction of the symmetric `v` (n ≥ 1) to tridiagonal form: the diagonal in
+/// `d`, the subdiagonal in `e[1..]`, and `v` overwritten with the orthogonal transformation.
+fn tridiagonalize<T: RealField + Copy, N: Dim>(v: &mut OMatrix<T, N, N>, d: &mut OVector<T, N>, e: &mut OVector<T, N>)
+where
+    DefaultAllocator: Allocator<N, N> + Allocator<N>,
+{
+    let n = d.len();
+    for j in 0..n {
+        d[j] = v[(n - 1, j)];
+    }
+    for i in (1..n).rev() {
+        // Scale to avoid under/overflow.
+        let mut scale = T::zero();
+        let mut h = T::zero();
+        for k in 0..i {
+            scale += d[k].abs();
+        }
+        if scale == T::zero() {
+            e[i] = d[i - 1];
+            for j in 0..i {
+                d[j] = v[(i - 1, j)];
+                v[(i, j)] = T::zero();
+                v[(j, i)] = T::zero();
+            }
+        } else {
+            // The Householder vector.
+            for k in 0..i {
+                d[k] /= scale;
+                h += d[k] * d[k];
+            }
+            let mut f = d[i - 1];
+            let mut g = sqrt(h);
+            if f > T::zero() {
+                g = -g;
+            }
+            e[i] = scale * g;
+            h -= f * g;
+            d[i - 1] = f - g;
+            for j in 0..i {
+                e[j] = T::zero();
+            }
+            // Apply the similarity transformation to the remaining columns.
+            for j in 0..i {
+                f = d[j];
+                v[(j, i)] = f;
+                g = e[j] + v[(j, j)] * f;
+                for k in j + 1..i {
+                    g += v[(k, j)] * d[k];
+                    e[k] += v[(k, j)] * f;
+                }
+                e[j] = g;
+            }
+            f = T::zero();
+            for j in 0..i {
+                e[j] /= h;
+                f += e[j] * d[j];
+            }
+            let hh = f / (h + h);
+            for j in 0..i {
+                e[j] -= hh * d[j];
+            }
+            for j in 0..i {
+                f = d[j];
+                g = e[j];
+                for k in j..i {
+                    v[(k, j)] -= f * e[k] + g * d[k];
+                }
+                d[j] = v[(i - 1, j)];
+                v[(i, j)] = T::zero();
             }
         }
-        if off <= T::default_epsilon() * T::default_epsilon() * (a.norm_squared() + T::min_value().unwrap_or(T::zero()))
-        {
-            break;
-        }
-        for p in 0..n {
-            for q in p + 1..n {
-                if a[(p, q)] == T::zero() {
-                    continue;
+        d[i] = h;
+    }
+    // Accumulate the transformations.
+    for i in 0..n - 1 {
+        v[(n - 1, i)] = v[(i, i)];
+        v[(i, i)] = T::one();
+        let h = d[i + 1];
+        if h != T::zero() {
+            for k in 0..=i {
+                d[k] = v[(k, i + 1)] / h;
+            }
+            for j in 0..=i {
+                let mut g = T::zero();
+                for k in 0..=i {
+                    g += v[(k, i + 1)] * v[(k, j)];
                 }
-                let theta = (a[(q, q)] - a[(p, p)]) / (two * a[(p, q)]);
-                let t = theta.signum() / (theta.abs() + sqrt(theta * theta + T::one()));
-                let t = if theta == T::zero() { T::one() } else { t };
-                let c = T::one() / sqrt(t * t + T::one());
-                let s = t * c;
-                for k in 0..n {
-                    let (akp, akq) = (a[(k, p)], a[(k, q)]);
-                    a[(k, p)] = c * akp - s * akq;
-                    a[(k, q)] = s * akp + c * akq;
-                }
-                for k in 0..n {
-                    let (apk, aqk) = (a[(p, k)], a[(q, k)]);
-                    a[(p, k)] = c * apk - s * aqk;
-                    a[(q, k)] = s * apk + c * aqk;
-                }
-                for k in 0..n {
-                    let (vkp, vkq) = (v[(k, p)], v[(k, q)]);
-                    v[(k, p)] = c * vkp - s * vkq;
-                    v[(k, q)] = s * vkp + c * vkq;
+                for k in 0..=i {
+                    v[(k, j)] -= g * d[k];
                 }
             }
+        }
+        for k in 0..=i {
+            v[(k, i + 1)] = T::zero();
         }
     }
-    (OVector::from_fn_generic(dim, U1, |i, _| a[(i, i)]), v)
+    for j in 0..n {
+        d[j] = v[(n - 1, j)];
+        v[(n - 1, j)] = T::zero();
+    }
+    v[(n - 1, n - 1)] = T::one();
+    e[0] = T::zero();
+}
+
+/// The implicit QL method on the tridiagonal (d, e[1..]) from [`tridiagonalize`]: the
+/// eigenvalues into `d`, the eigenvectors accumulated into `v`.
+fn tridiagonal_ql<T: RealField + Copy, N: Dim>(v: &mut OMatrix<T, N, N>, d: &mut OVector<T, N>, e: &mut OVector<T, N>)
+where
+    DefaultAllocator: Allocator<N, N> + Allocator<N>,
+{
+    let n = d.len();
+    for i in 1..n {
+        e[i - 1] = e[i];
+    }
+    e[n - 1] = T::zero();
+    let two: T = nalgebra::convert(2.0);
+    let eps = T::default_epsilon();
+    let mut f = T::zero();
+    let mut tst1 = T::zero();
+    for l in 0..n {
+        // The first negligible subdiagonal element at or after l (e[n − 1] is zero).
+        tst1 = tst1.max(d[l].abs() + e[l].abs());
+        let mut m = l;
+        while m + 1 < n && e[m].abs() > eps * tst1 {
+            m += 1;
+        }
+        if m > l {
+            for _ in 0..30 {
+                // The implicit shift.
+                let g = d[l];
+                let mut p = (d[l + 1] - g) / (two * e[l]);
+                let mut r = hypot(p, T::one());
+                if p < T::zero() {
+                    r = -r;
+                }
+                d[l] = e[l] / (p + r);
+                d[l + 1] = e[l] * (p + r);
+                let dl1 = d[l + 1];
+                let mut h = g - d[l];
+                for i in l + 2..n {
+                    d[i] -= h;
+                }
+                f += h;
+                // The implicit QL transformation.
+                p = d[m];
+                let (mut c, mut c2, mut c3) = (T::one(), T::one(), T::one());
+                let el1 = e[l + 1];
+                let (mut s, mut s2) = (T::zero(), T::zero());
+                for i in (l..m).rev() {
+                    c3 = c2;
+                    c2 = c;
+                    s2 = s;
+                    let g = c * e[i];
+                    h = c * p;
+                    r = hypot(p, e[i]);
+                    e[i + 1] = s * r;
+                    s = e[i] / r;
+                    c = p / r;
+                    p = c * d[i] - s * g;
+                    d[i + 1] = h + s * (c * g + s * d[i]);
+                    for k in 0..n {
+                        let vk = v[(k, i + 1)];
+                        v[(k, i + 1)] = s * v[(k, i)] + c * vk;
+                        v[(k, i)] = c * v[(k, i)] - s * vk;
+                    }
+                }
+                p = -s * s2 * c3 * el1 * e[l] / dl1;
+                e[l] = s * p;
+                d[l] = c * p;
+                if e[l].abs() <= eps * tst1 || !e[l].is_finite() {
+                    break;
+                }
+            }
+        }
+        d[l] += f;
+        e[l] = T::zero();
+    }
 }
 
 /// The damping δ(σ) that `reg` adds along a singular direction with singular value σ.
@@ -315,7 +474,7 @@ mod tests {
 
     #[test]
     fn the_closed_form_2x2_agrees_with_the_eigen_decomposition() {
-        // Compare with the general path, written out here on the Jacobi eigen-decomposition.
+        // Compare with the general path, written out here on the eigen-decomposition.
         let regs = [
             Regularization::Filtering { epsilon: 0.2, lambda_max: 0.2 },
             Regularization::Filtering { epsilon: 2.0, lambda_max: 0.3 },
@@ -349,8 +508,65 @@ mod tests {
         }
     }
 
+    /// `m` diagonalised: V diag(λ) Vᵀ = m, V orthogonal, and λ (sorted) nalgebra's eigenvalues.
+    fn check_eigen<const N: usize>(m: &nalgebra::SMatrix<f64, N, N>, reference: &[f64]) {
+        let (values, vectors) = symmetric_eigen(m);
+        let scale = m.norm().max(1e-300);
+        let rebuilt = vectors * nalgebra::SMatrix::<f64, N, N>::from_diagonal(&values) * vectors.transpose();
+        assert!((rebuilt - m).norm() <= 1e-13 * scale, "{m}: rebuilt {rebuilt}");
+        let identity = nalgebra::SMatrix::<f64, N, N>::identity();
+        assert!((vectors.transpose() * vectors - identity).norm() <= 1e-13, "{m}: not orthogonal");
+        let mut ours: [f64; N] = values.into();
+        let mut theirs = reference.to_vec();
+        ours.sort_by(f64::total_cmp);
+        theirs.sort_by(f64::total_cmp);
+        assert_eq!(theirs.len(), N);
+        for (a, b) in ours.iter().zip(&theirs) {
+            assert!((a - b).abs() <= 1e-13 * scale, "{m}: eigenvalues {ours:?} against {theirs:?}");
+        }
+    }
+
     #[test]
-    fn jacobi_diagonalises_symmetric_matrices() {
+    fn the_eigen_decomposition_holds_for_every_size_and_for_degenerate_matrices() {
+        // nalgebra's own eigenvalues as the reference.
+        macro_rules! check {
+            ($m:expr) => {{
+                let m = $m;
+                check_eigen(&m, nalgebra::SymmetricEigen::new(m).eigenvalues.as_slice());
+            }};
+        }
+        let mut s = 5u64;
+        let mut next = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..300 {
+            // Symmetric of each size, Gram matrices of full and of deficient rank.
+            let a = nalgebra::SMatrix::<f64, 7, 7>::from_fn(|_, _| next());
+            check!(a + a.transpose());
+            let b = nalgebra::SMatrix::<f64, 6, 9>::from_fn(|_, _| next());
+            check!(b * b.transpose());
+            let c = nalgebra::SMatrix::<f64, 6, 3>::from_fn(|_, _| next());
+            check!(c * c.transpose());
+            let d = nalgebra::SMatrix::<f64, 3, 3>::from_fn(|_, _| next());
+            check!(d * d.transpose() * 1e-9);
+            check!(nalgebra::SMatrix::<f64, 1, 1>::new(next()));
+            let e = nalgebra::SMatrix::<f64, 4, 4>::from_fn(|_, _| next());
+            check!(e + e.transpose());
+        }
+        check!(nalgebra::SMatrix::<f64, 5, 5>::zeros());
+        check!(nalgebra::SMatrix::<f64, 6, 6>::identity());
+        check!(Matrix3::from_diagonal(&nalgebra::Vector3::new(2.0, 2.0, -1.0)));
+        // Already tridiagonal, and a repeated eigenvalue off the diagonal.
+        check!(Matrix3::new(2.0, 1.0, 0.0, 1.0, 2.0, 1.0, 0.0, 1.0, 2.0));
+        check!(Matrix3::new(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0));
+        // NaN comes out as NaN, and the decomposition ends.
+        let (values, _) = symmetric_eigen(&Matrix3::new(1.0, f64::NAN, 0.0, f64::NAN, 1.0, 0.0, 0.0, 0.0, 1.0));
+        assert!(values.iter().any(|v| v.is_nan()));
+    }
+
+    #[test]
+    fn a_small_symmetric_matrix_is_diagonalised() {
         let m = Matrix3::new(4.0, 1.0, -2.0, 1.0, 3.0, 0.5, -2.0, 0.5, 5.0);
         let (values, vectors) = symmetric_eigen(&m);
         let rebuilt = vectors * Matrix3::from_diagonal(&values) * vectors.transpose();

@@ -58,7 +58,7 @@ pub const M4F: [Case; 6] = [
 
 /// The Cortex-M7 case: justin_7dof (7 joints, two steered wheels, a spatial line), law (10)
 /// within its limits, f64.
-pub const M7: [Case; 1] = [case("justin_7dof_law10_limited", "justin_7dof", PaperLaw::Dynamic, true, 69_872, 10_705)];
+pub const M7: [Case; 1] = [case("justin_7dof_law10_limited", "justin_7dof", PaperLaw::Dynamic, true, 28_380, 10_380)];
 
 const fn case(
     name: &'static str,
