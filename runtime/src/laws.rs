@@ -523,7 +523,7 @@ where
         } else {
             Inputs::zeros_of(shape.nm, shape.mp, shape.nphi)
         };
-        let map = TaskMap { m: g.jm.clone(), p: g.jpgp.clone(), phi: OMatrix::zeros_generic(shape.nt, shape.nphi) };
+        let map = TaskMap { m: g.jm, p: g.jpgp, phi: OMatrix::zeros_generic(shape.nt, shape.nphi) };
         let (q_m, phi) = arm_and_steering(q, &model.shape());
         let (lo, hi) = limits.velocity_box(&q_m, &phi, period);
         let command = |alpha: T| {

@@ -10,9 +10,8 @@
 use std::path::Path;
 
 use nmm_codegen::interpret::{Program, Tape};
-use nmm_runtime::nalgebra::allocator::Allocator;
-use nmm_runtime::nalgebra::{DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
-use nmm_runtime::{AccelerationTerms, GradientTerms, Kinematics, ModelStorage, Shape, VelocityTerms};
+use nmm_runtime::nalgebra::{DMatrix, DVector, Dyn};
+use nmm_runtime::{AccelerationTerms, GradientTerms, Kinematics, Shape, VelocityTerms};
 
 use crate::registry::{check_inputs, Dims, Function, Model, Objects, Point, Scalar, Sketch};
 use crate::scenario::{ControlSpec, Scenario};
@@ -294,82 +293,65 @@ impl Model for Interpreted {
 /// The interpreted model as a [`Kinematics`] for the runtime's laws, with every dimension
 /// `Dyn`: the laws a generated model runs on fixed-size matrices run here on dynamically
 /// sized ones, so any model the loader accepts simulates.
-struct Adapter<NQ, NT, NM, NP, NPHI, MP> {
+struct Dynamic {
     model: std::sync::Arc<Interpreted>,
-    shape: Shape<NQ, NT, NM, NP, NPHI, MP>,
+    dims: Dims,
 }
-
-type Dynamic = Adapter<Dyn, Dyn, Dyn, Dyn, Dyn, Dyn>;
 
 impl Dynamic {
     fn new(m: &Interpreted) -> Self {
-        let d = m.dims;
-        let shape =
-            Shape { nq: Dyn(d.nq), nt: Dyn(d.nt), nm: Dyn(d.nm), np: Dyn(d.np), nphi: Dyn(d.nphi), mp: Dyn(d.mp) };
-        Adapter { model: std::sync::Arc::new(m.clone()), shape }
+        Dynamic { model: std::sync::Arc::new(m.clone()), dims: m.dims }
     }
 }
 
-/// `v` as a vector of dimension `n` (NaN where `v` is short).
-fn vector<N: Dim>(v: &[f64], n: N) -> OVector<f64, N>
-where
-    DefaultAllocator: Allocator<N>,
-{
-    OVector::from_fn_generic(n, U1, |i, _| v.get(i).copied().unwrap_or(f64::NAN))
+/// `v` as a vector (NaN where `v` is shorter than `n`).
+fn vector(v: &[f64], n: usize) -> DVector<f64> {
+    DVector::from_fn(n, |i, _| v.get(i).copied().unwrap_or(f64::NAN))
 }
 
 /// `v` (row after row) as an `r` × `c` matrix (NaN where `v` is short).
-fn matrix<R: Dim, C: Dim>(v: &[f64], r: R, c: C) -> OMatrix<f64, R, C>
-where
-    DefaultAllocator: Allocator<R, C>,
-{
-    let cols = c.value();
-    OMatrix::from_fn_generic(r, c, |i, j| v.get(i * cols + j).copied().unwrap_or(f64::NAN))
+fn matrix(v: &[f64], r: usize, c: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(r, c, |i, j| v.get(i * c + j).copied().unwrap_or(f64::NAN))
 }
 
-impl<NQ: Dim, NT: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim> Kinematics<f64, NQ, NT, NM, NP, NPHI, MP>
-    for Adapter<NQ, NT, NM, NP, NPHI, MP>
-where
-    DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
-{
+impl Kinematics<f64, Dyn, Dyn, Dyn, Dyn, Dyn, Dyn> for Dynamic {
     // The simulator takes names from the model at run time; these are not used.
     const NAME: &'static str = "interpreted";
     const CONFIGURATION: &'static [&'static str] = &[];
     const TASK: &'static [&'static str] = &[];
 
-    fn shape(&self) -> Shape<NQ, NT, NM, NP, NPHI, MP> {
-        self.shape
+    fn shape(&self) -> Shape<Dyn, Dyn, Dyn, Dyn, Dyn, Dyn> {
+        let d = self.dims;
+        Shape { nq: Dyn(d.nq), nt: Dyn(d.nt), nm: Dyn(d.nm), np: Dyn(d.np), nphi: Dyn(d.nphi), mp: Dyn(d.mp) }
     }
-    fn task(&self, q: &OVector<f64, NQ>) -> OVector<f64, NT> {
-        vector(&self.model.call("f", q.as_slice(), &[], &[]), self.shape.nt)
+    fn task(&self, q: &DVector<f64>) -> DVector<f64> {
+        vector(&self.model.call("f", q.as_slice(), &[], &[]), self.dims.nt)
     }
     fn rotation(&self) -> Option<usize> {
         self.model.rotation()
     }
-    fn gp(&self, q: &OVector<f64, NQ>) -> OMatrix<f64, NP, MP> {
-        matrix(&self.model.call("gp", q.as_slice(), &[], &[]), self.shape.np, self.shape.mp)
+    fn gp(&self, q: &DVector<f64>) -> DMatrix<f64> {
+        matrix(&self.model.call("gp", q.as_slice(), &[], &[]), self.dims.np, self.dims.mp)
     }
-    fn h(&self, q: &OVector<f64, NQ>) -> f64 {
+    fn h(&self, q: &DVector<f64>) -> f64 {
         self.model.call("h", q.as_slice(), &[], &[]).first().copied().unwrap_or(f64::NAN)
     }
-    fn velocity_terms(&self, q: &OVector<f64, NQ>) -> VelocityTerms<f64, NT, NM, MP> {
-        let s = &self.shape;
-        let (nt, nm) = (s.nt.value(), s.nm.value());
+    fn velocity_terms(&self, q: &DVector<f64>) -> VelocityTerms<f64, Dyn, Dyn, Dyn> {
+        let d = self.dims;
         let v = self.model.call("velocity_terms", q.as_slice(), &[], &[]);
-        let (f, rest) = v.split_at(nt);
-        let (jm, jpgp) = rest.split_at(nt * nm);
-        VelocityTerms { f: vector(f, s.nt), jm: matrix(jm, s.nt, s.nm), jpgp: matrix(jpgp, s.nt, s.mp) }
+        let (f, rest) = v.split_at(d.nt);
+        let (jm, jpgp) = rest.split_at(d.nt * d.nm);
+        VelocityTerms { f: vector(f, d.nt), jm: matrix(jm, d.nt, d.nm), jpgp: matrix(jpgp, d.nt, d.mp) }
     }
-    fn gradient_terms(&self, q: &OVector<f64, NQ>) -> GradientTerms<f64, NT, NM, NP, NPHI, MP> {
-        gradient_terms(&self.model.call("gradient_terms", q.as_slice(), &[], &[]), &self.shape)
+    fn gradient_terms(&self, q: &DVector<f64>) -> GradientTerms<f64, Dyn, Dyn, Dyn, Dyn, Dyn> {
+        gradient_terms(&self.model.call("gradient_terms", q.as_slice(), &[], &[]), self.dims)
     }
-    fn limits(&self) -> nmm_runtime::Limits<f64, NM, MP, NPHI> {
+    fn limits(&self) -> nmm_runtime::Limits<f64, Dyn, Dyn, Dyn> {
         let l = &self.model.program.robot.limits;
         let (lo, hi) = (f64::NEG_INFINITY, f64::INFINITY);
-        let s = &self.shape;
-        let arm = |pick: &dyn Fn(usize) -> f64| OVector::from_fn_generic(s.nm, U1, |i, _| pick(i));
-        let drive = |pick: &dyn Fn(usize) -> f64| OVector::from_fn_generic(s.mp, U1, |i, _| pick(i));
-        let steering = |pick: &dyn Fn(usize) -> f64| OVector::from_fn_generic(s.nphi, U1, |i, _| pick(i));
+        let arm = |pick: &dyn Fn(usize) -> f64| DVector::from_fn(l.arm.len(), |i, _| pick(i));
+        let drive = |pick: &dyn Fn(usize) -> f64| DVector::from_fn(l.drive.len(), |i, _| pick(i));
+        let steering = |pick: &dyn Fn(usize) -> f64| DVector::from_fn(l.steering.len(), |i, _| pick(i));
         nmm_runtime::Limits {
             arm_min: arm(&|i| l.arm[i].min.unwrap_or(lo)),
             arm_max: arm(&|i| l.arm[i].max.unwrap_or(hi)),
@@ -382,57 +364,49 @@ where
             steering_rate: steering(&|i| l.steering[i].velocity.unwrap_or(hi)),
         }
     }
-    fn bounded_gradient_terms(&self, q: &OVector<f64, NQ>) -> GradientTerms<f64, NT, NM, NP, NPHI, MP> {
-        gradient_terms(&self.model.call("bounded_gradient_terms", q.as_slice(), &[], &[]), &self.shape)
+    fn bounded_gradient_terms(&self, q: &DVector<f64>) -> GradientTerms<f64, Dyn, Dyn, Dyn, Dyn, Dyn> {
+        gradient_terms(&self.model.call("bounded_gradient_terms", q.as_slice(), &[], &[]), self.dims)
     }
     fn acceleration_terms(
         &self,
-        q: &OVector<f64, NQ>,
-        u_m: &OVector<f64, NM>,
-        u_p: &OVector<f64, MP>,
-    ) -> AccelerationTerms<f64, NT, NM, NPHI, MP> {
-        let s = &self.shape;
-        let (nt, nm, mp) = (s.nt.value(), s.nm.value(), s.mp.value());
+        q: &DVector<f64>,
+        u_m: &DVector<f64>,
+        u_p: &DVector<f64>,
+    ) -> AccelerationTerms<f64, Dyn, Dyn, Dyn, Dyn> {
+        let d = self.dims;
         let v = self.model.call("acceleration_terms", q.as_slice(), u_m.as_slice(), u_p.as_slice());
-        let (f, rest) = v.split_at(nt);
-        let (jm, rest) = rest.split_at(nt * nm);
-        let (jpgp, rest) = rest.split_at(nt * mp);
-        let (a_phi, b) = rest.split_at(nt * s.nphi.value());
+        let (f, rest) = v.split_at(d.nt);
+        let (jm, rest) = rest.split_at(d.nt * d.nm);
+        let (jpgp, rest) = rest.split_at(d.nt * d.mp);
+        let (a_phi, b) = rest.split_at(d.nt * d.nphi);
         AccelerationTerms {
-            f: vector(f, s.nt),
-            jm: matrix(jm, s.nt, s.nm),
-            jpgp: matrix(jpgp, s.nt, s.mp),
-            a_phi: matrix(a_phi, s.nt, s.nphi),
-            b: vector(b, s.nt),
+            f: vector(f, d.nt),
+            jm: matrix(jm, d.nt, d.nm),
+            jpgp: matrix(jpgp, d.nt, d.mp),
+            a_phi: matrix(a_phi, d.nt, d.nphi),
+            b: vector(b, d.nt),
         }
     }
 }
 
 /// The fields of a fused `*gradient_terms` output, in order.
-fn gradient_terms<NQ: Dim, NT: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
-    v: &[f64],
-    s: &Shape<NQ, NT, NM, NP, NPHI, MP>,
-) -> GradientTerms<f64, NT, NM, NP, NPHI, MP>
-where
-    DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
-{
-    let (nt, nm, np, mp) = (s.nt.value(), s.nm.value(), s.np.value(), s.mp.value());
-    let (f, rest) = v.split_at(nt);
-    let (jm, rest) = rest.split_at(nt * nm);
-    let (jpgp, rest) = rest.split_at(nt * mp);
-    let (gp, rest) = rest.split_at(np * mp);
+fn gradient_terms(v: &[f64], d: Dims) -> GradientTerms<f64, Dyn, Dyn, Dyn, Dyn, Dyn> {
+    let (f, rest) = v.split_at(d.nt);
+    let (jm, rest) = rest.split_at(d.nt * d.nm);
+    let (jpgp, rest) = rest.split_at(d.nt * d.mp);
+    let (gp, rest) = rest.split_at(d.np * d.mp);
     let (h, rest) = rest.split_at(1);
-    let (grad_m, rest) = rest.split_at(nm);
-    let (grad_p, grad_phi) = rest.split_at(np);
+    let (grad_m, rest) = rest.split_at(d.nm);
+    let (grad_p, grad_phi) = rest.split_at(d.np);
     GradientTerms {
-        f: vector(f, s.nt),
-        jm: matrix(jm, s.nt, s.nm),
-        jpgp: matrix(jpgp, s.nt, s.mp),
-        gp: matrix(gp, s.np, s.mp),
+        f: vector(f, d.nt),
+        jm: matrix(jm, d.nt, d.nm),
+        jpgp: matrix(jpgp, d.nt, d.mp),
+        gp: matrix(gp, d.np, d.mp),
         h: h[0],
-        grad_m: vector(grad_m, s.nm),
-        grad_p: vector(grad_p, s.np),
-        grad_phi: vector(grad_phi, s.nphi),
+        grad_m: vector(grad_m, d.nm),
+        grad_p: vector(grad_p, d.np),
+        grad_phi: vector(grad_phi, d.nphi),
     }
 }
 
