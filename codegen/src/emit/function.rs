@@ -5,6 +5,8 @@ use quote::quote;
 
 use super::ops::OpCount;
 use super::printer::{ident, Printer};
+use super::rebase::DEFAULT_RUNTIME;
+use super::syntax::{Expr, Stmt};
 use crate::derive::Mat;
 use crate::expr::{Graph, Id, SymKind};
 use crate::optimize::schedule;
@@ -20,8 +22,8 @@ pub enum Value {
     Matrix(Mat),
     /// A fixed-size array of values (e.g. one matrix per steering angle).
     Array(Vec<Value>),
-    /// A struct literal: type path and fields.
-    Struct(TokenStream, Vec<(&'static str, Value)>),
+    /// A struct literal of one of the runtime's types: its name and fields.
+    Struct(&'static str, Vec<(&'static str, Value)>),
     /// A geometric pose: position (3) and rotation matrix by rows (9), returned as the
     /// position and the rotation vector (`nmm_runtime::so3::pose`).
     Pose(Vec<Id>),
@@ -79,48 +81,37 @@ pub struct Function {
 pub struct Emitted {
     /// The function name.
     pub name: &'static str,
-    /// Its code.
+    /// Its code, with the body after the arguments' unpacking left as a placeholder
+    /// statement `__nmm_body!(name)` for [`Emitted::body`].
     pub tokens: TokenStream,
+    /// The body's statements: constants, bindings and the value.
+    pub body: Vec<Stmt>,
     /// Its operation count after CSE.
     pub ops: OpCount,
 }
 
-fn print_value(p: &mut Printer<'_>, v: &Value) -> TokenStream {
+fn print_value(p: &mut Printer<'_>, v: &Value) -> Expr {
+    let array = |p: &mut Printer<'_>, ids: &[Id]| Expr::Array(ids.iter().map(|&id| p.entry(id)).collect());
     match v {
         Value::Scalar(id) => p.entry(*id),
         Value::Vector(items) => {
-            let items: Vec<TokenStream> = items.iter().map(|&id| p.entry(id)).collect();
-            quote! { ::nmm_runtime::nalgebra::SVector::from([#(#items),*]) }
+            let items = array(p, items);
+            Expr::Call(p.runtime_path("nalgebra::SVector::from"), vec![items])
         }
         Value::Matrix(m) => {
-            let rows: Vec<TokenStream> = (0..m.rows)
-                .map(|i| {
-                    let row: Vec<TokenStream> = (0..m.cols).map(|j| p.entry(m.at(i, j))).collect();
-                    quote! { [#(#row),*] }
-                })
-                .collect();
-            quote! { ::nmm_runtime::matrix([#(#rows),*]) }
+            let rows: Vec<Expr> =
+                (0..m.rows).map(|i| Expr::Array((0..m.cols).map(|j| p.entry(m.at(i, j))).collect())).collect();
+            Expr::Call(p.runtime_path("matrix"), vec![Expr::Array(rows)])
         }
         Value::Pose(items) => {
-            let e: Vec<TokenStream> = items.iter().map(|&id| p.entry(id)).collect();
-            let (pos, r) = (&e[..3], &e[3..]);
-            let (r0, r1, r2) = (&r[..3], &r[3..6], &r[6..9]);
-            quote! { ::nmm_runtime::so3::pose([#(#pos),*], [[#(#r0),*], [#(#r1),*], [#(#r2),*]]) }
+            let pos = array(p, &items[..3]);
+            let rows = items[3..].chunks(3).map(|row| array(p, row)).collect();
+            Expr::Call(p.runtime_path("so3::pose"), vec![pos, Expr::Array(rows)])
         }
-        Value::Array(items) => {
-            let items: Vec<TokenStream> = items.iter().map(|v| print_value(p, v)).collect();
-            quote! { [#(#items),*] }
-        }
-        Value::Struct(path, fields) => {
-            let fields: Vec<TokenStream> = fields
-                .iter()
-                .map(|(name, v)| {
-                    let name = ident(name);
-                    let v = print_value(p, v);
-                    quote! { #name: #v }
-                })
-                .collect();
-            quote! { #path { #(#fields),* } }
+        Value::Array(items) => Expr::Array(items.iter().map(|v| print_value(p, v)).collect()),
+        Value::Struct(name, fields) => {
+            let fields = fields.iter().map(|(field, v)| (*field, print_value(p, v))).collect();
+            Expr::Struct(p.runtime_path(name), fields)
         }
     }
 }
@@ -148,14 +139,17 @@ fn destructure(
     Some(quote! { let [#(#names),*] = #arg.data.0[0]; })
 }
 
-/// Emits `f` over the graph `g`; `lens` are the lengths of q, u_m and u_p.
-pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String], trig: Trig) -> Emitted {
+/// Emits `f` over the graph `g`; `lens` are the lengths of q, u_m and u_p; generated code
+/// reaches the runtime crate through the path `runtime`.
+pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String], trig: Trig, runtime: &str) -> Emitted {
     let mut roots = Vec::new();
     f.value.entries(&mut roots);
-    let mut p = Printer::new(g, schedule(g, &roots), trig);
+    let mut p = Printer::new(g, schedule(g, &roots), trig, runtime);
     let bindings = p.bindings();
     let value = print_value(&mut p, &f.value);
-    let preamble = p.preamble();
+    let mut body = p.preamble();
+    body.extend(bindings);
+    body.push(Stmt { pat: None, value });
 
     let mut inputs = Vec::new();
     let mut unpack = Vec::new();
@@ -202,18 +196,16 @@ pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String], trig: 
         #[inline]
         pub fn #name<T: ::nmm_runtime::nalgebra::RealField + Copy>(#(#inputs,)* #params_arg: &Params<T>) -> #ret {
             #(#unpack)*
-            #(#preamble)*
-            #(#bindings)*
-            #value
+            __nmm_body!(#name)
         }
     };
-    Emitted { name: f.name, tokens, ops: p.ops }
+    Emitted { name: f.name, tokens, body, ops: p.ops }
 }
 
 /// The operation count `roots` would print with as one function's outputs: the measure by
 /// which derivation picks between equal forms of an object.
 pub fn op_total(g: &Graph, roots: &[Id]) -> usize {
-    let mut p = Printer::new(g, schedule(g, roots), Trig::Inline);
+    let mut p = Printer::new(g, schedule(g, roots), Trig::Inline, DEFAULT_RUNTIME);
     p.bindings();
     print_value(&mut p, &Value::Vector(roots.to_vec()));
     p.ops.total()

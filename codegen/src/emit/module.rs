@@ -19,7 +19,6 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
     let (nm, np, nphi) = (d.nm, d.np, d.nphi);
     let grad = |range: std::ops::Range<usize>| Value::Vector(o.fused_h.1[range].to_vec());
     let grad_bounded = |range: std::ops::Range<usize>| Value::Vector(o.fused_h_bounded.1[range].to_vec());
-    let rt = quote!(::nmm_runtime);
     let (q, um, up) = (Arg::Q, Arg::ArmInputs, Arg::DriveInputs);
     let task_value = || match &o.pose {
         Some(pose) => Value::Pose(pose.clone()),
@@ -166,28 +165,28 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
             "Fused: f, J_m and J_p G_p in one pass, for law (5).".to_string(),
             vec![q],
             quote!(VelocityTerms<T>),
-            Value::Struct(quote!(#rt::VelocityTerms), velocity_fields()),
+            Value::Struct("VelocityTerms", velocity_fields()),
         ),
         f(
             "gradient_terms",
             "Fused: f, J_m, J_p G_p, G_p, H and ∇_q H (split as q_m, p, φ) in one pass, for law (8).".to_string(),
             vec![q],
             quote!(GradientTerms<T>),
-            Value::Struct(quote!(#rt::GradientTerms), gradient_fields),
+            Value::Struct("GradientTerms", gradient_fields),
         ),
         f(
             "bounded_gradient_terms",
             "Fused: f, J_m, J_p G_p, G_p, H̃ and ∇_q H̃ (the bounded manipulability, split as q_m, p, φ) in one pass, for law (8) with the bounded measure.".to_string(),
             vec![q],
             quote!(GradientTerms<T>),
-            Value::Struct(quote!(#rt::GradientTerms), bounded_fields),
+            Value::Struct("GradientTerms", bounded_fields),
         ),
         f(
             "acceleration_terms",
             "Fused: f, J_m, J_p G_p, the steering block of A and b in one pass, for law (10).".to_string(),
             vec![q, um, up],
             quote!(AccelerationTerms<T>),
-            Value::Struct(quote!(#rt::AccelerationTerms), acceleration_fields),
+            Value::Struct("AccelerationTerms", acceleration_fields),
         ),
     ]
 }
@@ -280,13 +279,13 @@ fn str_array(items: impl Iterator<Item = String>) -> TokenStream {
     quote! { [#(#items),*] }
 }
 
-/// Emits the whole module of `robot`.
-pub fn module(robot: &Robot, objects: &Objects, trig: Trig) -> ModuleCode {
+/// Emits the whole module of `robot`, whose code reaches the runtime crate through `runtime`.
+pub fn module(robot: &Robot, objects: &Objects, trig: Trig, runtime: &str) -> ModuleCode {
     let d = robot.dims();
     let param_names: Vec<String> = robot.params.iter().map(|p| p.name.clone()).collect();
     let emitted: Vec<Emitted> = functions(robot, objects)
         .iter()
-        .map(|f| emit(&robot.graph, f, [d.nq, d.nm, d.mp], &param_names, trig))
+        .map(|f| emit(&robot.graph, f, [d.nq, d.nm, d.mp], &param_names, trig, runtime))
         .collect();
     let bodies = emitted.iter().map(|e| &e.tokens);
 

@@ -2,10 +2,10 @@
 
 use std::collections::{BTreeMap, HashMap, HashSet};
 
-use proc_macro2::{Ident, Literal, Span, TokenStream};
-use quote::quote;
+use proc_macro2::{Ident, Literal, Span};
 
 use super::ops::OpCount;
+use super::syntax::{Expr, Pat, Stmt};
 use crate::expr::{Func, Graph, Id, Node, SymKind};
 use crate::optimize::Schedule;
 use crate::Trig;
@@ -20,7 +20,7 @@ enum Prec {
 }
 
 struct Code {
-    tokens: TokenStream,
+    expr: Expr,
     prec: Prec,
 }
 
@@ -39,8 +39,10 @@ fn const_name(v: f64) -> String {
 pub struct Printer<'g> {
     g: &'g Graph,
     schedule: Schedule,
-    names: HashMap<Id, Ident>,
-    consts: BTreeMap<u64, Ident>,
+    /// Path of the runtime crate.
+    runtime: &'g str,
+    names: HashMap<Id, String>,
+    consts: BTreeMap<u64, String>,
     /// Operations printed so far.
     pub ops: OpCount,
     temps: usize,
@@ -49,11 +51,13 @@ pub struct Printer<'g> {
 }
 
 impl<'g> Printer<'g> {
-    /// A printer of the nodes `schedule` plans.
-    pub fn new(g: &'g Graph, schedule: Schedule, trig: Trig) -> Printer<'g> {
+    /// A printer of the nodes `schedule` plans, for code that reaches the runtime crate
+    /// through `runtime`.
+    pub fn new(g: &'g Graph, schedule: Schedule, trig: Trig, runtime: &'g str) -> Printer<'g> {
         Printer {
             g,
             schedule,
+            runtime,
             names: HashMap::new(),
             consts: BTreeMap::new(),
             ops: OpCount::default(),
@@ -79,7 +83,7 @@ impl<'g> Printer<'g> {
     }
 
     /// `let` statements for every bound node, in topological order.
-    pub fn bindings(&mut self) -> Vec<TokenStream> {
+    pub fn bindings(&mut self) -> Vec<Stmt> {
         let mut stmts = Vec::new();
         if self.trig != Trig::Std {
             self.batched_trig(&mut stmts);
@@ -94,24 +98,30 @@ impl<'g> Printer<'g> {
                 let arg = self.atom(x);
                 let (sn, cn) = (self.fresh(), self.fresh());
                 self.ops.call("sin_cos");
-                stmts.push(quote! { let (#sn, #cn) = #arg.sin_cos(); });
+                let pat = Pat::Tuple(vec![Pat::Name(sn.clone()), Pat::Name(cn.clone())]);
+                stmts.push(Stmt { pat: Some(pat), value: Expr::method(arg, "sin_cos", Vec::new()) });
                 self.names.insert(s, sn);
                 self.names.insert(c, cn);
                 continue;
             }
-            let code = self.expr(id).tokens;
-            let name = self.fresh();
-            stmts.push(quote! { let #name = #code; });
-            self.names.insert(id, name);
+            self.bind(id, &mut stmts);
         }
         stmts
+    }
+
+    /// `let t = expression;` for `id`, which is named `t` from then on.
+    fn bind(&mut self, id: Id, stmts: &mut Vec<Stmt>) {
+        let value = self.expr(id).expr;
+        let name = self.fresh();
+        stmts.push(Stmt { pat: Some(Pat::Name(name.clone())), value });
+        self.names.insert(id, name);
     }
 
     /// Every sine and cosine of the function from as few calls as their dependencies allow:
     /// the angles that depend on no other sine or cosine in the first call, those that depend
     /// on the first call's results in the second, and so on (one call in every shipped model).
     /// Each call is preceded by the bindings its angles need.
-    fn batched_trig(&mut self, stmts: &mut Vec<TokenStream>) {
+    fn batched_trig(&mut self, stmts: &mut Vec<Stmt>) {
         let cone = self.schedule.cone.clone();
         // (angle, sin, cos) in topological order, and each node's nesting depth of trig calls.
         let mut angles: Vec<(Id, Option<Id>, Option<Id>)> = Vec::new();
@@ -141,7 +151,8 @@ impl<'g> Printer<'g> {
             }
         }
         let levels = angles.iter().map(|a| depth[&a.0]).max().map_or(0, |m| m + 1);
-        let function = ident(if self.trig == Trig::Libm { "libm_sin_cos" } else { "sin_cos" });
+        let function = if self.trig == Trig::Libm { "libm_sin_cos" } else { "sin_cos" };
+        let function = format!("{}::trig::{function}", self.runtime);
         for level in 0..levels {
             let batch: Vec<_> = angles.iter().copied().filter(|a| depth[&a.0] == level).collect();
             if batch.is_empty() {
@@ -157,13 +168,10 @@ impl<'g> Printer<'g> {
             }
             for &id in &cone {
                 if needed.contains(&id) && self.schedule.bound.contains(&id) && !self.names.contains_key(&id) {
-                    let code = self.expr(id).tokens;
-                    let name = self.fresh();
-                    stmts.push(quote! { let #name = #code; });
-                    self.names.insert(id, name);
+                    self.bind(id, stmts);
                 }
             }
-            let args: Vec<TokenStream> = batch.iter().map(|a| self.code(a.0).tokens).collect();
+            let args: Vec<Expr> = batch.iter().map(|a| self.code(a.0).expr).collect();
             let mut pairs = Vec::new();
             for &(_, sin, cos) in &batch {
                 self.ops.call("sin_cos");
@@ -171,41 +179,54 @@ impl<'g> Printer<'g> {
                     Some(id) => {
                         let name = self.fresh();
                         self.names.insert(id, name.clone());
-                        quote!(#name)
+                        Pat::Name(name)
                     }
-                    None => quote!(_),
+                    None => Pat::Wild,
                 };
                 let (s, c) = (half(sin), half(cos));
-                pairs.push(quote!((#s, #c)));
+                pairs.push(Pat::Tuple(vec![s, c]));
             }
-            stmts.push(quote! { let [#(#pairs),*] = ::nmm_runtime::trig::#function([#(#args),*]); });
+            let value = Expr::Call(function.clone(), vec![Expr::Array(args)]);
+            stmts.push(Stmt { pat: Some(Pat::Slice(pairs)), value });
         }
     }
 
     /// The value of an output entry: a name, or the inline expression.
-    pub fn entry(&mut self, id: Id) -> TokenStream {
+    pub fn entry(&mut self, id: Id) -> Expr {
         if let Some(0.0) = self.g.as_const(id) {
             self.uses_zero = true;
-            return quote!(zero);
+            return Expr::Word("zero".to_string());
         }
-        self.code(id).tokens
+        self.code(id).expr
+    }
+
+    /// A path into the runtime crate: `sqrt::sqrt` → `::nmm_runtime::sqrt::sqrt`.
+    pub fn runtime_path(&self, item: &str) -> String {
+        format!("{}::{item}", self.runtime)
     }
 
     /// Statements that must precede the bindings: constants and `zero`.
-    pub fn preamble(&self) -> Vec<TokenStream> {
+    pub fn preamble(&self) -> Vec<Stmt> {
         let mut out = Vec::new();
         if self.uses_zero {
-            out.push(quote! { let zero = T::zero(); });
+            out.push(Stmt {
+                pat: Some(Pat::Name("zero".to_string())),
+                value: Expr::Call("T::zero".to_string(), Vec::new()),
+            });
         }
+        let convert = self.runtime_path("nalgebra::convert");
         for (&bits, name) in &self.consts {
-            let lit = Literal::f64_unsuffixed(f64::from_bits(bits));
-            out.push(quote! { let #name: T = ::nmm_runtime::nalgebra::convert(#lit); });
+            let lit = Literal::f64_unsuffixed(f64::from_bits(bits)).to_string();
+            out.push(Stmt {
+                pat: Some(Pat::Typed(Box::new(Pat::Name(name.clone())), "T")),
+                value: Expr::Call(convert.clone(), vec![Expr::Word(lit)]),
+            });
         }
         out
     }
 
-    fn fresh(&mut self) -> Ident {
-        let name = ident(&format!("t{}", self.temps));
+    fn fresh(&mut self) -> String {
+        let name = format!("t{}", self.temps);
         self.temps += 1;
         name
     }
@@ -213,22 +234,19 @@ impl<'g> Printer<'g> {
     /// A node as code: its name if it has one, otherwise its expression.
     fn code(&mut self, id: Id) -> Code {
         if let Some(name) = self.names.get(&id) {
-            return Code { tokens: quote!(#name), prec: Prec::Atom };
+            return Code { expr: Expr::Word(name.clone()), prec: Prec::Atom };
         }
         match *self.g.node(id) {
             Node::Const(bits) => {
                 let v = f64::from_bits(bits);
-                let name = self.constant(v.abs());
+                let name = Expr::Word(self.constant(v.abs()));
                 if v < 0.0 {
                     self.ops.neg += 1;
-                    return Code { tokens: quote!(-#name), prec: Prec::Unary };
+                    return Code { expr: Expr::Neg(Box::new(name)), prec: Prec::Unary };
                 }
-                Code { tokens: quote!(#name), prec: Prec::Atom }
+                Code { expr: name, prec: Prec::Atom }
             }
-            Node::Sym(s) => {
-                let name = ident(&self.g.symbol(s).name);
-                Code { tokens: quote!(#name), prec: Prec::Atom }
-            }
+            Node::Sym(s) => Code { expr: Expr::Word(self.g.symbol(s).name.clone()), prec: Prec::Atom },
             _ => self.expr(id),
         }
     }
@@ -241,9 +259,14 @@ impl<'g> Printer<'g> {
         }
     }
 
-    fn atom(&mut self, id: Id) -> TokenStream {
+    fn atom(&mut self, id: Id) -> Expr {
         let c = self.code(id);
         wrap(c, Prec::Atom)
+    }
+
+    /// `l op r` with each side parenthesized below the precedence it needs.
+    fn binary(&mut self, l: Code, op: &'static str, r: Code, left: Prec, right: Prec) -> Expr {
+        Expr::binary(wrap(l, left), op, wrap(r, right))
     }
 
     /// The expression of a node, ignoring any name it has.
@@ -255,26 +278,17 @@ impl<'g> Printer<'g> {
                 self.ops.add += 1;
                 // A negated term is subtracted: a + (-b) is printed a - b at no extra cost.
                 let ((na, ca), (nb, cb)) = (self.signed(a), self.signed(b));
-                let tokens = match (na, nb) {
-                    (false, false) => {
-                        let (l, r) = (wrap(ca, Prec::Sum), wrap(cb, Prec::Product));
-                        quote!(#l + #r)
-                    }
-                    (false, true) => {
-                        let (l, r) = (wrap(ca, Prec::Sum), wrap(cb, Prec::Product));
-                        quote!(#l - #r)
-                    }
-                    (true, false) => {
-                        let (l, r) = (wrap(cb, Prec::Sum), wrap(ca, Prec::Product));
-                        quote!(#l - #r)
-                    }
+                let expr = match (na, nb) {
+                    (false, false) => self.binary(ca, "+", cb, Prec::Sum, Prec::Product),
+                    (false, true) => self.binary(ca, "-", cb, Prec::Sum, Prec::Product),
+                    (true, false) => self.binary(cb, "-", ca, Prec::Sum, Prec::Product),
                     (true, true) => {
                         self.ops.neg += 1;
-                        let (l, r) = (wrap(ca, Prec::Unary), wrap(cb, Prec::Product));
-                        quote!(-#l - #r)
+                        let l = Code { expr: Expr::Neg(Box::new(wrap(ca, Prec::Unary))), prec: Prec::Unary };
+                        self.binary(l, "-", cb, Prec::Sum, Prec::Product)
                     }
                 };
-                Code { tokens, prec: Prec::Sum }
+                Code { expr, prec: Prec::Sum }
             }
             Node::Mul(a, b) if self.inline_reciprocal(b).is_some() || self.inline_reciprocal(a).is_some() => {
                 // x * (1/y) with the reciprocal used once: x / y.
@@ -284,64 +298,61 @@ impl<'g> Printer<'g> {
                 };
                 self.ops.div += 1;
                 let (l, r) = (self.code(x), self.code(y));
-                let (l, r) = (wrap(l, Prec::Product), wrap(r, Prec::Unary));
-                Code { tokens: quote!(#l / #r), prec: Prec::Product }
+                Code { expr: self.binary(l, "/", r, Prec::Product, Prec::Unary), prec: Prec::Product }
             }
             Node::Mul(a, b) => {
                 self.ops.mul += 1;
                 let (l, r) = (self.code(a), self.code(b));
-                let (l, r) = (wrap(l, Prec::Product), wrap(r, Prec::Unary));
-                Code { tokens: quote!(#l * #r), prec: Prec::Product }
+                Code { expr: self.binary(l, "*", r, Prec::Product, Prec::Unary), prec: Prec::Product }
             }
             Node::Div(one, b) if self.g.as_const(one) == Some(1.0) => {
                 self.ops.div += 1;
-                let r = wrap(self.code(b), Prec::Unary);
-                Code { tokens: quote!(T::one() / #r), prec: Prec::Product }
+                let r = self.code(b);
+                let one = Code { expr: Expr::Call("T::one".to_string(), Vec::new()), prec: Prec::Atom };
+                Code { expr: self.binary(one, "/", r, Prec::Product, Prec::Unary), prec: Prec::Product }
             }
             Node::Div(a, b) => {
                 self.ops.div += 1;
                 let (l, r) = (self.code(a), self.code(b));
-                let (l, r) = (wrap(l, Prec::Product), wrap(r, Prec::Unary));
-                Code { tokens: quote!(#l / #r), prec: Prec::Product }
+                Code { expr: self.binary(l, "/", r, Prec::Product, Prec::Unary), prec: Prec::Product }
             }
             Node::Neg(a) => {
                 self.ops.neg += 1;
                 let x = self.code(a);
-                let x = wrap(x, Prec::Unary);
-                Code { tokens: quote!(-#x), prec: Prec::Unary }
+                Code { expr: Expr::Neg(Box::new(wrap(x, Prec::Unary))), prec: Prec::Unary }
             }
             Node::PowI(a, 2) => {
                 self.ops.mul += 1;
                 let x = self.atom(a);
-                Code { tokens: quote!(#x * #x), prec: Prec::Product }
+                Code { expr: Expr::binary(x.clone(), "*", x), prec: Prec::Product }
             }
             Node::PowI(a, n) => {
                 self.ops.call("powi");
                 let x = self.atom(a);
-                let n = Literal::i32_unsuffixed(n);
-                Code { tokens: quote!(#x.powi(#n)), prec: Prec::Atom }
+                let n = Expr::Word(Literal::i32_unsuffixed(n).to_string());
+                Code { expr: Expr::method(x, "powi", vec![n]), prec: Prec::Atom }
             }
             Node::Pow(a, b) => {
                 self.ops.call("powf");
-                let (x, y) = (self.atom(a), self.code(b).tokens);
-                Code { tokens: quote!(#x.powf(#y)), prec: Prec::Atom }
+                let (x, y) = (self.atom(a), self.code(b).expr);
+                Code { expr: Expr::method(x, "powf", vec![y]), prec: Prec::Atom }
             }
             Node::Atan2(y, x) => {
                 self.ops.call("atan2");
-                let (y, x) = (self.atom(y), self.code(x).tokens);
-                Code { tokens: quote!(#y.atan2(#x)), prec: Prec::Atom }
+                let (y, x) = (self.atom(y), self.code(x).expr);
+                Code { expr: Expr::method(y, "atan2", vec![x]), prec: Prec::Atom }
             }
             // The runtime's √ is the FPU's instruction on hard-float ARM, where the scalar's
             // own would be a software routine.
             Node::Call(Func::Sqrt, a) => {
                 self.ops.call(Func::Sqrt.name());
-                let x = self.code(a).tokens;
-                Code { tokens: quote!(::nmm_runtime::sqrt::sqrt(#x)), prec: Prec::Atom }
+                let x = self.code(a).expr;
+                Code { expr: Expr::Call(self.runtime_path("sqrt::sqrt"), vec![x]), prec: Prec::Atom }
             }
             Node::Call(f, a) => {
                 self.ops.call(f.name());
                 let x = self.atom(a);
-                let method = ident(match f {
+                let method = match f {
                     Func::Sin => "sin",
                     Func::Cos => "cos",
                     Func::Tan => "tan",
@@ -349,8 +360,8 @@ impl<'g> Printer<'g> {
                     Func::Exp => "exp",
                     Func::Ln => "ln",
                     Func::Abs => "abs",
-                });
-                Code { tokens: quote!(#x.#method()), prec: Prec::Atom }
+                };
+                Code { expr: Expr::method(x, method, Vec::new()), prec: Prec::Atom }
             }
         }
     }
@@ -363,7 +374,7 @@ impl<'g> Printer<'g> {
                 Node::Neg(x) => return (true, self.code(x)),
                 Node::Const(bits) if f64::from_bits(bits) < 0.0 => {
                     let name = self.constant(-f64::from_bits(bits));
-                    return (true, Code { tokens: quote!(#name), prec: Prec::Atom });
+                    return (true, Code { expr: Expr::Word(name), prec: Prec::Atom });
                 }
                 _ => {}
             }
@@ -372,16 +383,15 @@ impl<'g> Printer<'g> {
     }
 
     /// The name of a constant, bound once per function.
-    fn constant(&mut self, v: f64) -> Ident {
-        self.consts.entry(v.to_bits()).or_insert_with(|| ident(&const_name(v))).clone()
+    fn constant(&mut self, v: f64) -> String {
+        self.consts.entry(v.to_bits()).or_insert_with(|| const_name(v)).clone()
     }
 }
 
-fn wrap(c: Code, at_least: Prec) -> TokenStream {
-    let t = c.tokens;
+fn wrap(c: Code, at_least: Prec) -> Expr {
     if c.prec >= at_least {
-        t
+        c.expr
     } else {
-        quote!((#t))
+        Expr::Paren(Box::new(c.expr))
     }
 }
