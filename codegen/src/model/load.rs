@@ -122,7 +122,7 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         return Err(root.error_at(
             "arm",
             format!(
-                "{} moving arm joints: at most {MAX_ARM_JOINTS}, the inputs the limited laws (SNS) track in one 64-bit word (generation grows linearly with the joints: a 62-joint spatial-pose URDF chain takes about 4 s and 370 MB)",
+                "{} moving arm joints: at most {MAX_ARM_JOINTS}, the inputs the limited laws (SNS) track in one 64-bit word (generation grows linearly with the joints: a 62-joint spatial-pose URDF chain takes about 1.5 s and 130 MB)",
                 l.arm.len()
             ),
         ));
