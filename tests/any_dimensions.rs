@@ -12,6 +12,8 @@
 
 use std::process::Command;
 
+mod common;
+
 fn nmm(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_nmm")).args(args).output().unwrap()
 }
@@ -33,8 +35,7 @@ fn task(model: &std::path::Path, q: &[f64]) -> Vec<f64> {
 
 #[test]
 fn spatial_arms_of_5_9_and_13_joints_run_every_law_with_their_closed_loop_error() {
-    let dir = std::env::temp_dir().join(format!("nmm_any_dims_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = common::Scratch::new("any-dims");
     std::fs::create_dir_all(&dir).unwrap();
     let laws = [
         ("law5", serde_json::json!({ "kind": "pseudoinverse", "gain": 1.0 })),

@@ -3,6 +3,8 @@
 use std::io::Write;
 use std::process::{Command, Output, Stdio};
 
+mod common;
+
 fn nmm(args: &[&str], stdin: &str) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_nmm"))
         .args(args)
@@ -127,7 +129,7 @@ fn a_bad_scenario_names_the_file_and_the_field() {
 
 #[test]
 fn run_writes_the_log_and_the_summary() {
-    let dir = std::env::temp_dir().join(format!("nmm-cli-run-{}", std::process::id()));
+    let dir = common::Scratch::new("cli-run");
     let out = nmm(&["run", "scenarios/paper_law10.json", "--out", dir.to_str().unwrap()], "");
     assert!(out.status.success(), "{}", text(&out.stderr));
     let csv = std::fs::read_to_string(dir.join("paper_law10/log.csv")).unwrap();
@@ -148,7 +150,6 @@ fn run_writes_the_log_and_the_summary() {
         assert_eq!((width, height), size, "{figure}");
         assert!(png.len() > 20_000, "{figure} has content");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -164,21 +165,17 @@ fn the_same_scenario_gives_a_bitwise_identical_log() {
     let bits = |l: &nmm::sim::Log| l.rows.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&a), bits(&b));
     // And across processes: two runs of the binary write the same log.csv.
-    let dirs: Vec<_> =
-        (0..2).map(|i| std::env::temp_dir().join(format!("nmm-det-{}-{i}", std::process::id()))).collect();
+    let dirs: Vec<_> = (0..2).map(|i| common::Scratch::new(&format!("det-{i}"))).collect();
     for d in &dirs {
         assert!(nmm(&["run", file, "--out", d.to_str().unwrap()], "").status.success());
     }
     let read = |d: &std::path::Path| std::fs::read(d.join("paper_law8_alpha025/log.csv")).unwrap();
     assert!(read(&dirs[0]) == read(&dirs[1]), "log.csv differs between runs");
-    for d in &dirs {
-        std::fs::remove_dir_all(d).unwrap();
-    }
 }
 
 #[test]
 fn every_bad_scenario_gives_its_expected_message_and_writes_nothing() {
-    let out_dir = std::env::temp_dir().join(format!("nmm-bad-scenarios-{}", std::process::id()));
+    let out_dir = common::Scratch::new("bad-scenarios");
     let mut files: Vec<_> = std::fs::read_dir("tests/bad_scenarios")
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -198,7 +195,7 @@ fn every_bad_scenario_gives_its_expected_message_and_writes_nothing() {
 
 #[test]
 fn failed_steps_are_visible_in_the_table_the_log_and_the_exit_code() {
-    let dir = std::env::temp_dir().join(format!("nmm-failing-{}", std::process::id()));
+    let dir = common::Scratch::new("failing");
     let out = nmm(&["run", "tests/scenarios/failing_steps.json", "--out", dir.to_str().unwrap()], "");
     let err = text(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
@@ -230,7 +227,6 @@ fn failed_steps_are_visible_in_the_table_the_log_and_the_exit_code() {
     // A scenario that expects failures exits 0 with the same table entry.
     let out = nmm(&["run", "tests/scenarios/expected_failures.json", "--out", dir.to_str().unwrap()], "");
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `nmm` with raw (possibly non-UTF-8) arguments.
@@ -242,12 +238,11 @@ fn nmm_os(args: &[&std::ffi::OsStr]) -> Output {
 fn overflowing_values_end_in_a_table_not_a_panic() {
     // A fixed point at 1e308 from x = -1e308: every error overflows, every step fails (as the
     // scenario expects), and the figures clip what they cannot draw.
-    let dir = std::env::temp_dir().join(format!("nmm-huge-{}", std::process::id()));
+    let dir = common::Scratch::new("huge");
     let out = nmm(&["run", "tests/scenarios/huge_values.json", "--out", dir.to_str().unwrap()], "");
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     assert!(text(&out.stdout).contains("huge_values"));
     assert!(dir.join("huge_values/motion.png").exists());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -290,7 +285,7 @@ fn eval_answers_the_lines_after_a_non_utf8_line() {
 
 #[test]
 fn only_regular_model_files_of_bounded_size_are_read() {
-    let dir = std::env::temp_dir().join(format!("nmm-files-{}", std::process::id()));
+    let dir = common::Scratch::new("files");
     std::fs::create_dir_all(&dir).unwrap();
     let fifo = dir.join("fifo.json");
     assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
@@ -306,14 +301,13 @@ fn only_regular_model_files_of_bounded_size_are_read() {
         assert_eq!(out.status.code(), Some(2), "{file}: {err}");
         assert!(err.contains(message) && err.lines().count() == 1, "{file}: {err}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn a_long_run_streams_its_log_in_bounded_memory() {
     // 1e6 steps (1000 s at 1 kHz) under a 200 MB address-space limit: the whole log in memory
     // took 722 MB of it; streamed, the run needs the same memory as a short one.
-    let dir = std::env::temp_dir().join(format!("nmm-long-{}", std::process::id()));
+    let dir = common::Scratch::new("long");
     std::fs::create_dir_all(&dir).unwrap();
     let mut s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string("scenarios/paper_law10.json").unwrap()).unwrap();
@@ -333,14 +327,12 @@ fn a_long_run_streams_its_log_in_bounded_memory() {
     let csv = std::fs::read_to_string(dir.join("long/log.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 1001, "header, every 1000th of 1,000,001 rows");
     assert!(csv.lines().last().unwrap().starts_with("1000,"), "the last row is kept");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn a_scenario_the_interpreter_cannot_run_is_refused_before_any_run_starts() {
     // A model file asked to run in f32: the interpreter evaluates in f64 only.
-    let dir = std::env::temp_dir().join(format!("nmm_refuse_first_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = common::Scratch::new("refuse-first");
     std::fs::create_dir_all(&dir).unwrap();
     let mut model: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string("models/car_2r.json").unwrap()).unwrap();
@@ -378,8 +370,7 @@ fn a_scenario_the_interpreter_cannot_run_is_refused_before_any_run_starts() {
 #[test]
 fn the_built_in_models_and_the_case_study_work_from_any_folder() {
     // As after `cargo install`: the working folder holds none of the repository's files.
-    let dir = std::env::temp_dir().join(format!("nmm_elsewhere_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = common::Scratch::new("elsewhere");
     std::fs::create_dir_all(&dir).unwrap();
     let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_nmm")).args(args).current_dir(&dir).output().unwrap();
     let ops = run(&["ops", "car_2r"]);

@@ -179,4 +179,5 @@ fn a_runtime_path_that_cannot_name_a_crate_is_refused_in_one_line() {
             .generate()
             .unwrap_or_else(|e| panic!("`{good}`: {e}"));
     }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -93,6 +93,7 @@ fn one_joint_pose(axis: &str, mount_rpy: [f64; 3]) -> Vec<Vec<f64>> {
     let file = dir.join("numbers.json");
     let program = nmm_codegen::interpret::Program::load(file.to_str().unwrap(), &model.to_string())
         .unwrap_or_else(|e| panic!("{e}"));
+    std::fs::remove_dir_all(&dir).unwrap();
     let f = program.function("f").unwrap();
     let params = program.param_values();
     [0.0, 0.7, -2.1].iter().map(|&q1| f.eval(&[q1, 0.3, -0.2, 0.4, 0.1], &[], &[], &params)).collect()
@@ -133,7 +134,9 @@ fn load_urdf(tag: &str, urdf: &str, tip: &str, task: &str) -> Result<nmm_codegen
         "task": { "kind": task }
     });
     let file = dir.join("big.json");
-    nmm_codegen::model::load(file.to_str().unwrap(), &model.to_string()).map_err(|e| e.to_string())
+    let robot = nmm_codegen::model::load(file.to_str().unwrap(), &model.to_string()).map_err(|e| e.to_string());
+    std::fs::remove_dir_all(&dir).unwrap();
+    robot
 }
 
 #[test]

@@ -24,3 +24,38 @@ pub fn flow(e: &dyn Model, q0: &[f64], u_m: &[f64], u_p: &[f64], u_phi: &[f64], 
 pub fn task(e: &dyn Model, q: &[f64]) -> Vec<f64> {
     nmm::check::task(e, q).unwrap_or_else(|err| panic!("{err}"))
 }
+
+/// A folder for one test's files in the system's temporary folder, `nmm-<tag>-<pid>`: a
+/// leftover of an earlier run is removed first, and the folder when the test passes (kept
+/// when it fails, for inspection). Created by the test or by what it runs.
+pub struct Scratch(std::path::PathBuf);
+
+impl Scratch {
+    /// The folder for `tag`, empty.
+    pub fn new(tag: &str) -> Scratch {
+        let dir = std::env::temp_dir().join(format!("nmm-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        Scratch(dir)
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::path::Path> for Scratch {
+    fn as_ref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
