@@ -154,3 +154,51 @@ fn limits_the_bounded_measure_and_f32_work_on_the_geometric_task() {
     assert_eq!((s.failed_steps, s.tracking_lost), (0, None));
     assert!(e.max_position < 1e-3 && e.max_orientation < 1e-3, "{e:?}");
 }
+
+#[test]
+fn a_pose_given_as_rpy_quaternion_matrix_or_rotation_vector_is_the_same_point() {
+    let (roll, pitch, yaw): (f64, f64, f64) = (-1.2, 0.4, 2.9);
+    // R = Rz(yaw) Ry(pitch) Rx(roll), and its quaternion as the product of the three turns'
+    // quaternions, written out here rather than taken from the code under test.
+    let (cr, sr, cp, sp, cy, sy) = (roll.cos(), roll.sin(), pitch.cos(), pitch.sin(), yaw.cos(), yaw.sin());
+    let r = Matrix3::new(cy, -sy, 0.0, sy, cy, 0.0, 0.0, 0.0, 1.0)
+        * Matrix3::new(cp, 0.0, sp, 0.0, 1.0, 0.0, -sp, 0.0, cp)
+        * Matrix3::new(1.0, 0.0, 0.0, 0.0, cr, -sr, 0.0, sr, cr);
+    let half = |a: f64| ((a / 2.0).cos(), (a / 2.0).sin());
+    let ((a, b), (c, d), (e, f)) = (half(yaw), half(pitch), half(roll));
+    // (a + b k)(c + d j)(e + f i), Hamilton's product.
+    let quaternion = [a * c * e + b * d * f, a * c * f - b * d * e, a * d * e + b * c * f, b * c * e - a * d * f];
+    let matrix: Vec<Vec<f64>> = (0..3).map(|i| (0..3).map(|j| r[(i, j)]).collect()).collect();
+    let orientations = [
+        serde_json::json!({ "rpy": [roll, pitch, yaw] }),
+        serde_json::json!({ "quaternion": quaternion }),
+        serde_json::json!({ "matrix": matrix }),
+    ];
+    let point = |orientation: &serde_json::Value| {
+        let mut pose = orientation.clone();
+        pose["position"] = serde_json::json!([0.9, -0.1, 0.9]);
+        let text = serde_json::json!({
+            "model": "ur5_justin", "law": { "kind": "pseudoinverse", "gain": 1.0 },
+            "filter": { "kind": "filtering", "epsilon": 0.2, "lambda_max": 0.2 },
+            "trajectory": { "kind": "fixed", "point": pose },
+            "initial": [-0.27, -0.78, 0.75, -0.38, 1.18, 1.79, 0, 0, 0, 0, 0], "duration": 1.0, "step": 0.001
+        });
+        let s = nmm::scenario::parse("scenarios/pose.json", &text.to_string()).unwrap_or_else(|e| panic!("{e}"));
+        match s.trajectory {
+            nmm::scenario::TrajectorySpec::Fixed { point } => point,
+            other => panic!("{other:?}"),
+        }
+    };
+    let points: Vec<Vec<f64>> = orientations.iter().map(point).collect();
+    // The rotation vector of R: angle about the axis, from R's skew part.
+    let angle = ((r.trace() - 1.0) / 2.0).acos();
+    let axis = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]) / (2.0 * angle.sin());
+    let psi = axis * angle;
+    let vector = point(&serde_json::json!({ "rotation_vector": [psi.x, psi.y, psi.z] }));
+    for p in points.iter().chain([&vector]) {
+        assert_eq!(&p[..3], &[0.9, -0.1, 0.9]);
+        for k in 0..3 {
+            assert!((p[3 + k] - psi[k]).abs() < 1e-12, "{p:?} against {psi:?}");
+        }
+    }
+}

@@ -409,7 +409,7 @@ fn task_point(c: Cursor<'_>, nt: usize, rotation: Option<usize>) -> Result<Vec<f
     let Some(k) = rotation.filter(|_| c.value.is_object()) else {
         return numbers(c, nt);
     };
-    use nmm_runtime::nalgebra::{Matrix3, Vector3};
+    use nmm_runtime::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
     c.only(&["position", "rpy", "quaternion", "matrix", "rotation_vector"])?;
     let position = c.field("position", |p| numbers(p, k))?;
     let given: Vec<&str> = ["rpy", "quaternion", "matrix", "rotation_vector"]
@@ -436,18 +436,8 @@ fn task_point(c: Cursor<'_>, nt: usize, rotation: Option<usize>) -> Result<Vec<f
             if (norm - 1.0).abs() > 1e-6 {
                 return Err(v.error(format!("a quaternion [w, x, y, z] must have unit norm, has {norm}")));
             }
-            let (w, x, y, z) = (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm);
-            let m = Matrix3::new(
-                1.0 - 2.0 * (y * y + z * z),
-                2.0 * (x * y - w * z),
-                2.0 * (x * z + w * y),
-                2.0 * (x * y + w * z),
-                1.0 - 2.0 * (x * x + z * z),
-                2.0 * (y * z - w * x),
-                2.0 * (x * z - w * y),
-                2.0 * (y * z + w * x),
-                1.0 - 2.0 * (x * x + y * y),
-            );
+            let unit = UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]));
+            let m = unit.to_rotation_matrix().into_inner();
             Ok(nmm_runtime::so3::log(&m))
         })?,
         "matrix" => c.field("matrix", |v| {
