@@ -3,8 +3,8 @@
 //! The pipeline is a pure function per model, one module per stage:
 //! [`model`] (JSON → validated [`model::Robot`]) → [`expr`] (hash-consed DAG) →
 //! [`derive`](mod@derive) (the paper's objects, by symbolic differentiation) → [`optimize`] (CSE
-//! schedule, sin/cos fusion) → [`emit`] (tokens, formatted source). Only [`write`](mod@write) touches
-//! the file system.
+//! schedule, sin/cos fusion) → [`emit`] (the items as tokens, the bodies as text, formatted source).
+//! Only [`write`](mod@write) touches the file system.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 

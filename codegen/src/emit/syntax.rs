@@ -81,13 +81,13 @@ impl Expr {
                 x.flat(out);
                 out.push('.');
                 out.push_str(m);
-                flat_list(args, "(", ")", out);
+                flat_list(args, "(", ")", out, Expr::flat);
             }
             Expr::Call(path, args) => {
                 out.push_str(path);
-                flat_list(args, "(", ")", out);
+                flat_list(args, "(", ")", out, Expr::flat);
             }
-            Expr::Array(items) => flat_list(items, "[", "]", out),
+            Expr::Array(items) => flat_list(items, "[", "]", out, Expr::flat),
             Expr::Struct(path, fields) => {
                 out.push_str(path);
                 out.push_str(" {");
@@ -241,13 +241,14 @@ fn call_args(args: &[Expr], d: &mut Doc) {
     d.end();
 }
 
-fn flat_list(items: &[Expr], open: &str, close: &str, out: &mut String) {
+/// `open a, b, c close`, each item written by `flat`.
+fn flat_list<T>(items: &[T], open: &str, close: &str, out: &mut String, flat: impl Fn(&T, &mut String)) {
     out.push_str(open);
     for (i, item) in items.iter().enumerate() {
         if i > 0 {
             out.push_str(", ");
         }
-        item.flat(out);
+        flat(item, out);
     }
     out.push_str(close);
 }
@@ -257,17 +258,8 @@ impl Pat {
         match self {
             Pat::Name(n) => out.push_str(n),
             Pat::Wild => out.push('_'),
-            Pat::Tuple(items) | Pat::Slice(items) => {
-                let (open, close) = if matches!(self, Pat::Tuple(_)) { ("(", ")") } else { ("[", "]") };
-                out.push_str(open);
-                for (i, p) in items.iter().enumerate() {
-                    if i > 0 {
-                        out.push_str(", ");
-                    }
-                    p.flat(out);
-                }
-                out.push_str(close);
-            }
+            Pat::Tuple(items) => flat_list(items, "(", ")", out, Pat::flat),
+            Pat::Slice(items) => flat_list(items, "[", "]", out, Pat::flat),
             Pat::Typed(p, ty) => {
                 p.flat(out);
                 out.push_str(": ");
