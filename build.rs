@@ -1,24 +1,30 @@
 //! Generates one module per model file in `models/` into OUT_DIR, through the same builder
 //! a user's crate calls (see nmm-codegen's `Builder`), plus the registry behind the command
-//! line and one derivative-check test per model for `tests/derivatives.rs`.
+//! line and one derivative-check test per model for `tests/derivatives.rs`. The real robots'
+//! arms that `robots/partition.rs` names are nmm-robots' to generate and compile.
+
+use std::path::Path;
+
+include!("robots/partition.rs");
 
 fn main() {
-    // NMM_TRIG=inline|std|libm picks the trigonometry of nmm's own generated modules (a
-    // user's crate picks with `Builder::trig`); the firmware example compares them.
-    println!("cargo::rerun-if-env-changed=NMM_TRIG");
-    let trig = match std::env::var("NMM_TRIG").as_deref() {
-        Err(_) | Ok("inline") => nmm_codegen::Trig::Inline,
-        Ok("std") => nmm_codegen::Trig::Std,
-        Ok("libm") => nmm_codegen::Trig::Libm,
-        Ok(other) => {
-            println!("cargo::error=NMM_TRIG={other}: expected inline, std or libm");
+    let Some(trig) = trig_from_env() else { return };
+    println!("cargo::rerun-if-changed=robots/partition.rs");
+    // The folder, for a new model file.
+    println!("cargo::rerun-if-changed=models");
+    let files = match nmm_codegen::write::model_files(Path::new("models")) {
+        Ok(files) => files,
+        Err(e) => {
+            println!("cargo::error={e}");
             return;
         }
     };
-    let builder = nmm_codegen::Builder::new()
-        .model("models")
-        .registry("crate::models")
-        .derivative_tests("nmm::models")
-        .trig(trig);
+    let mut builder = nmm_codegen::Builder::new().registry("crate::models").derivative_tests("nmm::models").trig(trig);
+    for file in files {
+        let robot = file.file_stem().and_then(|s| s.to_str()).is_some_and(|s| ROBOT_MODELS.contains(&s));
+        if !robot {
+            builder = builder.model(file);
+        }
+    }
     builder.build();
 }

@@ -106,14 +106,17 @@ for step in "${steps[@]}"; do
         done
         ;;
     rebuild)
-        # Rebuilding nmm after a model file changes, three times.
+        # Rebuilding nmm after a model file changes, three times each: one of nmm's own, then
+        # one of nmm-robots' (which rebuilds both crates).
         begin rebuild
-        for round in 1 2 3; do
-            touch models/car_2r.json
-            /usr/bin/time -f "touch models/car_2r.json && cargo build --release: %e s" \
-                cargo build --release --quiet 2>&1 | log
+        for model in car_2r panda_car; do
+            for round in 1 2 3; do
+                touch models/$model.json
+                /usr/bin/time -f "touch models/$model.json && cargo build --release: %e s" \
+                    cargo build --release --quiet 2>&1 | log
+            done
         done
-        bench/build_cost.sh 2>&1 | log
+        bench/build_cost.sh models/car_2r.json 2>&1 | log
         ;;
     python)
         # "From Python": the package built in release into a venv, then python/bench.py.

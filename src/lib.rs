@@ -43,10 +43,41 @@ pub mod models;
 // The host-side tools live in nmm-tools, which does not depend on the model files, so that
 // editing one recompiles only this crate; they are re-exported here under their own names.
 #[cfg(feature = "std")]
-pub use nmm_tools::{check, derivative_tests, interpret, output, plot, registry_entry, report, sim, summary, thin};
+pub use nmm_tools::{
+    check, cli, derivative_tests, interpret, output, plot, registry_entry, report, sim, summary, thin,
+};
 
 #[cfg(feature = "std")]
-pub mod load;
+pub mod load {
+    //! Finding what a command names: nmm-tools' [`load`](nmm_tools::load) on nmm's built-in
+    //! models ([`crate::models::REGISTRY`]).
+    use std::path::Path;
+
+    pub use nmm_tools::load::{info, summary_json, Loaded, ScenarioRun, Target, MAX_SCENARIO_BYTES};
+
+    use crate::registry::Entry;
+
+    /// The built-in model called `name`, or a message listing the known ones.
+    pub fn builtin(name: &str) -> Result<&'static Entry, String> {
+        nmm_tools::load::builtin(&crate::models::REGISTRY, name)
+    }
+
+    /// A built-in model by name, or a model file loaded into the interpreter.
+    pub fn model(target: &Target) -> Result<Loaded, String> {
+        nmm_tools::load::model(&crate::models::REGISTRY, target)
+    }
+
+    /// The scenario in `text`, read from `shown` (used in messages); a `model` that is a file
+    /// path is resolved relative to `base` (the scenario file's folder).
+    pub fn scenario(shown: &str, text: &str, base: &Path) -> Result<ScenarioRun, String> {
+        nmm_tools::load::scenario(&crate::models::REGISTRY, shown, text, base)
+    }
+
+    /// The scenario file at `file`.
+    pub fn scenario_file(file: &Path) -> Result<ScenarioRun, String> {
+        nmm_tools::load::scenario_file(&crate::models::REGISTRY, file)
+    }
+}
 
 #[cfg(feature = "std")]
 pub mod registry {
@@ -56,7 +87,7 @@ pub mod registry {
 
     /// The built-in model called `name`.
     pub fn find(name: &str) -> Option<&'static Entry> {
-        find_in(crate::models::REGISTRY, name)
+        find_in(&crate::models::REGISTRY, name)
     }
 }
 
@@ -68,6 +99,6 @@ pub mod scenario {
 
     /// Parses and validates the scenario in `text`, read from `file`, on a built-in model.
     pub fn parse(file: &str, text: &str) -> nmm_codegen::Result<Scenario> {
-        parse_in(crate::models::REGISTRY, file, text)
+        parse_in(&crate::models::REGISTRY, file, text)
     }
 }

@@ -19,7 +19,7 @@ fn diff(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn every_function_of_every_model_matches_the_generated_code() {
-    for e in nmm::models::REGISTRY {
+    for e in nmm::models::REGISTRY.iter() {
         let m = interpreted(e);
         assert_eq!(
             (m.name(), m.dims(), m.configuration(), m.inputs(), m.task()),
@@ -127,7 +127,7 @@ fn models_without_a_scenario_run_the_same_through_the_interpreter() {
 #[test]
 fn one_function_alone_equals_it_among_every_object() {
     use nmm::registry::Function;
-    for e in nmm::models::REGISTRY {
+    for e in nmm::models::REGISTRY.iter() {
         let m = interpreted(e);
         let mut rng = nmm::check::Rng::new(5);
         let d = e.dims;

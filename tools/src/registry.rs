@@ -408,6 +408,7 @@ pub type Evaluator = fn(&Point) -> Result<Objects, String>;
 pub type Caller = fn(Function, usize, &[f64], &[f64], &[f64], &mut Vec<f64>) -> Result<(), String>;
 
 /// One generated model.
+#[derive(Clone, Copy)]
 pub struct Entry {
     /// Model name.
     pub name: &'static str,

@@ -8,7 +8,7 @@ pub fn models() -> Result<(), String> {
         "{:<16} {:>4} {:>4} {:>4} {:>4} {:>4}  {}\n",
         "model", "ν_q", "μ_m", "μ_p", "μ_φ", "σ_t", "q (in order) | task"
     );
-    for e in nmm::models::REGISTRY {
+    for e in super::builtins() {
         let d = e.dims;
         out.push_str(&format!(
             "{:<16} {:>4} {:>4} {:>4} {:>4} {:>4}  ({}) | ({})\n",

@@ -1,5 +1,9 @@
-//! Subcommands of `nmm`, parsed by clap: `--help` on every command, `--version`, options in
-//! any order.
+//! The `nmm` command line: subcommands parsed by clap (`--help` on every command,
+//! `--version`, options in any order). A usage or input error is one line on stderr and exit
+//! code 2; a run with failed steps, or a model that fails its checks, exits with 1.
+//!
+//! It lives here, apart from the crate that compiles the models, so that a model edit does
+//! not recompile it: nmm's binary is `std::process::exit(nmm_tools::cli::main(&REGISTRY))`.
 
 mod check;
 mod eval;
@@ -17,7 +21,13 @@ use clap::{Parser, Subcommand};
 ///
 /// Without a command, runs the paper's case study (its four scenarios) into out/.
 #[derive(Parser, Debug)]
-#[command(name = "nmm", version, about, long_about = None, propagate_version = true)]
+#[command(
+    name = "nmm",
+    version,
+    about = "Generated kinematic controllers for nonholonomic mobile manipulators with steering wheels",
+    long_about = None,
+    propagate_version = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -120,7 +130,9 @@ pub enum Outcome {
 }
 
 /// Parses the arguments, runs the command and returns the exit code.
-pub fn main() -> i32 {
+pub fn main(builtins: &'static [Entry]) -> i32 {
+    // Set once, before anything reads it.
+    let _ = BUILTINS.set(builtins);
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if e.use_stderr() => {
@@ -174,7 +186,27 @@ fn run(cli: Cli) -> Result<Outcome, String> {
     }
 }
 
-pub use nmm::load::{builtin, model, Target};
+use crate::load::{Loaded, ScenarioRun, Target};
+use crate::registry::Entry;
+
+/// The built-in models `main` was given.
+static BUILTINS: std::sync::OnceLock<&'static [Entry]> = std::sync::OnceLock::new();
+
+fn builtins() -> &'static [Entry] {
+    BUILTINS.get().copied().unwrap_or(&[])
+}
+
+fn builtin(name: &str) -> Result<&'static Entry, String> {
+    crate::load::builtin(builtins(), name)
+}
+
+fn model(target: &Target) -> Result<Loaded, String> {
+    crate::load::model(builtins(), target)
+}
+
+fn scenario(shown: &str, text: &str, base: &std::path::Path) -> Result<ScenarioRun, String> {
+    crate::load::scenario(builtins(), shown, text, base)
+}
 
 fn target(arg: &std::path::Path) -> Target {
     Target::of(arg)

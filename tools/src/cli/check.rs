@@ -1,7 +1,7 @@
 //! `nmm check MODEL|FILE.json`: the derivative checks of `nmm::check` on one model, through
 //! the interpreter for a model file (no rebuild).
 
-use nmm::check::{run, Check, Config};
+use crate::check::{run, Check, Config};
 
 use super::{model, print, Outcome};
 

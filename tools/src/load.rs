@@ -1,10 +1,11 @@
-//! Finding what a command names: a built-in model or a model file, and a scenario with the
+//! Finding what a command names: one of the built-in models (a registry such as nmm's
+//! `nmm::models::REGISTRY`, given to each call) or a model file, and a scenario with the
 //! model it runs on. The command line and the Python package load the same way, so a
 //! scenario file means the same in both.
 
 use std::path::{Path, PathBuf};
 
-use crate::registry::Model;
+use crate::registry::{Entry, Model};
 use crate::scenario::{is_model_file, parse_with, ModelInfo, Scenario};
 
 /// What a model argument names: a built-in model, or a model file (any path, UTF-8 or not).
@@ -25,10 +26,10 @@ impl Target {
     }
 }
 
-/// The built-in model called `name`, or a message listing the known ones.
-pub fn builtin(name: &str) -> Result<&'static crate::registry::Entry, String> {
-    crate::registry::find(name).ok_or_else(|| {
-        let known: Vec<&str> = crate::models::REGISTRY.iter().map(|e| e.name).collect();
+/// The model of `builtins` called `name`, or a message listing the known ones.
+pub fn builtin(builtins: &'static [Entry], name: &str) -> Result<&'static Entry, String> {
+    crate::registry::find_in(builtins, name).ok_or_else(|| {
+        let known: Vec<&str> = builtins.iter().map(|e| e.name).collect();
         format!("unknown model `{name}` (known: {}; or give a model file, FILE.json)", known.join(", "))
     })
 }
@@ -36,7 +37,7 @@ pub fn builtin(name: &str) -> Result<&'static crate::registry::Entry, String> {
 /// A built-in model, or a model file loaded into the interpreter.
 pub enum Loaded {
     /// Generated code, compiled into nmm.
-    Builtin(&'static crate::registry::Entry),
+    Builtin(&'static Entry),
     /// A model file, evaluated by the interpreter.
     File(Box<crate::interpret::Interpreted>),
 }
@@ -51,11 +52,11 @@ impl Loaded {
     }
 }
 
-/// A built-in model by name, or a model file loaded into the interpreter.
-pub fn model(target: &Target) -> Result<Loaded, String> {
+/// A model of `builtins` by name, or a model file loaded into the interpreter.
+pub fn model(builtins: &'static [Entry], target: &Target) -> Result<Loaded, String> {
     match target {
         Target::File(path) => Ok(Loaded::File(Box::new(crate::interpret::Interpreted::load(path)?))),
-        Target::Builtin(name) => Ok(Loaded::Builtin(builtin(name)?)),
+        Target::Builtin(name) => Ok(Loaded::Builtin(builtin(builtins, name)?)),
     }
 }
 
@@ -84,7 +85,7 @@ pub const MAX_SCENARIO_BYTES: usize = 1 << 20;
 
 /// The scenario in `text`, read from `shown` (used in messages); a `model` that is a file
 /// path is resolved relative to `base` (the scenario file's folder).
-pub fn scenario(shown: &str, text: &str, base: &Path) -> Result<ScenarioRun, String> {
+pub fn scenario(builtins: &'static [Entry], shown: &str, text: &str, base: &Path) -> Result<ScenarioRun, String> {
     if text.len() > MAX_SCENARIO_BYTES {
         return Err(format!("{shown}: larger than {MAX_SCENARIO_BYTES} bytes"));
     }
@@ -96,7 +97,7 @@ pub fn scenario(shown: &str, text: &str, base: &Path) -> Result<ScenarioRun, Str
         } else {
             (Target::Builtin(name.to_string()), name.to_string())
         };
-        let m = model(&target)?;
+        let m = model(builtins, &target)?;
         let info = info(m.get());
         **cell.borrow_mut() = Some((m, source));
         Ok(info)
@@ -107,9 +108,9 @@ pub fn scenario(shown: &str, text: &str, base: &Path) -> Result<ScenarioRun, Str
 }
 
 /// The scenario file at `file`.
-pub fn scenario_file(file: &Path) -> Result<ScenarioRun, String> {
+pub fn scenario_file(builtins: &'static [Entry], file: &Path) -> Result<ScenarioRun, String> {
     let text = nmm_codegen::write::read_model(file).map_err(|e| e.to_string())?;
-    scenario(&file.display().to_string(), &text, file.parent().unwrap_or(Path::new(".")))
+    scenario(builtins, &file.display().to_string(), &text, file.parent().unwrap_or(Path::new(".")))
 }
 
 /// `summary.json` of a run: the summary and what `nmm report` needs to draw it again.

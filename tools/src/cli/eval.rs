@@ -4,7 +4,7 @@
 
 use std::io::{BufRead, Read};
 
-use nmm::registry::{Model, Objects, Point, Scalar};
+use crate::registry::{Model, Objects, Point, Scalar};
 use serde_json::{json, Value};
 
 use super::{model, print};

@@ -15,7 +15,7 @@ fn report(dir: &Path, model_override: Option<&Path>) -> Result<(String, serde_js
     let shown = dir.display();
     let summary_file = dir.join("summary.json");
     let summary: serde_json::Value = if std::fs::symlink_metadata(&summary_file).is_ok() {
-        let text = nmm::output::read_summary(&summary_file)?;
+        let text = crate::output::read_summary(&summary_file)?;
         serde_json::from_str(&text).map_err(|e| format!("{shown}/summary.json: {e}"))?
     } else {
         serde_json::json!({})
@@ -27,20 +27,20 @@ fn report(dir: &Path, model_override: Option<&Path>) -> Result<(String, serde_js
             return Err(format!("{shown}: summary.json does not name the model (a run of an older nmm): give --model"))
         }
     };
-    let target = if nmm::scenario::is_model_file(&source) {
+    let target = if crate::scenario::is_model_file(&source) {
         Target::File(PathBuf::from(&source))
     } else {
         Target::Builtin(source.clone())
     };
     let loaded = model(&target)?;
-    let log = nmm::report::read_log(&dir.join("log.csv"))?;
+    let log = crate::report::read_log(&dir.join("log.csv"))?;
     let name = dir.file_name().map_or_else(|| shown.to_string(), |n| n.to_string_lossy().into_owned());
     let scenario = summary.get("scenario").and_then(|s| s.as_str()).unwrap_or(&name).to_string();
     let title = match summary.get("law").and_then(|l| l.as_str()) {
         Some(law) => format!("{scenario} law {law}"),
         None => scenario,
     };
-    nmm::report::write(dir, &log, loaded.get(), &nmm::report::Run { title: &title, summary: &summary })
+    crate::report::write(dir, &log, loaded.get(), &crate::report::Run { title: &title, summary: &summary })
         .map_err(|e| format!("{shown}: {e}"))?;
     Ok((name, summary))
 }
@@ -62,7 +62,7 @@ pub fn reports(dirs: &[PathBuf], model_override: Option<&Path>) -> Result<Outcom
         runs.sort();
         let summaries = runs.iter().map(|r| report(r, model_override)).collect::<Result<Vec<_>, _>>()?;
         written += summaries.len();
-        nmm::report::index(dir, &summaries)?;
+        crate::report::index(dir, &summaries)?;
     }
     eprintln!("nmm: wrote {written} report(s)");
     Ok(Outcome::Success)

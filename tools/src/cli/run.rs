@@ -1,17 +1,17 @@
 //! `nmm run SCENARIO... [--out DIR] [--f32] [--log-every N]`, and the default run of the
 //! paper's four scenarios. Rows stream to `log.csv` and the summary as they are made; the
-//! figures get at most `nmm::thin::PLOT_ROWS` rows, so memory stays bounded whatever the
+//! figures get at most `crate::thin::PLOT_ROWS` rows, so memory stays bounded whatever the
 //! duration.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use nmm::load::ScenarioRun;
-use nmm::registry::Scalar;
-use nmm::sim::Sink;
-use nmm::summary::{Summarizer, Summary};
-use nmm::thin::Thinned;
+use crate::load::ScenarioRun;
+use crate::registry::Scalar;
+use crate::sim::Sink;
+use crate::summary::{Summarizer, Summary};
+use crate::thin::Thinned;
 
 use super::{print, Outcome, RunOptions};
 
@@ -25,10 +25,10 @@ pub const PAPER: [&str; 4] = [
 
 /// The paper's runs as the binary was built with them: bare `nmm` runs them in any folder.
 const PAPER_TEXT: [&str; 4] = [
-    include_str!("../../scenarios/paper_law5.json"),
-    include_str!("../../scenarios/paper_law8.json"),
-    include_str!("../../scenarios/paper_law8_alpha025.json"),
-    include_str!("../../scenarios/paper_law10.json"),
+    include_str!("../../../scenarios/paper_law5.json"),
+    include_str!("../../../scenarios/paper_law8.json"),
+    include_str!("../../../scenarios/paper_law8_alpha025.json"),
+    include_str!("../../../scenarios/paper_law10.json"),
 ];
 
 /// A scenario's text: the file's, or for one of [`PAPER`] that is not there (the binary run
@@ -44,7 +44,7 @@ fn scenario_text(file: &Path) -> Result<String, String> {
 /// Reads a scenario; a `model` that is a file path is resolved relative to the scenario file.
 fn load(file: &Path) -> Result<ScenarioRun, String> {
     let text = scenario_text(file)?;
-    nmm::load::scenario(&file.display().to_string(), &text, file.parent().unwrap_or(Path::new(".")))
+    super::scenario(&file.display().to_string(), &text, file.parent().unwrap_or(Path::new(".")))
 }
 
 /// `log.csv`, every `every`-th row and the last one.
@@ -61,7 +61,7 @@ struct Csv {
 
 impl Csv {
     fn create(path: PathBuf, every: u64) -> Result<Csv, String> {
-        let file = nmm::output::create(&path)?;
+        let file = crate::output::create(&path)?;
         Ok(Csv {
             out: std::io::BufWriter::new(file),
             path,
@@ -204,12 +204,12 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
         }
         let summary: Summary = summarizer.finish();
         let title = format!("{} law {}", s.name, s.law.name());
-        nmm::plot::figures(&dir, &plot, m, &title)?;
+        crate::plot::figures(&dir, &plot, m, &title)?;
         if output == Output::Everything {
-            let json = nmm::load::summary_json(&summary, r);
+            let json = crate::load::summary_json(&summary, r);
             let text = serde_json::to_string_pretty(&json).map_err(|err| err.to_string())?;
-            nmm::output::write(&dir.join("summary.json"), text.as_bytes())?;
-            nmm::report::write(&dir, &plot, m, &nmm::report::Run { title: &title, summary: &json })?;
+            crate::output::write(&dir.join("summary.json"), text.as_bytes())?;
+            crate::report::write(&dir, &plot, m, &crate::report::Run { title: &title, summary: &json })?;
             reports.push((s.name.clone(), json));
         }
         if summary.failed_steps > 0 && !s.expect_failures {
@@ -250,7 +250,7 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
     table.push_str(&pose_lines);
     print(&table)?;
     if !reports.is_empty() {
-        nmm::report::index(&out, &reports)?;
+        crate::report::index(&out, &reports)?;
     }
     eprintln!("nmm: wrote {} run(s) into {}", runs.len(), out.display());
     if unexpected.is_empty() {
