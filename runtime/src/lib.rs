@@ -5,12 +5,13 @@
 //! dimensions ([`dims`]): fixed-size (`Const`, no allocation) for generated models, `Dyn` for
 //! models known only at run time.
 #![no_std]
-// One audited exception, `sqrt::fpu` (the FPU's square root by inline assembly on hard-float
-// ARM), allows it locally.
+// Two audited exceptions allow it locally: `sqrt::fpu` (the FPU's square root by inline
+// assembly on hard-float ARM) and `trig::avx` (the f64 kernel compiled for AVX, called after
+// detecting it).
 #![deny(unsafe_code)]
 #![deny(missing_docs)]
 
-#[cfg(feature = "std")]
+#[cfg(any(feature = "std", test))]
 extern crate std;
 
 pub use nalgebra;

@@ -77,6 +77,96 @@ fn double_pair(a: f64, b: f64) -> [f64; 4] {
     [s.0[0], s.0[1], c.0[0], c.0[1]]
 }
 
+// Four angles in one call where three or four remain: one call and one spill of the caller's
+// live values instead of two, and two independent vector chains that overlap.
+impl Kernel<f64, 4> for Double {
+    #[inline(always)]
+    fn lanes(x: Lanes<f64, 4>) -> (Lanes<f64, 4>, Lanes<f64, 4>) {
+        let [s0, s1, s2, s3, c0, c1, c2, c3] = double_quad(x.0[0], x.0[1], x.0[2], x.0[3]);
+        (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]))
+    }
+}
+
+/// (sin a, …, sin d, cos a, …, cos d) by the f64 kernel: on an x86-64 processor with AVX in
+/// 256-bit registers (the same operations, so the same bits, in half the instructions), else
+/// in SSE2's 128-bit ones.
+#[inline(never)]
+fn double_quad(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
+    #[cfg(target_arch = "x86_64")]
+    if avx::available() {
+        return avx::double_quad(a, b, c, d);
+    }
+    quad_lanes(a, b, c, d)
+}
+
+#[inline(always)]
+fn quad_lanes(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
+    let (s, k) = double::kernel_lanes(Lanes([a, b, c, d]));
+    [s.0[0], s.0[1], s.0[2], s.0[3], k.0[0], k.0[1], k.0[2], k.0[3]]
+}
+
+/// The four-lane f64 kernel compiled for AVX, called where the processor and the operating
+/// system support it (detected once, without std). AVX adds wider registers, not fused
+/// multiply–adds (FMA is a feature of its own, not enabled here), so every operation rounds
+/// as in SSE2 and the results are the same bits as on any other target: the firmware's
+/// emulated chips compare them with the PC's.
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod avx {
+    use core::arch::x86_64::{__cpuid, _xgetbv, CpuidResult};
+    use core::sync::atomic::{AtomicU8, Ordering};
+
+    /// 0 not yet detected, 1 without AVX, 2 with.
+    static STATE: AtomicU8 = AtomicU8::new(0);
+
+    #[inline(always)]
+    pub(super) fn available() -> bool {
+        match STATE.load(Ordering::Relaxed) {
+            0 => detect(),
+            state => state == 2,
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn detect() -> bool {
+        let yes = cfg!(target_feature = "avx") || supported();
+        STATE.store(if yes { 2 } else { 1 }, Ordering::Relaxed);
+        yes
+    }
+
+    /// CPUID says AVX and OSXSAVE, and XCR0 says the OS saves the SSE and AVX registers.
+    fn supported() -> bool {
+        // SAFETY: CPUID exists on every x86-64 processor (the intrinsic is safe from Rust 1.87).
+        #[allow(unused_unsafe)]
+        let CpuidResult { ecx, .. } = unsafe { __cpuid(1) };
+        // SAFETY: XGETBV exists where CPUID reports OSXSAVE, tested first.
+        ecx & (1 << 27) != 0 && ecx & (1 << 28) != 0 && unsafe { xcr0() } & 0b110 == 0b110
+    }
+
+    #[target_feature(enable = "xsave")]
+    unsafe fn xcr0() -> u64 {
+        #[allow(unused_unsafe)]
+        unsafe {
+            _xgetbv(0)
+        }
+    }
+
+    /// [`super::quad_lanes`] in AVX registers; the caller has checked [`available`].
+    #[inline(always)]
+    pub(super) fn double_quad(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
+        // SAFETY: `available()` found AVX supported by the processor and the OS, which is all
+        // `target_feature(enable = "avx")` requires; the function only computes on its
+        // arguments.
+        unsafe { quad(a, b, c, d) }
+    }
+
+    #[target_feature(enable = "avx")]
+    unsafe fn quad(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
+        super::quad_lanes(a, b, c, d)
+    }
+}
+
 /// Where a vector register holds four floats, the f32 kernel runs four angles per call.
 #[cfg(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"))]
 const SINGLE_LANES: usize = 4;
@@ -126,14 +216,41 @@ fn in_groups<F: Copy + Default, K: Kernel<F, L>, const N: usize, const L: usize>
     let mut out = [(F::default(), F::default()); N];
     let mut start = 0;
     while start < N {
-        let group = Lanes(core::array::from_fn(|k| if start + k < N { x[start + k] } else { F::default() }));
-        let (s, c) = K::lanes(group);
-        for k in 0..L {
-            if start + k < N {
-                out[start + k] = (s.0[k], c.0[k]);
-            }
+        start = group::<F, K, N, L>(&x, &mut out, start);
+    }
+    out
+}
+
+/// One group of `L` lanes from `start` (padded with zeros past `N`); where the next starts.
+#[inline(always)]
+fn group<F: Copy + Default, K: Kernel<F, L>, const N: usize, const L: usize>(
+    x: &[F; N],
+    out: &mut [(F, F); N],
+    start: usize,
+) -> usize {
+    let lanes = Lanes(core::array::from_fn(|k| if start + k < N { x[start + k] } else { F::default() }));
+    let (s, c) = K::lanes(lanes);
+    for k in 0..L {
+        if start + k < N {
+            out[start + k] = (s.0[k], c.0[k]);
         }
-        start += L;
+    }
+    start + L
+}
+
+/// The f64 kernel over `N` angles: four lanes per call while three or more remain, two for
+/// the last one or two. The grouping depends on `N` alone, so a function's angles are
+/// grouped alike on every target and in the interpreter.
+#[inline(always)]
+fn double_groups<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
+    let mut out = [(0.0, 0.0); N];
+    let mut start = 0;
+    while start < N {
+        start = if N - start >= 3 {
+            group::<f64, Double, N, 4>(&x, &mut out, start)
+        } else {
+            group::<f64, Double, N, 2>(&x, &mut out, start)
+        };
     }
     out
 }
@@ -144,7 +261,7 @@ fn in_groups<F: Copy + Default, K: Kernel<F, L>, const N: usize, const L: usize>
 #[inline(always)]
 pub fn sin_cos_f64<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
     if x.iter().fold(true, |inside, v| inside & (v.abs() <= double::LIMIT)) {
-        in_groups::<f64, Double, N, 2>(x)
+        double_groups(x)
     } else {
         x.map(double_outside)
     }
@@ -201,6 +318,27 @@ mod tests {
     impl Kernel<f32, 1> for OneLane {
         fn lanes(x: Lanes<f32, 1>) -> (Lanes<f32, 1>, Lanes<f32, 1>) {
             single::kernel_lanes(x)
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_four_lane_f64_kernel_gives_the_same_bits_in_avx_and_sse2_registers() {
+        if !avx::available() {
+            std::eprintln!("SKIPPED: no AVX on this processor; only SSE2's kernel runs here");
+            return;
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2e5 - 1e5
+        };
+        for _ in 0..200_000 {
+            let [a, b, c, d] = [next(), next(), next(), next() * 1e-6];
+            let bits = |r: [f64; 8]| r.map(f64::to_bits);
+            assert_eq!(bits(avx::double_quad(a, b, c, d)), bits(quad_lanes(a, b, c, d)), "{a} {b} {c} {d}");
         }
     }
 
