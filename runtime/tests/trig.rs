@@ -134,6 +134,33 @@ fn f64_kernel_handles_the_edges() {
 }
 
 #[test]
+fn an_f64_angle_gets_the_same_bits_in_any_batch() {
+    // A batch whose lane lies next to a multiple of π/2 takes the three-piece reduction for
+    // that lane; the others must keep the one step they get alone, or the grouping of a
+    // function's angles (four lanes on a PC, two on a chip, one in the interpreter) would
+    // change their last bits.
+    // The other lanes lie just outside that neighbourhood (|y| from 1.5 to 4 times the
+    // margin |n| 2^-25), where the one step and the three pieces differ most (by up to 2^-60
+    // of y), so that a batch-wide choice shows in their last bits.
+    let half_pi = core::f64::consts::FRAC_PI_2;
+    let mut rng = Rng(0x005e_ed0f_a11b_a7c4);
+    for _ in 0..20_000 {
+        let mut x: [f64; 7] = core::array::from_fn(|_| {
+            let n = 1.0 + (rng.next() % 60_000) as f64;
+            let sign = if rng.next() % 2 == 0 { 1.0 } else { -1.0 };
+            n * half_pi + sign * n * 2.980_232_238_769_531_2e-8 * (1.5 + 2.5 * rng.uniform())
+        });
+        // k π/2 rounded: a few ulps from the multiple, where one step is not enough.
+        x[(rng.next() % 7) as usize] = (1 + rng.next() % 60_000) as f64 * half_pi;
+        let together = sin_cos_f64(x);
+        for (v, (s, c)) in x.iter().zip(together) {
+            let [(s1, c1)] = sin_cos_f64([*v]);
+            assert_eq!((s.to_bits(), c.to_bits()), (s1.to_bits(), c1.to_bits()), "{v:e} in {x:?}");
+        }
+    }
+}
+
+#[test]
 fn f32_path_is_within_an_ulp_of_the_rounded_f64_values() {
     // Every 16th float up to 1e5 (10^8 · 0.7 arguments would take minutes unoptimised).
     let top = 1e5f32.to_bits();

@@ -46,10 +46,25 @@ pub fn kernel(x: f64) -> (f64, f64) {
     (s.0[0], c.0[0])
 }
 
-/// [`kernel`] of `L` angles side by side.
+/// [`kernel`] of `L` angles side by side. Each lane's result depends on its own angle alone,
+/// not on the others in the batch, so that any grouping of a function's angles (four lanes on
+/// a PC, two on a chip, one in the interpreter) gives the same bits.
 #[inline(always)]
 pub fn kernel_lanes<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>) {
-    // x = n π/2 + (y + tail), |y| ≤ π/4 (a little more where rounding of 2x/π ties).
+    let (y, tail, shifted, close) = one_step(x);
+    // One test for the batch (no early exit, which would split the lanes' code apart).
+    if close.iter().fold(false, |any, &c| any | c) {
+        return mixed(x);
+    }
+    polynomials(y, tail, shifted)
+}
+
+/// x = n π/2 + (y + tail), |y| ≤ π/4 (a little more where rounding of 2x/π ties), by one
+/// step of the reduction, with `shifted` (n in its low bits) and, per lane, whether the step
+/// is too close to a multiple of π/2 to be exact enough.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn one_step<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>, Lanes<f64, L>, [bool; L]) {
     // The shifted value's low bits hold n in two's complement, so n mod 4 needs no conversion.
     let shifted = x * TWO_OVER_PI + TO_INT;
     let n = shifted - TO_INT;
@@ -57,28 +72,34 @@ pub fn kernel_lanes<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f
     let w = n * P1T;
     let y = high - w;
     let tail = (high - y) - w;
-    // One test for the batch (no early exit, which would split the lanes' code apart): near
-    // a multiple of π/2 the one step cancels too many bits.
-    let mut close = false;
-    for i in 0..L {
-        close |= y.0[i].abs() < n.0[i].abs() * ONE_STEP_MARGIN;
+    // Near a multiple of π/2 the one step cancels too many bits.
+    let close = core::array::from_fn(|i| y.0[i].abs() < n.0[i].abs() * ONE_STEP_MARGIN);
+    (y, tail, shifted, close)
+}
+
+/// A batch with a lane next to a multiple of π/2: that lane by the three-piece reduction, the
+/// others by the one step, as each would be alone. The whole kernel again rather than a join
+/// before the polynomials, which would take the lanes out of their vector registers.
+#[cold]
+#[inline(never)]
+fn mixed<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>) {
+    let (y, tail, shifted, close) = one_step(x);
+    let (mut s, mut c) = polynomials(y, tail, shifted);
+    let (s3, c3) = three_pieces(x);
+    for (i, &lane_close) in close.iter().enumerate() {
+        if lane_close {
+            (s.0[i], c.0[i]) = (s3.0[i], c3.0[i]);
+        }
     }
-    if close {
-        // The whole kernel again rather than a join before the polynomials, which would
-        // take the lanes out of their vector registers.
-        return three_pieces(high, n, shifted);
-    }
-    polynomials(y, tail, shifted)
+    (s, c)
 }
 
 /// The kernel from x - n π/2 = high - n (P2 + P3 + P3T), π/2 to 152 bits.
-#[cold]
-#[inline(never)]
-fn three_pieces<const L: usize>(
-    high: Lanes<f64, L>,
-    n: Lanes<f64, L>,
-    shifted: Lanes<f64, L>,
-) -> (Lanes<f64, L>, Lanes<f64, L>) {
+#[inline(always)]
+fn three_pieces<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>) {
+    let shifted = x * TWO_OVER_PI + TO_INT;
+    let n = shifted - TO_INT;
+    let high = x - n * P1;
     let (r, e1) = two_diff(high, n * P2);
     let (r, e2) = two_diff(r, n * P3);
     // Written as a negated difference so that x = -0 keeps its sign through y = r + rest.

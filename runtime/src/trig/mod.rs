@@ -77,8 +77,16 @@ fn double_pair(a: f64, b: f64) -> [f64; 4] {
     [s.0[0], s.0[1], c.0[0], c.0[1]]
 }
 
-// Four angles in one call where three or four remain: one call and one spill of the caller's
-// live values instead of two, and two independent vector chains that overlap.
+// Four angles in one call where three or four remain and there are vector registers: one call
+// and one spill of the caller's live values instead of two, and two independent vector chains
+// that overlap. Without them (a Cortex-M7 computes lanes one after another in its 16 double
+// registers) four lanes spill and two stay: justin_7dof's limited law (10) step on the
+// emulated M7 took 31,160 instructions with four lanes, 25,800 with two.
+#[cfg(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"))]
+const DOUBLE_QUADS: bool = true;
+#[cfg(not(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64")))]
+const DOUBLE_QUADS: bool = false;
+
 impl Kernel<f64, 4> for Double {
     #[inline(always)]
     fn lanes(x: Lanes<f64, 4>) -> (Lanes<f64, 4>, Lanes<f64, 4>) {
@@ -238,15 +246,16 @@ fn group<F: Copy + Default, K: Kernel<F, L>, const N: usize, const L: usize>(
     start + L
 }
 
-/// The f64 kernel over `N` angles: four lanes per call while three or more remain, two for
-/// the last one or two. The grouping depends on `N` alone, so a function's angles are
-/// grouped alike on every target and in the interpreter.
+/// The f64 kernel over `N` angles: where there are vector registers four lanes per call while
+/// three or more remain and two for the last one or two, else two per call. Each lane's result
+/// depends on its own angle alone ([`double::kernel_lanes`]), so every grouping gives the same
+/// bits.
 #[inline(always)]
 fn double_groups<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
     let mut out = [(0.0, 0.0); N];
     let mut start = 0;
     while start < N {
-        start = if N - start >= 3 {
+        start = if DOUBLE_QUADS && N - start >= 3 {
             group::<f64, Double, N, 4>(&x, &mut out, start)
         } else {
             group::<f64, Double, N, 2>(&x, &mut out, start)
