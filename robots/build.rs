@@ -10,7 +10,10 @@ fn main() {
     println!("cargo::rerun-if-changed=partition.rs");
     // The files are named from the workspace root, as nmm names its own: an entry's `file` is
     // where nmm's command line and tests open the model file.
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("robots/ is inside the workspace");
+    let Some(root) = Path::new(env!("CARGO_MANIFEST_DIR")).parent() else {
+        println!("cargo::error=nmm-robots must be inside nmm's workspace, next to models/");
+        return;
+    };
     if let Err(e) = std::env::set_current_dir(root) {
         println!("cargo::error=cannot enter {}: {e}", root.display());
         return;

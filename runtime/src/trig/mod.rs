@@ -82,10 +82,7 @@ fn double_pair(a: f64, b: f64) -> [f64; 4] {
 // that overlap. Without them (a Cortex-M7 computes lanes one after another in its 16 double
 // registers) four lanes spill and two stay: justin_7dof's limited law (10) step on the
 // emulated M7 took 31,160 instructions with four lanes, 25,800 with two.
-#[cfg(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"))]
-const DOUBLE_QUADS: bool = true;
-#[cfg(not(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64")))]
-const DOUBLE_QUADS: bool = false;
+const DOUBLE_QUADS: bool = cfg!(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"));
 
 impl Kernel<f64, 4> for Double {
     #[inline(always)]
