@@ -97,7 +97,8 @@ pub enum Formatter {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Trig {
     /// nmm-runtime's kernels, inlined: all angles of a function in one
-    /// `trig::sin_cos([..])` call, pure f32 in f32 (no double-precision routine is linked).
+    /// `trig::sin_cos([..])` call; f32 in double precision where the processor has double
+    /// vector registers, pure f32 elsewhere (a Cortex-M4F links no double-precision routine).
     #[default]
     Inline,
     /// The scalar's own `sin_cos`, one call per angle: std's with std, libm's without.

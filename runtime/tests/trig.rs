@@ -1,10 +1,14 @@
 //! The trig kernels against the build machine's std (glibc's sin and cos, themselves within
 //! an ulp of the exact values): f64 within 1 ulp over |x| ≤ 1e5 and at the hard cases next to
-//! multiples of π/2; f32 within 1 ulp of the f64 result rounded to f32, for every exponent.
+//! multiples of π/2; f32 (both the default path and the chip's pure-f32 kernel) within 1 ulp
+//! of the f64 result rounded to f32, for every exponent.
 //!
 //! `cargo test --release -p nmm-runtime --test trig -- --ignored` checks all 2^32 floats.
 
-use nmm_runtime::trig::{double, libm_sin_cos, platform_sin_cos, sin_cos, sin_cos_f32, sin_cos_f64, single};
+use nmm_runtime::trig::{
+    double, libm_sin_cos, platform_sin_cos, sin_cos, sin_cos_f32, sin_cos_f64, single, single_sin_cos, widened,
+    F32_IN_F64,
+};
 
 /// Position of a float on the number line in ulps (±0 both at 0).
 fn order64(x: f64) -> i128 {
@@ -60,15 +64,19 @@ fn worst64(xs: impl Iterator<Item = f64>) -> (i128, f64) {
     worst
 }
 
-/// Worst ulp distance of the f32 path from the f64 std values rounded to f32.
+/// Worst ulp distance of the f32 paths (the default, the pure-f32 kernel a Cortex-M4F runs and
+/// the double-precision one a PC runs) from the f64 std values rounded to f32.
 fn worst32(xs: impl Iterator<Item = f32>) -> (i64, f32) {
     let mut worst = (0, 0.0);
     for x in xs {
-        let [(s, c)] = sin_cos_f32([x]);
         let (rs, rc) = (f64::from(x).sin() as f32, f64::from(x).cos() as f32);
-        let d = ulps32(s, rs).max(ulps32(c, rc));
-        if d > worst.0 {
-            worst = (d, x);
+        // The widened kernel is sin_cos_f32 where F32_IN_F64.
+        let widened = if F32_IN_F64 { None } else { Some([widened::sin_cos(x)]) };
+        for [(s, c)] in [sin_cos_f32([x]), single_sin_cos([x])].into_iter().chain(widened) {
+            let d = ulps32(s, rs).max(ulps32(c, rc));
+            if d > worst.0 {
+                worst = (d, x);
+            }
         }
     }
     worst
@@ -161,10 +169,27 @@ fn an_f64_angle_gets_the_same_bits_in_any_batch() {
 }
 
 #[test]
+fn an_f32_angle_gets_the_same_bits_in_any_batch() {
+    // Batches of 1 to 9 angles run as fours and pairs; one lane past the kernel's limit sends
+    // the batch angle by angle. Each angle must get what it gets alone.
+    let mut rng = Rng(0xf32b_a7c4);
+    for _ in 0..20_000 {
+        let x: [f32; 9] = core::array::from_fn(|_| ((rng.uniform() * 2.0 - 1.0) * 1.2e5) as f32);
+        let alone = x.map(|v| sin_cos_f32([v])[0]);
+        let bits = |r: &[(f32, f32)]| r.iter().map(|(s, c)| (s.to_bits(), c.to_bits())).collect::<Vec<_>>();
+        assert_eq!(bits(&sin_cos_f32(x)), bits(&alone), "{x:?}");
+        let [a, b, c, d, e, ..] = x;
+        assert_eq!(bits(&sin_cos_f32([a, b, c, d, e])), bits(&alone[..5]), "{x:?}");
+        assert_eq!(bits(&sin_cos_f32([a, b, c])), bits(&alone[..3]), "{x:?}");
+        assert_eq!(bits(&single_sin_cos(x)), bits(&x.map(|v| single_sin_cos([v])[0])), "{x:?}");
+    }
+}
+
+#[test]
 fn f32_path_is_within_an_ulp_of_the_rounded_f64_values() {
-    // Every 16th float up to 1e5 (10^8 · 0.7 arguments would take minutes unoptimised).
+    // Every 97th float up to 1e5 (all 1.2 · 10^9 would take minutes unoptimised).
     let top = 1e5f32.to_bits();
-    let xs = (0..top).step_by(61).map(f32::from_bits).flat_map(|x| [x, -x]);
+    let xs = (0..top).step_by(97).map(f32::from_bits).flat_map(|x| [x, -x]);
     let (d, x) = worst32(xs);
     assert!(d <= 1, "{d} ulp at {x:e}");
     // Next to the multiples of π/2 below the Cody–Waite limit.
@@ -175,6 +200,13 @@ fn f32_path_is_within_an_ulp_of_the_rounded_f64_values() {
     });
     let (d, x) = worst32(xs);
     assert!(d <= 1, "near n π/2: {d} ulp at {x:e}");
+    // And up to 1e5, the double-precision kernel's limit.
+    let xs = (3_820..=63_662i64).flat_map(|n| {
+        let c = (n as f64 * half_pi) as f32;
+        (-12i32..=12).map(move |k| f32::from_bits((c.to_bits() as i32 + k) as u32))
+    });
+    let (d, x) = worst32(xs);
+    assert!(d <= 1, "near n π/2 to 1e5: {d} ulp at {x:e}");
 }
 
 #[test]
@@ -197,12 +229,14 @@ fn f32_payne_hanek_reduction_is_right_for_every_exponent() {
     });
     let (d, x) = worst32(near);
     assert!(d <= 1, "near n π/2: {d} ulp at {x:e}");
-    for x in [f32::INFINITY, f32::NEG_INFINITY, f32::NAN] {
-        let [(s, c)] = sin_cos_f32([x]);
-        assert!(s.is_nan() && c.is_nan());
+    for path in [sin_cos_f32::<1>, single_sin_cos::<1>, |[x]: [f32; 1]| [widened::sin_cos(x)]] {
+        for x in [f32::INFINITY, f32::NEG_INFINITY, f32::NAN] {
+            let [(s, c)] = path([x]);
+            assert!(s.is_nan() && c.is_nan());
+        }
+        let [(s, c)] = path([-0.0]);
+        assert_eq!((s.to_bits(), c), ((-0.0f32).to_bits(), 1.0));
     }
-    let [(s, c)] = sin_cos_f32([-0.0]);
-    assert_eq!((s.to_bits(), c), ((-0.0f32).to_bits(), 1.0));
 }
 
 #[test]
@@ -218,6 +252,12 @@ fn the_generic_entry_dispatches_to_the_kernels_and_the_other_choices_agree() {
     assert_eq!(sin_cos(xs), sin_cos_f64(xs));
     let ys = xs.map(|x| x as f32);
     assert_eq!(sin_cos(ys), sin_cos_f32(ys));
+    assert_eq!(sin_cos_f32(ys), if F32_IN_F64 { ys.map(widened::sin_cos) } else { single_sin_cos(ys) });
+    assert_eq!(
+        F32_IN_F64,
+        cfg!(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"))
+            && !cfg!(feature = "single-kernel")
+    );
     for (k, p, l) in itertools(sin_cos(xs), platform_sin_cos(xs), libm_sin_cos(xs)) {
         assert!(ulps64(k.0, p.0) <= 1 && ulps64(k.1, p.1) <= 1 && ulps64(l.0, p.0) <= 1 && ulps64(l.1, p.1) <= 1);
     }

@@ -8,7 +8,8 @@
 //! the sides alternating which goes first; it prints the median ns per call of each side and
 //! the median of the per-round ratios (batched / std), then each function's median ratio over
 //! the models and the functions where the batched kernel is slower by more than the noise
-//! (ratio above 1.05).
+//! (ratio above 1.05). Functions that compute no sine or cosine are the same code on both sides
+//! (their ratio only shows where the linker placed them) and are left out of the summary.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -154,6 +155,7 @@ macro_rules! every_model {
     };
 }
 include!(concat!(env!("OUT_DIR"), "/models.rs"));
+include!(concat!(env!("OUT_DIR"), "/angle_free.rs"));
 
 fn report<T: Scalar>(only: &[String]) {
     let rows = measure::<T>(only);
@@ -163,8 +165,10 @@ fn report<T: Scalar>(only: &[String]) {
     );
     println!("{:<18} {:<24} {:>10} {:>10} {:>8}", "model", "function", "batched", "std", "ratio");
     for r in &rows {
-        println!("{:<18} {:<24} {:>10.1} {:>10.1} {:>8.2}", r.model, r.function, r.batched, r.std, r.ratio);
+        let same = if ANGLE_FREE.contains(&(r.model, r.function)) { "  (no sin or cos: the same code)" } else { "" };
+        println!("{:<18} {:<24} {:>10.1} {:>10.1} {:>8.2}{same}", r.model, r.function, r.batched, r.std, r.ratio);
     }
+    let rows: Vec<&Row> = rows.iter().filter(|r| !ANGLE_FREE.contains(&(r.model, r.function))).collect();
     let mut functions: Vec<&str> = Vec::new();
     for r in &rows {
         if !functions.contains(&r.function) {
@@ -176,10 +180,10 @@ fn report<T: Scalar>(only: &[String]) {
         .map(|f| format!("{f} {:.2}", median(rows.iter().filter(|r| r.function == *f).map(|r| r.ratio).collect())))
         .collect();
     println!("{}: median ratio of each function over the models: {}", T::NAME, by_function.join(", "));
-    let slower: Vec<&Row> = rows.iter().filter(|r| r.ratio > 1.05).collect();
+    let slower: Vec<&&Row> = rows.iter().filter(|r| r.ratio > 1.05).collect();
     let ratios: Vec<f64> = rows.iter().map(|r| r.ratio).collect();
     println!(
-        "{}: {} functions; median ratio {:.2}; slower than Trig::Std by more than 5 %: {} of them: {}",
+        "{}: {} functions with sines or cosines; median ratio {:.2}; slower than Trig::Std by more than 5 %: {} of them: {}",
         T::NAME,
         rows.len(),
         median(ratios),

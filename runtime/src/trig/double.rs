@@ -9,6 +9,11 @@ use super::lanes::{two_diff, Lanes};
 /// Largest |x| the kernel reduces: |n| = |round(2x/π)| < 2^20 keeps n · P1 exact.
 pub const LIMIT: f64 = 1.6e6;
 
+/// Below this |x|, round(2x/π) = 0 and the reduction leaves x as it is.
+pub(super) const NO_REDUCTION: f64 = 0.78;
+/// Whether one or two small angles skip the reduction: on out-of-order processors.
+const SKIP_SMALL: bool = cfg!(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"));
+
 /// Adding and subtracting 1.5 · 2^52 rounds a double below 2^51 to the nearest integer.
 const TO_INT: f64 = 6_755_399_441_055_744.0;
 const TWO_OVER_PI: f64 = core::f64::consts::FRAC_2_PI;
@@ -51,6 +56,13 @@ pub fn kernel(x: f64) -> (f64, f64) {
 /// a PC, two on a chip, one in the interpreter) gives the same bits.
 #[inline(always)]
 pub fn kernel_lanes<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>) {
+    // One or two angles inside ±π/4 skip the reduction, which would give n = 0, y = x and no
+    // tail: the same bits sooner. Not for four, which are seldom all inside (a mispredicted
+    // branch costs more than the reduction saves), nor on a Cortex-M7, where it saved no
+    // instructions per step and cost 1.4 KB of code.
+    if SKIP_SMALL && L <= 2 && x.0.iter().fold(true, |inside, v| inside & (v.abs() < NO_REDUCTION)) {
+        return polynomials(x, Lanes::splat(0.0), Lanes::splat(TO_INT));
+    }
     let (y, tail, shifted, close) = one_step(x);
     // One test for the batch (no early exit, which would split the lanes' code apart).
     if close.iter().fold(false, |any, &c| any | c) {

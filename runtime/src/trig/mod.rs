@@ -4,7 +4,8 @@
 //! kernels (Cody–Waite reduction and minimax polynomials, inlined and branch-free over the
 //! batch, so the angles of a function are reduced side by side in vector registers), for any
 //! other scalar the scalar's own `sin_cos`. The f64 kernel is within an ulp of glibc's `sin`
-//! and `cos` for |x| ≤ 1e5, the f32 one within an ulp of the f64 value rounded to f32
+//! and `cos` for |x| ≤ 1e5; f32 is the f64 kernel's value rounded where the processor has
+//! double-precision vector registers, else a pure-f32 kernel within an ulp of it
 //! (tests/trig.rs). [`platform_sin_cos`] (the scalar's `sin_cos`:
 //! std, or libm without std) and [`libm_sin_cos`] are the builder's other choices.
 //!
@@ -22,6 +23,7 @@ use nalgebra::RealField;
 pub mod double;
 mod lanes;
 pub mod single;
+pub mod widened;
 
 use lanes::Lanes;
 
@@ -110,6 +112,64 @@ fn quad_lanes(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
     [s.0[0], s.0[1], s.0[2], s.0[3], k.0[0], k.0[1], k.0[2], k.0[3]]
 }
 
+/// f32 angles by the [`widened`] kernel, in f64 lanes.
+struct Widened;
+
+impl Kernel<f32, 2> for Widened {
+    #[inline(always)]
+    fn lanes(x: Lanes<f32, 2>) -> (Lanes<f32, 2>, Lanes<f32, 2>) {
+        let [s0, s1, c0, c1] = widened_pair(x.0[0], x.0[1]);
+        (Lanes([s0, s1]), Lanes([c0, c1]))
+    }
+}
+
+impl Kernel<f32, 4> for Widened {
+    #[inline(always)]
+    fn lanes(x: Lanes<f32, 4>) -> (Lanes<f32, 4>, Lanes<f32, 4>) {
+        let [s0, s1, s2, s3, c0, c1, c2, c3] = widened_quad(x.0[0], x.0[1], x.0[2], x.0[3]);
+        (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]))
+    }
+}
+
+impl Kernel<f32, 1> for Widened {
+    #[inline(always)]
+    fn lanes(x: Lanes<f32, 1>) -> (Lanes<f32, 1>, Lanes<f32, 1>) {
+        let [s, c] = widened_one(x.0[0]);
+        (Lanes([s]), Lanes([c]))
+    }
+}
+
+/// (sin a, cos a) by the widened f32 kernel.
+#[inline(never)]
+fn widened_one(a: f32) -> [f32; 2] {
+    let (s, c) = widened::kernel_lanes(Lanes([a]));
+    [s.0[0], c.0[0]]
+}
+
+/// (sin a, sin b, cos a, cos b) by the widened f32 kernel.
+#[inline(never)]
+fn widened_pair(a: f32, b: f32) -> [f32; 4] {
+    let (s, c) = widened::kernel_lanes(Lanes([a, b]));
+    [s.0[0], s.0[1], c.0[0], c.0[1]]
+}
+
+/// (sin a, …, sin d, cos a, …, cos d) by the widened f32 kernel, in AVX registers where the
+/// processor has them.
+#[inline(never)]
+fn widened_quad(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
+    #[cfg(target_arch = "x86_64")]
+    if avx::available() {
+        return avx::widened_quad(a, b, c, d);
+    }
+    widened_quad_lanes(a, b, c, d)
+}
+
+#[inline(always)]
+fn widened_quad_lanes(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
+    let (s, k) = widened::kernel_lanes(Lanes([a, b, c, d]));
+    [s.0[0], s.0[1], s.0[2], s.0[3], k.0[0], k.0[1], k.0[2], k.0[3]]
+}
+
 /// The four-lane f64 kernel compiled for AVX, called where the processor and the operating
 /// system support it (detected once, without std). AVX adds wider registers, not fused
 /// multiply–adds (FMA is a feature of its own, not enabled here), so every operation rounds
@@ -169,6 +229,18 @@ mod avx {
     #[target_feature(enable = "avx")]
     unsafe fn quad(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
         super::quad_lanes(a, b, c, d)
+    }
+
+    /// [`super::widened_quad_lanes`] in AVX registers; the caller has checked [`available`].
+    #[inline(always)]
+    pub(super) fn widened_quad(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
+        // SAFETY: as in `double_quad`.
+        unsafe { widened(a, b, c, d) }
+    }
+
+    #[target_feature(enable = "avx")]
+    unsafe fn widened(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
+        super::widened_quad_lanes(a, b, c, d)
     }
 }
 
@@ -243,19 +315,38 @@ fn group<F: Copy + Default, K: Kernel<F, L>, const N: usize, const L: usize>(
     start + L
 }
 
-/// The f64 kernel over `N` angles: where there are vector registers four lanes per call while
-/// three or more remain and two for the last one or two, else two per call. Each lane's result
-/// depends on its own angle alone ([`double::kernel_lanes`]), so every grouping gives the same
-/// bits.
+/// A kernel over `N` angles: where there are vector registers four lanes per call while three
+/// or more remain, then two per call. Each lane's result depends on its own angle alone
+/// ([`double::kernel_lanes`], [`widened::kernel_lanes`]), so every grouping gives the same bits.
 #[inline(always)]
-fn double_groups<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
-    let mut out = [(0.0, 0.0); N];
+fn quads_then_pairs<F: Copy + Default, K: Kernel<F, 4> + Kernel<F, 2>, const N: usize>(x: [F; N]) -> [(F, F); N] {
+    let mut out = [(F::default(), F::default()); N];
     let mut start = 0;
     while start < N {
         start = if DOUBLE_QUADS && N - start >= 3 {
-            group::<f64, Double, N, 4>(&x, &mut out, start)
+            group::<F, K, N, 4>(&x, &mut out, start)
         } else {
-            group::<f64, Double, N, 2>(&x, &mut out, start)
+            group::<F, K, N, 2>(&x, &mut out, start)
+        };
+    }
+    out
+}
+
+/// [`quads_then_pairs`], with a one-lane call for an odd last angle (the widened f32 kernel on
+/// a PC, where that call is a third shorter than a pair's).
+#[inline(always)]
+fn quads_pairs_ones<F: Copy + Default, K: Kernel<F, 4> + Kernel<F, 2> + Kernel<F, 1>, const N: usize>(
+    x: [F; N],
+) -> [(F, F); N] {
+    let mut out = [(F::default(), F::default()); N];
+    let mut start = 0;
+    while start < N {
+        start = if DOUBLE_QUADS && N - start >= 3 {
+            group::<F, K, N, 4>(&x, &mut out, start)
+        } else if N - start >= 2 {
+            group::<F, K, N, 2>(&x, &mut out, start)
+        } else {
+            group::<F, K, N, 1>(&x, &mut out, start)
         };
     }
     out
@@ -267,7 +358,7 @@ fn double_groups<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
 #[inline(always)]
 pub fn sin_cos_f64<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
     if x.iter().fold(true, |inside, v| inside & (v.abs() <= double::LIMIT)) {
-        double_groups(x)
+        quads_then_pairs::<f64, Double, N>(x)
     } else {
         x.map(double_outside)
     }
@@ -283,11 +374,32 @@ fn double_outside(x: f64) -> (f64, f64) {
     }
 }
 
-/// (sin xᵢ, cos xᵢ) in f32, with no double arithmetic at all: the inline kernel, four angles
+/// Whether [`sin_cos_f32`] runs the [`widened`] kernel, in double precision (x86 and ARM64
+/// without the `single-kernel` feature), rather than [`single_sin_cos`].
+// glibc's `sincosf` reduces and evaluates in double too; the pure f32 kernel's extra-precision
+// reduction in f32 is what a Cortex-M4F (no double FPU) needs and a PC does not.
+pub const F32_IN_F64: bool = DOUBLE_QUADS && !cfg!(feature = "single-kernel");
+
+/// (sin xᵢ, cos xᵢ) in f32: where the processor has double-precision vector registers (x86,
+/// ARM64) the [`widened`] kernel, each lane within 0.57 ulp; elsewhere, and on every target
+/// with the `single-kernel` feature, [`single_sin_cos`], which a Cortex-M4F runs (so the
+/// feature makes a PC reproduce the chip's f32 bits).
+#[inline(always)]
+pub fn sin_cos_f32<const N: usize>(x: [f32; N]) -> [(f32, f32); N] {
+    if !F32_IN_F64 {
+        single_sin_cos(x)
+    } else if x.iter().fold(true, |inside, v| inside & (v.abs() <= widened::LIMIT)) {
+        quads_pairs_ones::<f32, Widened, N>(x)
+    } else {
+        x.map(widened::sin_cos)
+    }
+}
+
+/// (sin xᵢ, cos xᵢ) in f32 with no double arithmetic at all: the inline kernel, four angles
 /// per vector register where there are vector registers, when every |xᵢ| ≤
 /// [`single::LIMIT`], else angle by angle with a Payne–Hanek reduction for the large.
 #[inline(always)]
-pub fn sin_cos_f32<const N: usize>(x: [f32; N]) -> [(f32, f32); N] {
+pub fn single_sin_cos<const N: usize>(x: [f32; N]) -> [(f32, f32); N] {
     if x.iter().fold(true, |inside, v| inside & (v.abs() <= single::LIMIT)) {
         in_groups::<f32, Single, N, SINGLE_LANES>(x)
     } else {

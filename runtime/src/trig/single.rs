@@ -74,7 +74,17 @@ fn polynomials<const L: usize>(
     let one = Lanes::splat(1.0);
     let one_minus = one - half;
     let cos = one_minus + (((one - one_minus) - half) + (z * z * (z * (z * C3 + C2) + C1) - y * tail));
-    // Swap for odd n, negate both from the second half-turn on.
+    in_quadrant(sin, cos, quadrant)
+}
+
+/// sin and cos of n π/2 + y from sin y and cos y, `quadrant` holding n in its low bits: swap
+/// for odd n, negate both from the second half-turn on.
+#[inline(always)]
+pub(super) fn in_quadrant<const L: usize>(
+    sin: Lanes<f32, L>,
+    cos: Lanes<f32, L>,
+    quadrant: [u32; L],
+) -> (Lanes<f32, L>, Lanes<f32, L>) {
     let (mut s, mut c) = (sin.0, cos.0);
     for i in 0..L {
         let odd = 0u32.wrapping_sub(quadrant[i] & 1);

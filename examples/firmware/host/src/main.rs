@@ -156,6 +156,9 @@ fn check(case: &Case, dir: &std::path::Path, out: &str) -> Result<(), String> {
     Ok(())
 }
 
+// The chip's f32 kernel, not the PC's double-precision one: the `single-kernel` feature (Cargo.toml).
+const _: () = assert!(!nmm_runtime::trig::F32_IN_F64, "the host must run the Cortex-M4F's f32 kernel");
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().collect();
     let (cases, dir): (&[Case], _) = match args.get(1..) {

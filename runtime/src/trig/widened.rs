@@ -1,0 +1,75 @@
+//! sin and cos of f32 angles computed in double precision, for processors with double-precision
+//! vector registers (a PC, ARM64): one step of Cody–Waite reduction, polynomials accurate to
+//! f32 rather than f64, then rounded to f32 — the approach of glibc's `sincosf`, without its
+//! table and branches, so a batch of angles vectorises. A Cortex-M4F, with no double FPU, runs
+//! the pure-f32 [`super::single`] kernel instead.
+
+use super::double::NO_REDUCTION;
+use super::lanes::Lanes;
+use super::single::in_quadrant;
+
+/// Largest |x| the kernel reduces: |n| = |round(2x/π)| < 2^17 keeps the reduction's error
+/// below 2^-70 in absolute terms, far inside an f32 ulp of y even next to a multiple of π/2.
+pub const LIMIT: f32 = 1e5;
+
+/// Adding and subtracting 1.5 · 2^52 rounds a double below 2^51 to the nearest integer.
+const TO_INT: f64 = 6_755_399_441_055_744.0;
+const TWO_OVER_PI: f64 = core::f64::consts::FRAC_2_PI;
+/// π/2 = P1 + P1T: 33 significant bits (n · P1 exact for |n| < 2^20) and the rounded rest
+/// (`runtime/src/trig/constants.py`, as in the f64 kernel).
+const P1: f64 = 1.570_796_326_734_125_6;
+const P1T: f64 = 6.077_100_506_506_192e-11;
+
+/// sin y = y (1 + y² S(y²)) and cos y = 1 - y²/2 + y⁴ C(y²) on [-π/4, π/4]: the f32 kernel's
+/// Remez fits (`constants.py`) at full double precision, relative errors 3.8e-9 and 1.2e-10,
+/// so that with the roundings of the double arithmetic each result is within 0.57 ulp of f32.
+const S1: f64 = -0.166_666_546_095_504_46;
+const S2: f64 = 0.008_332_160_761_960_819;
+const S3: f64 = -0.000_195_152_832_026_684_8;
+const C1: f64 = 0.041_666_645_682_976_26;
+const C2: f64 = -0.001_388_731_625_431_185_2;
+const C3: f64 = 2.443_315_704_820_951e-5;
+
+/// (sin xᵢ, cos xᵢ) of `L` angles with |xᵢ| ≤ [`LIMIT`], each lane on its own.
+#[inline(always)]
+pub fn kernel_lanes<const L: usize>(x: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f32, L>) {
+    let x = Lanes(x.0.map(f64::from));
+    // One or two angles inside ±π/4 skip the reduction, which would give n = 0 and y = x: the
+    // same bits sooner (a third of the kernel's latency). Not for four, which are seldom all
+    // inside (a mispredicted branch costs more than the reduction saves).
+    if L <= 2 && x.0.iter().fold(true, |inside, v| inside & (v.abs() < NO_REDUCTION)) {
+        return polynomials(x, [0; L]);
+    }
+    let shifted = x * TWO_OVER_PI + TO_INT;
+    let n = shifted - TO_INT;
+    // x - n P1 is exact (n P1 has 53 bits and lies within a factor 2 of x); the second step
+    // rounds once, 2^-53 of y.
+    let y = (x - n * P1) - n * P1T;
+    polynomials(y, shifted.0.map(|s| s.to_bits() as u32))
+}
+
+/// sin and cos of n π/2 + y, |y| ≤ π/4, `quadrant` holding n in its low bits.
+#[inline(always)]
+fn polynomials<const L: usize>(y: Lanes<f64, L>, quadrant: [u32; L]) -> (Lanes<f32, L>, Lanes<f32, L>) {
+    // Estrin's scheme, in pairs of terms: half the dependent steps of Horner's.
+    let z = y * y;
+    let z2 = z * z;
+    let one = Lanes::splat(1.0);
+    // A product rather than y + y³ S, so that sin(-0) = -0.
+    let sin = y * ((z * S1 + one) + z2 * (z * S3 + S2));
+    let cos = (one - z * 0.5) + z2 * ((z * C2 + C1) + z2 * C3);
+    in_quadrant(Lanes(sin.0.map(|v| v as f32)), Lanes(cos.0.map(|v| v as f32)), quadrant)
+}
+
+/// (sin x, cos x) for any x: the kernel, the f64 path rounded for |x| > [`LIMIT`], NaN for
+/// ±∞ and NaN.
+#[inline]
+pub fn sin_cos(x: f32) -> (f32, f32) {
+    if x.abs() <= LIMIT {
+        let (s, c) = kernel_lanes(Lanes([x]));
+        (s.0[0], c.0[0])
+    } else {
+        let [(s, c)] = super::sin_cos_f64([f64::from(x)]);
+        (s as f32, c as f32)
+    }
+}
