@@ -209,6 +209,38 @@ fn f32_path_is_within_an_ulp_of_the_rounded_f64_values() {
     assert!(d <= 1, "near n π/2 to 1e5: {d} ulp at {x:e}");
 }
 
+/// Distance of `v` from the exact value `exact` (glibc's f64 result, within 2^-29 of an f32
+/// ulp of it) in ulps of the f32 nearest to it, fractional.
+fn frac_ulps32(v: f32, exact: f64) -> f64 {
+    let r = (exact as f32).abs();
+    let ulp = f64::from(f32::from_bits(r.to_bits() + 1)) - f64::from(r);
+    (f64::from(v) - exact).abs() / ulp
+}
+
+#[test]
+fn widened_kernel_is_within_0_57_ulp_of_the_exact_values() {
+    // The fits' relative errors (3.8e-9 for sin, 1.2e-10 for cos) are at most 0.064 of an f32
+    // ulp; with the final rounding, 0.564 at most, the double arithmetic's own roundings far
+    // below. Every 97th float to 1e5 and the floats next to multiples of π/2.
+    let top = 1e5f32.to_bits();
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let near = (1..=63_662i64).flat_map(|n| {
+        let c = (n as f64 * half_pi) as f32;
+        (-12i32..=12).map(move |k| f32::from_bits((c.to_bits() as i32 + k) as u32))
+    });
+    let mut worst = (0.0, 0.0f32);
+    for x in (0..top).step_by(97).map(f32::from_bits).chain(near) {
+        let (s, c) = widened::sin_cos(x);
+        let (es, ec) = (f64::from(x).sin(), f64::from(x).cos());
+        let d = frac_ulps32(s, es).max(frac_ulps32(c, ec));
+        if d > worst.0 {
+            worst = (d, x);
+        }
+    }
+    assert!(worst.0 <= 0.57, "{} ulp at {:e}", worst.0, worst.1);
+    eprintln!("widened kernel: largest error {:.4} ulp, at {:e}", worst.0, worst.1);
+}
+
 #[test]
 fn f32_payne_hanek_reduction_is_right_for_every_exponent() {
     // Random bit patterns of every exponent from the Cody–Waite limit to f32::MAX, and the
