@@ -4,10 +4,15 @@
 //! [`Kinematics`]; the laws are generic over it, over the scalar (f32 or f64) and over the
 //! dimensions ([`dims`]): fixed-size (`Const`, no allocation) for generated models, `Dyn` for
 //! models known only at run time.
+//!
+//! Features: `std` (nalgebra's std support), and `single-kernel`, which makes f32 sines and
+//! cosines use the pure single-precision kernel on every target ([`trig::single_sin_cos`], what
+//! a Cortex-M4F runs), so that a PC reproduces such a chip's f32 results bit for bit; without
+//! it a PC computes them in double precision ([`trig::widened`]), faster.
 #![no_std]
 // Two audited exceptions allow it locally: `sqrt::fpu` (the FPU's square root by inline
-// assembly on hard-float ARM) and `trig::avx` (the f64 kernel compiled for AVX, called after
-// detecting it).
+// assembly on hard-float ARM) and `trig::avx` (the f64 and widened f32 kernels compiled for
+// AVX, called after detecting it).
 #![deny(unsafe_code)]
 #![deny(missing_docs)]
 

@@ -460,6 +460,27 @@ mod tests {
         }
     }
 
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_widened_f32_kernel_gives_the_same_bits_in_avx_and_sse2_registers() {
+        if !avx::available() {
+            std::eprintln!("SKIPPED: no AVX on this processor; only SSE2's kernel runs here");
+            return;
+        }
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            ((state >> 11) as f64 / (1u64 << 53) as f64 * 2e5 - 1e5) as f32
+        };
+        for _ in 0..200_000 {
+            let [a, b, c, d] = [next(), next(), next() * 1e-5, next() * 1e-5];
+            let bits = |r: [f32; 8]| r.map(f32::to_bits);
+            assert_eq!(bits(avx::widened_quad(a, b, c, d)), bits(widened_quad_lanes(a, b, c, d)), "{a} {b} {c} {d}");
+        }
+    }
+
     #[test]
     fn one_lane_and_four_lanes_give_the_same_bits() {
         let mut x = [0.0f32; 5];
