@@ -128,18 +128,23 @@ fn polynomials<const L: usize>(
     tail: Lanes<f64, L>,
     shifted: Lanes<f64, L>,
 ) -> (Lanes<f64, L>, Lanes<f64, L>) {
+    // Estrin's scheme and the terms without the polynomials summed first, so that the chain
+    // from y to the result is short: control loops integrate through these calls (RK4 feeds
+    // each stage's sines to the next), where latency counts, not throughput.
     let z = y * y;
     let w = z * z;
-    // sin(y + tail) = y + y³ S(y²) + tail cos y, with cos y ≈ 1 - y²/2 inside the correction.
+    // sin(y + tail) = y + y³ S(y²) + tail cos y, with cos y ≈ 1 - y²/2 inside the correction:
+    // y - (((y² tail/2 - tail) - y³ S1) - y⁵ (S2 + … + S6 y⁸)).
     let v = z * y;
-    let rs = (z * (z * S4 + S3) + S2) + z * w * (z * S6 + S5);
-    let sin = y - ((z * (tail * 0.5 - v * rs) - tail) - v * S1);
+    let rs = (z * S3 + S2) + w * ((z * S5 + S4) + w * S6);
+    let early = (z * (tail * 0.5) - tail) - v * S1;
+    let sin = y - (early - (z * v) * rs);
     // cos(y + tail) = 1 - y²/2 + y⁴ C(y²) - y tail, with 1 - y²/2 split to keep its rounding.
-    let rc = z * (z * (z * C3 + C2) + C1) + w * w * (z * (z * C6 + C5) + C4);
+    let rc = ((z * C2 + C1) + w * (z * C4 + C3)) + (w * w) * (z * C6 + C5);
     let half = z * 0.5;
     let one = Lanes::splat(1.0);
     let one_minus = one - half;
-    let cos = one_minus + (((one - one_minus) - half) + (z * rc - y * tail));
+    let cos = one_minus + ((((one - one_minus) - half) - y * tail) + w * rc);
 
     // Quadrant n mod 4: swap for odd n, negate both from the second half-turn on.
     let (mut s, mut c) = (sin.0, cos.0);

@@ -315,6 +315,26 @@ fn group<F: Copy + Default, K: Kernel<F, L>, const N: usize, const L: usize>(
     start + L
 }
 
+// An f64 function of one or two angles (G_p, the wheel speeds) gets the kernel inline on a PC:
+// an integrator chains such calls (each RK4 stage's G_p needs the last stage's state), so their
+// latency counts, and the call (the caller's live registers saved around it, the results
+// returned through memory) made the paper's 30 s law (10) scenario 5 % slower than with glibc's
+// `sincos` (6.4 ms out of line, 5.8 inline, 6.1 with glibc). It costs 3.7 s of nmm's 16.4 s
+// release rebuild (f32 too: 2-4 s more). Larger batches stay out of line
+// (inline there, the build was 80 % slower), and so does everything on a Cortex-M7, whose
+// flash the code size matters to.
+const INLINE_FEW: bool = DOUBLE_QUADS;
+
+/// The f64 kernel inline, for one or two angles.
+struct InlineDouble;
+
+impl Kernel<f64, 2> for InlineDouble {
+    #[inline(always)]
+    fn lanes(x: Lanes<f64, 2>) -> (Lanes<f64, 2>, Lanes<f64, 2>) {
+        double::kernel_lanes(x)
+    }
+}
+
 /// A kernel over `N` angles: where there are vector registers four lanes per call while three
 /// or more remain, then two per call. Each lane's result depends on its own angle alone
 /// ([`double::kernel_lanes`], [`widened::kernel_lanes`]), so every grouping gives the same bits.
@@ -358,7 +378,11 @@ fn quads_pairs_ones<F: Copy + Default, K: Kernel<F, 4> + Kernel<F, 2> + Kernel<F
 #[inline(always)]
 pub fn sin_cos_f64<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
     if x.iter().fold(true, |inside, v| inside & (v.abs() <= double::LIMIT)) {
-        quads_then_pairs::<f64, Double, N>(x)
+        if INLINE_FEW && N <= 2 {
+            in_groups::<f64, InlineDouble, N, 2>(x)
+        } else {
+            quads_then_pairs::<f64, Double, N>(x)
+        }
     } else {
         x.map(double_outside)
     }
