@@ -4,9 +4,9 @@
 //! kernels (Cody–Waite reduction and minimax polynomials, inlined and branch-free over the
 //! batch, so the angles of a function are reduced side by side in vector registers), for any
 //! other scalar the scalar's own `sin_cos`. The f64 kernel is within an ulp of glibc's `sin`
-//! and `cos` for |x| ≤ 1e5; f32 is the f64 kernel's value rounded where the processor has
-//! double-precision vector registers, else a pure-f32 kernel within an ulp of it
-//! (tests/trig.rs). [`platform_sin_cos`] (the scalar's `sin_cos`:
+//! and `cos` for |x| ≤ 1e5; in f32 the [`widened`] kernel (double precision, within 0.57 ulp)
+//! runs where the processor has double-precision vector registers, else the pure-f32
+//! [`single`] kernel, within an ulp of the f64 value rounded (tests/trig.rs). [`platform_sin_cos`] (the scalar's `sin_cos`:
 //! std, or libm without std) and [`libm_sin_cos`] are the builder's other choices.
 //!
 //! ```
@@ -353,7 +353,7 @@ fn quads_then_pairs<F: Copy + Default, K: Kernel<F, 4> + Kernel<F, 2>, const N: 
 }
 
 /// [`quads_then_pairs`], with a one-lane call for an odd last angle (the widened f32 kernel on
-/// a PC, where that call is a third shorter than a pair's).
+/// a PC, whose one-lane function is 104 instructions against the pair's 122).
 #[inline(always)]
 fn quads_pairs_ones<F: Copy + Default, K: Kernel<F, 4> + Kernel<F, 2> + Kernel<F, 1>, const N: usize>(
     x: [F; N],
@@ -372,7 +372,7 @@ fn quads_pairs_ones<F: Copy + Default, K: Kernel<F, 4> + Kernel<F, 2> + Kernel<F
     out
 }
 
-/// (sin xᵢ, cos xᵢ) in f64: the inline kernel, two angles per vector register, when every
+/// (sin xᵢ, cos xᵢ) in f64: the kernel, in groups of four and two angles, when every
 /// |xᵢ| ≤ [`double::LIMIT`], else angle by angle with the platform routine for the large and
 /// non-finite ones.
 #[inline(always)]
