@@ -15,16 +15,16 @@ pub(super) const NO_REDUCTION: f64 = 0.78;
 const SKIP_SMALL: bool = cfg!(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"));
 
 /// Adding and subtracting 1.5 · 2^52 rounds a double below 2^51 to the nearest integer.
-const TO_INT: f64 = 6_755_399_441_055_744.0;
-const TWO_OVER_PI: f64 = core::f64::consts::FRAC_2_PI;
+pub(super) const TO_INT: f64 = 6_755_399_441_055_744.0;
+pub(super) const TWO_OVER_PI: f64 = core::f64::consts::FRAC_2_PI;
 /// π/2 = P1 + P2 + P3 + P3T: three pieces of 33 significant bits (so n · Pk is exact for
 /// |n| < 2^20) and the rounded rest. `runtime/src/trig/constants.py` derives them.
-const P1: f64 = 1.570_796_326_734_125_6;
+pub(super) const P1: f64 = 1.570_796_326_734_125_6;
 const P2: f64 = 6.077_100_506_303_966e-11;
 const P3: f64 = 2.022_266_248_711_166_5e-21;
 const P3T: f64 = 8.478_427_660_368_9e-32;
 /// π/2 - P1 rounded: the one-step reduction's second piece.
-const P1T: f64 = 6.077_100_506_506_192e-11;
+pub(super) const P1T: f64 = 6.077_100_506_506_192e-11;
 /// The one-step reduction's error is below |n| · 2^-85; where |y| ≥ |n| · 2^-25 that is under
 /// 2^-60 of y, far inside half an ulp, and elsewhere the three-piece reduction is used.
 const ONE_STEP_MARGIN: f64 = 2.980_232_238_769_531_2e-8;

@@ -72,6 +72,15 @@ impl Kernel<f64, 2> for Double {
     }
 }
 
+// Only to satisfy `in_fours_and_twos`'s bound: without `ONES` a last angle goes in a padded pair.
+impl Kernel<f64, 1> for Double {
+    #[inline(always)]
+    fn lanes(x: Lanes<f64, 1>) -> (Lanes<f64, 1>, Lanes<f64, 1>) {
+        let [s, _, c, _] = double_pair(x.0[0], 0.0);
+        (Lanes([s]), Lanes([c]))
+    }
+}
+
 /// (sin a, sin b, cos a, cos b) by the f64 kernel.
 #[inline(never)]
 fn double_pair(a: f64, b: f64) -> [f64; 4] {
@@ -336,34 +345,22 @@ impl Kernel<f64, 2> for InlineDouble {
 }
 
 /// A kernel over `N` angles: where there are vector registers four lanes per call while three
-/// or more remain, then two per call. Each lane's result depends on its own angle alone
-/// ([`double::kernel_lanes`], [`widened::kernel_lanes`]), so every grouping gives the same bits.
+/// or more remain, then two per call, and with `ONES` one for an odd last angle (the widened
+/// f32 kernel on a PC, whose one-lane function is 104 instructions against the pair's 122).
+/// Each lane's result depends on its own angle alone ([`double::kernel_lanes`],
+/// [`widened::kernel_lanes`]), so every grouping gives the same bits.
 #[inline(always)]
-fn quads_then_pairs<F: Copy + Default, K: Kernel<F, 4> + Kernel<F, 2>, const N: usize>(x: [F; N]) -> [(F, F); N] {
+fn in_fours_and_twos<F, K, const N: usize, const ONES: bool>(x: [F; N]) -> [(F, F); N]
+where
+    F: Copy + Default,
+    K: Kernel<F, 4> + Kernel<F, 2> + Kernel<F, 1>,
+{
     let mut out = [(F::default(), F::default()); N];
     let mut start = 0;
     while start < N {
         start = if DOUBLE_QUADS && N - start >= 3 {
             group::<F, K, N, 4>(&x, &mut out, start)
-        } else {
-            group::<F, K, N, 2>(&x, &mut out, start)
-        };
-    }
-    out
-}
-
-/// [`quads_then_pairs`], with a one-lane call for an odd last angle (the widened f32 kernel on
-/// a PC, whose one-lane function is 104 instructions against the pair's 122).
-#[inline(always)]
-fn quads_pairs_ones<F: Copy + Default, K: Kernel<F, 4> + Kernel<F, 2> + Kernel<F, 1>, const N: usize>(
-    x: [F; N],
-) -> [(F, F); N] {
-    let mut out = [(F::default(), F::default()); N];
-    let mut start = 0;
-    while start < N {
-        start = if DOUBLE_QUADS && N - start >= 3 {
-            group::<F, K, N, 4>(&x, &mut out, start)
-        } else if N - start >= 2 {
+        } else if !ONES || N - start >= 2 {
             group::<F, K, N, 2>(&x, &mut out, start)
         } else {
             group::<F, K, N, 1>(&x, &mut out, start)
@@ -381,7 +378,7 @@ pub fn sin_cos_f64<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
         if INLINE_FEW && N <= 2 {
             in_groups::<f64, InlineDouble, N, 2>(x)
         } else {
-            quads_then_pairs::<f64, Double, N>(x)
+            in_fours_and_twos::<f64, Double, N, false>(x)
         }
     } else {
         x.map(double_outside)
@@ -413,7 +410,7 @@ pub fn sin_cos_f32<const N: usize>(x: [f32; N]) -> [(f32, f32); N] {
     if !F32_IN_F64 {
         single_sin_cos(x)
     } else if x.iter().fold(true, |inside, v| inside & (v.abs() <= widened::LIMIT)) {
-        quads_pairs_ones::<f32, Widened, N>(x)
+        in_fours_and_twos::<f32, Widened, N, true>(x)
     } else {
         x.map(widened::sin_cos)
     }

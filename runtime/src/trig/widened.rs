@@ -1,24 +1,18 @@
 //! sin and cos of f32 angles computed in double precision, for processors with double-precision
 //! vector registers (a PC, ARM64): one step of Cody–Waite reduction, polynomials accurate to
 //! f32 rather than f64, then rounded to f32 — the approach of glibc's `sincosf`, without its
-//! table and branches, so a batch of angles vectorises. A Cortex-M4F, with no double FPU, runs
+//! table, so a batch of angles vectorises. A Cortex-M4F, with no double FPU, runs
 //! the pure-f32 [`super::single`] kernel instead.
 
-use super::double::NO_REDUCTION;
+// The f64 kernel's reduction constants: π/2 = P1 + P1T, P1 of 33 bits (n · P1 exact for
+// |n| < 2^20), and the rounding of 2x/π to an integer by adding and subtracting 1.5 · 2^52.
+use super::double::{NO_REDUCTION, P1, P1T, TO_INT, TWO_OVER_PI};
 use super::lanes::Lanes;
 use super::single::in_quadrant;
 
 /// Largest |x| the kernel reduces: |n| = |round(2x/π)| < 2^17 keeps the reduction's error
 /// below 2^-70 in absolute terms, far inside an f32 ulp of y even next to a multiple of π/2.
 pub const LIMIT: f32 = 1e5;
-
-/// Adding and subtracting 1.5 · 2^52 rounds a double below 2^51 to the nearest integer.
-const TO_INT: f64 = 6_755_399_441_055_744.0;
-const TWO_OVER_PI: f64 = core::f64::consts::FRAC_2_PI;
-/// π/2 = P1 + P1T: 33 significant bits (n · P1 exact for |n| < 2^20) and the rounded rest
-/// (`runtime/src/trig/constants.py`, as in the f64 kernel).
-const P1: f64 = 1.570_796_326_734_125_6;
-const P1T: f64 = 6.077_100_506_506_192e-11;
 
 /// sin y = y (1 + y² S(y²)) and cos y = 1 - y²/2 + y⁴ C(y²) on [-π/4, π/4]: the f32 kernel's
 /// Remez fits (`constants.py`) at full double precision, relative errors 3.8e-9 and 1.2e-10,
