@@ -52,9 +52,57 @@ fn rotation_vector<T: RealField + Copy>((w, v): Quaternion<T>) -> Vector3<T> {
         let x = n2 / (w * w);
         c::<T>(2.0) / w * (T::one() - x / c(3.0) + x * x / c(5.0))
     } else {
-        c::<T>(2.0) * n.atan2(w) / n
+        c::<T>(2.0) * half_angle(n, w) / n
     };
     v * k
+}
+
+// fdlibm's arctangent coefficients (Sun Microsystems 1993, freely distributable): atan(u) =
+// u - u (z (A0 + A2 z² + …) + z² (A1 + A3 z² + …)), z = u², for |u| < 7/16.
+const ATAN: [f64; 11] = [
+    3.333_333_333_333_293e-1,
+    -1.999_999_999_987_648_3e-1,
+    1.428_571_427_250_346_6e-1,
+    -1.111_111_040_546_235_6e-1,
+    9.090_887_133_436_507e-2,
+    -7.691_876_205_044_83e-2,
+    6.661_073_137_387_531e-2,
+    -5.833_570_133_790_573_5e-2,
+    4.976_877_994_615_932_4e-2,
+    -3.653_157_274_421_691_5e-2,
+    1.628_582_011_536_578_2e-2,
+];
+/// atan(0.5), π/4, atan(2) and π/2 as a double and the rounded rest.
+const ATAN_HALF: (f64, f64) = (4.636_476_090_008_061e-1, 2.269_877_745_296_168_7e-17);
+const QUARTER_PI: (f64, f64) = (core::f64::consts::FRAC_PI_4, 3.061_616_997_868_383e-17);
+const ATAN_TWO: (f64, f64) = (1.107_148_717_794_090_4, 9.404_471_373_566_38e-17);
+const HALF_PI: (f64, f64) = (core::f64::consts::FRAC_PI_2, 6.123_233_995_736_766e-17);
+
+/// atan2(n, w) for n > 0, w ≥ 0 (half the rotation angle of a unit quaternion), within an ulp:
+/// t = min/max of the two, fdlibm's reduction of t ∈ [0, 1] to |u| < 7/16 around 0, atan(1/2)
+/// or π/4 (subtractions that are exact), its polynomial, and π/2 − … where n > w. libm's
+/// `atan2`, with its special cases and a reduction for any ratio, took 94 instructions here.
+fn half_angle<T: RealField + Copy>(n: T, w: T) -> T {
+    let (one, two) = (T::one(), c::<T>(2.0));
+    let steep = n > w;
+    let t = if steep { w / n } else { n / w };
+    // atan(t) = base + atan(u); for a steep angle π/2 − atan(t) = (π/2 − base) + atan(−u).
+    let (u, base) = if t < c(0.4375) {
+        (t, if steep { HALF_PI } else { (0.0, 0.0) })
+    } else if t < c(0.6875) {
+        ((two * t - one) / (two + t), if steep { ATAN_TWO } else { ATAN_HALF })
+    } else {
+        ((t - one) / (t + one), QUARTER_PI)
+    };
+    let u = if steep { -u } else { u };
+    let z = u * u;
+    let z2 = z * z;
+    let a = |k: usize| c::<T>(ATAN[k]);
+    let odd = z * (a(0) + z2 * (a(2) + z2 * (a(4) + z2 * (a(6) + z2 * (a(8) + z2 * a(10))))));
+    let even = z2 * (a(1) + z2 * (a(3) + z2 * (a(5) + z2 * (a(7) + z2 * a(9)))));
+    // base + atan(u), the base's rest added before u so that it is not lost.
+    let (hi, lo): (T, T) = (c(base.0), c(base.1));
+    hi - ((u * (odd + even) - lo) - u)
 }
 
 /// The unit quaternion of a rotation matrix (Shepperd's method: the largest of w², x², y²,
@@ -212,6 +260,60 @@ fn chart_coefficients<T: RealField + Copy>(theta2: T) -> (T, T, T, T) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_arctangent_constants_are_fdlibms() {
+        let bits = [
+            0x3FD5_5555_5555_550D,
+            0xBFC9_9999_9998_EBC4,
+            0x3FC2_4924_9200_83FF,
+            0xBFBC_71C6_FE23_1671,
+            0x3FB7_45CD_C54C_206E,
+            0xBFB3_B0F2_AF74_9A6D,
+            0x3FB1_0D66_A0D0_3D51,
+            0xBFAD_DE2D_52DE_FD9A,
+            0x3FA9_7B4B_2476_0DEB,
+            0xBFA2_B444_2C6A_6C2F,
+            0x3F90_AD3A_E322_DA11,
+        ];
+        assert_eq!(ATAN.map(f64::to_bits), bits);
+        assert_eq!(QUARTER_PI.0.to_bits(), 0x3FE9_21FB_5444_2D18);
+        assert_eq!(QUARTER_PI.1.to_bits(), 0x3C81_A626_3314_5C07);
+        assert_eq!(HALF_PI.0.to_bits(), 0x3FF9_21FB_5444_2D18);
+        assert_eq!(HALF_PI.1.to_bits(), 0x3C91_A626_3314_5C07);
+        assert_eq!((ATAN_HALF.0.to_bits(), ATAN_HALF.1.to_bits()), (0x3FDD_AC67_0561_BB4F, 0x3C7A_2B7F_222F_65E2));
+        // atan(2) = π/2 − atan(1/2), to 300 bits by mpmath.
+        assert_eq!((ATAN_TWO.0.to_bits(), ATAN_TWO.1.to_bits()), (0x3FF1_B6E1_92EB_BE44, 0x3C9B_1B46_6A88_828E));
+    }
+
+    #[test]
+    fn the_half_angle_is_within_an_ulp_of_atan2() {
+        let mut state = 0x853c_49e6_748f_ea9bu64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).abs();
+        let mut worst = 0;
+        for k in 0..400_000 {
+            // Unit quaternions' (|v|, w), and pairs off the circle; next to 0, π/8, π/4, 3π/8, π/2.
+            let phi = match k % 3 {
+                0 => next() * core::f64::consts::FRAC_PI_2,
+                1 => (k % 15) as f64 * core::f64::consts::FRAC_PI_8 / 3.75 + (next() - 0.5) * 1e-6,
+                _ => core::f64::consts::FRAC_PI_2 * (1.0 - next() * 1e-3),
+            }
+            .clamp(1e-6, core::f64::consts::FRAC_PI_2);
+            let scale = if k % 2 == 0 { 1.0 } else { 0.5 + next() };
+            let (n, w) = (phi.sin() * scale, phi.cos().max(0.0) * scale);
+            let d = ulps(half_angle(n, w), n.atan2(w));
+            worst = worst.max(d);
+        }
+        assert!(worst <= 1, "{worst} ulp");
+        assert_eq!(half_angle(1.0, 0.0), core::f64::consts::FRAC_PI_2);
+        assert_eq!(half_angle(1.0, 1.0), core::f64::consts::FRAC_PI_4);
+    }
 
     fn vectors() -> impl Iterator<Item = Vector3<f64>> {
         let mut state = 7u64;

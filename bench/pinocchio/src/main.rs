@@ -77,8 +77,10 @@ macro_rules! robot {
             }
             Some("time") => {
                 let n = number(args.get(1))?;
+                // The result by reference: black_box of the 432-byte value itself copied it
+                // (memcpy, 76 instructions per call that were the harness's, not nmm's).
                 let ns = median_ns(n, |k| {
-                    black_box($m::velocity_terms(black_box(&qs[k & 63]), &params));
+                    black_box(&$m::velocity_terms(black_box(&qs[k & 63]), &params));
                 });
                 println!("nmm velocity_terms {ns:.1} ns");
             }
@@ -87,13 +89,13 @@ macro_rules! robot {
                 match args.get(2).map(String::as_str) {
                     None | Some("velocity_terms") => {
                         for k in 0..n {
-                            black_box($m::velocity_terms(black_box(&qs[k & 63]), &params));
+                            black_box(&$m::velocity_terms(black_box(&qs[k & 63]), &params));
                         }
                     }
                     // `f` alone, to set its instructions against its operation count.
                     Some("f") => {
                         for k in 0..n {
-                            black_box($m::f(black_box(&qs[k & 63]), &params));
+                            black_box(&$m::f(black_box(&qs[k & 63]), &params));
                         }
                     }
                     Some(other) => return Err(format!("calls N [velocity_terms | f]: not `{other}`")),

@@ -1,8 +1,8 @@
 //! sin and cos in f64: Cody–Waite reduction by π/2 in three exact pieces, then minimax
 //! polynomials on [-π/4, π/4] that take the reduced argument's tail into account.
 //!
-//! Straight-line code for |x| ≤ [`LIMIT`] (no table, no branch but the caller's range test),
-//! so a batch of angles vectorises; outside it the platform routine answers.
+//! Straight-line code for |x| ≤ [`LIMIT`] (no table, no branch but one test for the batch), so
+//! a batch of angles vectorises; outside it the platform routine answers.
 
 use super::lanes::{two_diff, Lanes};
 
@@ -44,7 +44,8 @@ const C4: f64 = -2.755_731_435_139_066_3e-7;
 const C5: f64 = 2.087_572_321_298_175e-9;
 const C6: f64 = -1.135_964_755_778_819_5e-11;
 
-/// (sin x, cos x) for |x| ≤ [`LIMIT`]; within an ulp of the correctly rounded values.
+/// (sin x, cos x): within an ulp of the correctly rounded values for |x| ≤ [`LIMIT`], the
+/// platform routine's beyond.
 #[inline(always)]
 pub fn kernel(x: f64) -> (f64, f64) {
     let (s, c) = kernel_lanes(Lanes([x]));
@@ -64,18 +65,22 @@ pub fn kernel_lanes<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f
         return polynomials(x, Lanes::splat(0.0), Lanes::splat(TO_INT));
     }
     let (y, tail, shifted, close) = one_step(x);
-    // One test for the batch (no early exit, which would split the lanes' code apart).
+    // One test for the batch (no early exit, which would split the lanes' code apart), in the
+    // kernel's vector registers rather than angle by angle in every caller.
     if close.iter().fold(false, |any, &c| any | c) {
-        return mixed(x);
+        // black_box keeps the copy of x that the cold call takes in the cold path: without it
+        // the compiler stored x at the kernel's entry (7 instructions per call).
+        return mixed(core::hint::black_box(x));
     }
     polynomials(y, tail, shifted)
 }
 
 /// x = n π/2 + (y + tail), |y| ≤ π/4 (a little more where rounding of 2x/π ties), by one
 /// step of the reduction, with `shifted` (n in its low bits) and, per lane, whether the step
-/// is too close to a multiple of π/2 to be exact enough.
+/// is too close to a multiple of π/2 to be exact enough or x is beyond ±[`LIMIT`] or NaN.
 #[inline(always)]
-#[allow(clippy::type_complexity)]
+// `!(a >= b)` rather than `a < b`: true for NaN too.
+#[allow(clippy::type_complexity, clippy::neg_cmp_op_on_partial_ord)]
 fn one_step<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>, Lanes<f64, L>, [bool; L]) {
     // The shifted value's low bits hold n in two's complement, so n mod 4 needs no conversion.
     let shifted = x * TWO_OVER_PI + TO_INT;
@@ -84,22 +89,33 @@ fn one_step<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>, 
     let w = n * P1T;
     let y = high - w;
     let tail = (high - y) - w;
-    // Near a multiple of π/2 the one step cancels too many bits.
-    let close = core::array::from_fn(|i| y.0[i].abs() < n.0[i].abs() * ONE_STEP_MARGIN);
+    // Near a multiple of π/2 the one step cancels too many bits. The range is tested in the
+    // same comparison, so that one test finds every lane that is not the kernel's.
+    let close = core::array::from_fn(|i| {
+        let (margin, inside) = (y.0[i].abs() - n.0[i].abs() * ONE_STEP_MARGIN, LIMIT - x.0[i].abs());
+        // The smaller of the two, or `inside` where either is NaN (one instruction, minpd):
+        // NaN for x = NaN, -∞ for x = ±∞, so that such lanes fail the test too.
+        let least = if margin < inside { margin } else { inside };
+        !(least >= 0.0)
+    });
     (y, tail, shifted, close)
 }
 
-/// A batch with a lane next to a multiple of π/2: that lane by the three-piece reduction, the
-/// others by the one step, as each would be alone. The whole kernel again rather than a join
-/// before the polynomials, which would take the lanes out of their vector registers.
+/// A batch with a lane next to a multiple of π/2 or outside ±[`LIMIT`]: the first by the
+/// three-piece reduction, the second by the platform routine, the others by the one step, as
+/// each would be alone. The whole kernel again rather than a join before the polynomials,
+/// which would take the lanes out of their vector registers.
 #[cold]
 #[inline(never)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN is not inside
 fn mixed<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>) {
     let (y, tail, shifted, close) = one_step(x);
     let (mut s, mut c) = polynomials(y, tail, shifted);
     let (s3, c3) = three_pieces(x);
     for (i, &lane_close) in close.iter().enumerate() {
-        if lane_close {
+        if !(x.0[i].abs() <= LIMIT) {
+            (s.0[i], c.0[i]) = nalgebra::ComplexField::sin_cos(x.0[i]);
+        } else if lane_close {
             (s.0[i], c.0[i]) = (s3.0[i], c3.0[i]);
         }
     }

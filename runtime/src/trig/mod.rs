@@ -369,29 +369,15 @@ where
     out
 }
 
-/// (sin xᵢ, cos xᵢ) in f64: the kernel, in groups of four and two angles, when every
-/// |xᵢ| ≤ [`double::LIMIT`], else angle by angle with the platform routine for the large and
-/// non-finite ones.
+/// (sin xᵢ, cos xᵢ) in f64: the kernel, in groups of four and two angles; the platform
+/// routine for the angles beyond ±[`double::LIMIT`] and the non-finite ones (which the kernel
+/// tests for, a batch at a time).
 #[inline(always)]
 pub fn sin_cos_f64<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
-    if x.iter().fold(true, |inside, v| inside & (v.abs() <= double::LIMIT)) {
-        if INLINE_FEW && N <= 2 {
-            in_groups::<f64, InlineDouble, N, 2>(x)
-        } else {
-            in_fours_and_twos::<f64, Double, N, false>(x)
-        }
+    if INLINE_FEW && N <= 2 {
+        in_groups::<f64, InlineDouble, N, 2>(x)
     } else {
-        x.map(double_outside)
-    }
-}
-
-#[cold]
-#[inline(never)]
-fn double_outside(x: f64) -> (f64, f64) {
-    if x.abs() <= double::LIMIT {
-        double::kernel(x)
-    } else {
-        nalgebra::ComplexField::sin_cos(x)
+        in_fours_and_twos::<f64, Double, N, false>(x)
     }
 }
 
@@ -407,12 +393,10 @@ pub const F32_IN_F64: bool = DOUBLE_QUADS && !cfg!(feature = "single-kernel");
 /// feature makes a PC reproduce the chip's f32 bits).
 #[inline(always)]
 pub fn sin_cos_f32<const N: usize>(x: [f32; N]) -> [(f32, f32); N] {
-    if !F32_IN_F64 {
-        single_sin_cos(x)
-    } else if x.iter().fold(true, |inside, v| inside & (v.abs() <= widened::LIMIT)) {
+    if F32_IN_F64 {
         in_fours_and_twos::<f32, Widened, N, true>(x)
     } else {
-        x.map(widened::sin_cos)
+        single_sin_cos(x)
     }
 }
 

@@ -24,8 +24,10 @@ const C1: f64 = 0.041_666_645_682_976_26;
 const C2: f64 = -0.001_388_731_625_431_185_2;
 const C3: f64 = 2.443_315_704_820_951e-5;
 
-/// (sin xᵢ, cos xᵢ) of `L` angles with |xᵢ| ≤ [`LIMIT`], each lane on its own.
+/// (sin xᵢ, cos xᵢ) of `L` angles, each lane on its own (a batch with a lane beyond
+/// ±[`LIMIT`] or not finite as [`sin_cos`] computes each).
 #[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN is not inside
 pub fn kernel_lanes<const L: usize>(x: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f32, L>) {
     let x = Lanes(x.0.map(f64::from));
     // One or two angles inside ±π/4 skip the reduction, which would give n = 0 and y = x: the
@@ -33,6 +35,10 @@ pub fn kernel_lanes<const L: usize>(x: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f
     // inside (a mispredicted branch costs more than the reduction saves).
     if L <= 2 && x.0.iter().fold(true, |inside, v| inside & (v.abs() < NO_REDUCTION)) {
         return polynomials(x, [0; L]);
+    }
+    // One test for the batch, in the kernel's vector registers rather than in every caller.
+    if x.0.iter().fold(false, |any, v| any | !(v.abs() <= f64::from(LIMIT))) {
+        return outside(Lanes(x.0.map(|v| v as f32)));
     }
     let shifted = x * TWO_OVER_PI + TO_INT;
     let n = shifted - TO_INT;
@@ -53,6 +59,14 @@ fn polynomials<const L: usize>(y: Lanes<f64, L>, quadrant: [u32; L]) -> (Lanes<f
     let sin = y * ((z * S1 + one) + z2 * (z * S3 + S2));
     let cos = (one - z * 0.5) + z2 * ((z * C2 + C1) + z2 * C3);
     in_quadrant(Lanes(sin.0.map(|v| v as f32)), Lanes(cos.0.map(|v| v as f32)), quadrant)
+}
+
+/// A batch with a lane beyond ±[`LIMIT`] or not finite: each lane as [`sin_cos`] computes it.
+#[cold]
+#[inline(never)]
+fn outside<const L: usize>(x: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f32, L>) {
+    let r = x.0.map(sin_cos);
+    (Lanes(r.map(|(s, _)| s)), Lanes(r.map(|(_, c)| c)))
 }
 
 /// (sin x, cos x) for any x: the kernel, the f64 path rounded for |x| > [`LIMIT`], NaN for
