@@ -64,10 +64,50 @@ struct Single;
 // 65 ns instead of 22); forced inline into every function instead, the kernel made nmm's
 // release build 80 % slower and a 13-angle batch slower than out of line (a loop of whole
 // inlined kernels is not unrolled: 1,300 instructions instead of 960).
+/// A kernel's result, held by the compiler in a register of its own. Results come back through
+/// memory, written by the kernel's vector stores; where the caller read two of them with one
+/// 16-byte load the load could not be forwarded from those stores and waited for them (car_2r's
+/// law (8) step took 91 ns instead of 75, or 80 with loads that matched the stores' halves).
+/// An empty `asm` per value makes the compiler load each by itself.
+trait OwnRegister: Copy {
+    fn own_register(self) -> Self;
+}
+
+macro_rules! own_register {
+    ($t:ty) => {
+        impl OwnRegister for $t {
+            #[inline(always)]
+            fn own_register(self) -> Self {
+                #[cfg(target_arch = "x86_64")]
+                {
+                    let mut v = self;
+                    // SAFETY: the assembly is empty (a comment naming the register): it reads
+                    // and writes nothing but makes the compiler hold `v` in an SSE register.
+                    #[allow(unsafe_code)]
+                    unsafe {
+                        core::arch::asm!("/* {0} */", inout(xmm_reg) v, options(pure, nomem, nostack, preserves_flags));
+                    }
+                    v
+                }
+                #[cfg(not(target_arch = "x86_64"))]
+                self
+            }
+        }
+    };
+}
+own_register!(f64);
+own_register!(f32);
+
+/// [`OwnRegister::own_register`] of each result.
+#[inline(always)]
+fn scalar_loads<F: OwnRegister, const N: usize>(r: [F; N]) -> [F; N] {
+    r.map(F::own_register)
+}
+
 impl Kernel<f64, 2> for Double {
     #[inline(always)]
     fn lanes(x: Lanes<f64, 2>) -> (Lanes<f64, 2>, Lanes<f64, 2>) {
-        let [s0, s1, c0, c1] = double_pair(x.0[0], x.0[1]);
+        let [s0, s1, c0, c1] = scalar_loads(double_pair(x.0[0], x.0[1]));
         (Lanes([s0, s1]), Lanes([c0, c1]))
     }
 }
@@ -76,7 +116,7 @@ impl Kernel<f64, 2> for Double {
 impl Kernel<f64, 1> for Double {
     #[inline(always)]
     fn lanes(x: Lanes<f64, 1>) -> (Lanes<f64, 1>, Lanes<f64, 1>) {
-        let [s, _, c, _] = double_pair(x.0[0], 0.0);
+        let [s, _, c, _] = scalar_loads(double_pair(x.0[0], 0.0));
         (Lanes([s]), Lanes([c]))
     }
 }
@@ -98,14 +138,34 @@ const DOUBLE_QUADS: bool = cfg!(any(target_arch = "x86_64", target_arch = "x86",
 impl Kernel<f64, 4> for Double {
     #[inline(always)]
     fn lanes(x: Lanes<f64, 4>) -> (Lanes<f64, 4>, Lanes<f64, 4>) {
-        let [s0, s1, s2, s3, c0, c1, c2, c3] = double_quad(x.0[0], x.0[1], x.0[2], x.0[3]);
-        (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]))
+        #[cfg(target_arch = "x86_64")]
+        return four_lanes(x, double_quad, avx::double_quad);
+        #[cfg(not(target_arch = "x86_64"))]
+        four_lanes(x, double_quad)
     }
+}
+
+/// Four lanes by `kernel`, or where AVX has been detected by its AVX version `avx`, which the
+/// caller then calls itself (one test instead of a call through `kernel`), reading the
+/// results in that branch.
+#[inline(always)]
+fn four_lanes<F: OwnRegister>(
+    x: Lanes<F, 4>,
+    kernel: impl Fn(F, F, F, F) -> [F; 8],
+    #[cfg(target_arch = "x86_64")] avx: impl Fn(F, F, F, F) -> [F; 8],
+) -> (Lanes<F, 4>, Lanes<F, 4>) {
+    let [a, b, c, d] = x.0;
+    let split = |[s0, s1, s2, s3, c0, c1, c2, c3]: [F; 8]| (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]));
+    #[cfg(target_arch = "x86_64")]
+    if avx::detected() == Some(true) {
+        return split(scalar_loads(avx(a, b, c, d)));
+    }
+    split(scalar_loads(kernel(a, b, c, d)))
 }
 
 /// (sin a, …, sin d, cos a, …, cos d) by the f64 kernel: on an x86-64 processor with AVX in
 /// 256-bit registers (the same operations, so the same bits, in half the instructions), else
-/// in SSE2's 128-bit ones.
+/// in SSE2's 128-bit ones. Once AVX is detected callers call the AVX kernel directly.
 #[inline(never)]
 fn double_quad(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
     #[cfg(target_arch = "x86_64")]
@@ -135,8 +195,10 @@ impl Kernel<f32, 2> for Widened {
 impl Kernel<f32, 4> for Widened {
     #[inline(always)]
     fn lanes(x: Lanes<f32, 4>) -> (Lanes<f32, 4>, Lanes<f32, 4>) {
-        let [s0, s1, s2, s3, c0, c1, c2, c3] = widened_quad(x.0[0], x.0[1], x.0[2], x.0[3]);
-        (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]))
+        #[cfg(target_arch = "x86_64")]
+        return four_lanes(x, widened_quad, avx::widened_quad);
+        #[cfg(not(target_arch = "x86_64"))]
+        four_lanes(x, widened_quad)
     }
 }
 
@@ -195,9 +257,15 @@ mod avx {
 
     #[inline(always)]
     pub(super) fn available() -> bool {
+        detected().unwrap_or_else(detect)
+    }
+
+    /// Whether there is AVX, once [`available`] has detected it.
+    #[inline(always)]
+    pub(super) fn detected() -> Option<bool> {
         match STATE.load(Ordering::Relaxed) {
-            0 => detect(),
-            state => state == 2,
+            0 => None,
+            state => Some(state == 2),
         }
     }
 
