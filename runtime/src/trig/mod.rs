@@ -412,6 +412,18 @@ impl Kernel<f64, 2> for InlineDouble {
     }
 }
 
+/// The widened f32 kernel inline, for one or two angles (f32 functions of few angles on a PC,
+/// as [`InlineDouble`] for f64: out of line, the call made them slower than with glibc's
+/// `sincosf`).
+struct InlineWidened;
+
+impl<const L: usize> Kernel<f32, L> for InlineWidened {
+    #[inline(always)]
+    fn lanes(x: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f32, L>) {
+        widened::kernel_lanes(x)
+    }
+}
+
 /// A kernel over `N` angles: where there are vector registers four lanes per call while three
 /// or more remain, then two per call, and with `ONES` one for an odd last angle (the widened
 /// f32 kernel on a PC, whose one-lane function is 104 instructions against the pair's 122).
@@ -461,7 +473,11 @@ pub const F32_IN_F64: bool = DOUBLE_QUADS && !cfg!(feature = "single-kernel");
 /// feature makes a PC reproduce the chip's f32 bits).
 #[inline(always)]
 pub fn sin_cos_f32<const N: usize>(x: [f32; N]) -> [(f32, f32); N] {
-    if F32_IN_F64 {
+    if F32_IN_F64 && INLINE_FEW && N == 1 {
+        in_groups::<f32, InlineWidened, N, 1>(x)
+    } else if F32_IN_F64 && INLINE_FEW && N == 2 {
+        in_groups::<f32, InlineWidened, N, 2>(x)
+    } else if F32_IN_F64 {
         in_fours_and_twos::<f32, Widened, N, true>(x)
     } else {
         single_sin_cos(x)
