@@ -78,7 +78,8 @@ const QUARTER_PI: (f64, f64) = (core::f64::consts::FRAC_PI_4, 3.061_616_997_868_
 const ATAN_TWO: (f64, f64) = (1.107_148_717_794_090_4, 9.404_471_373_566_38e-17);
 const HALF_PI: (f64, f64) = (core::f64::consts::FRAC_PI_2, 6.123_233_995_736_766e-17);
 
-/// atan2(n, w) for n > 0, w ≥ 0 (half the rotation angle of a unit quaternion), within an ulp:
+/// atan2(n, w) for n > 0, w ≥ 0 (half the rotation angle of a unit quaternion), within an ulp
+/// of glibc's (1.43 ulp of the exact value by `so3_arctangent.py`, glibc 0.51):
 /// t = min/max of the two, fdlibm's reduction of t ∈ [0, 1] to |u| < 7/16 around 0, atan(1/2)
 /// or π/4 (subtractions that are exact), its polynomial, and π/2 − … where n > w. libm's
 /// `atan2`, with its special cases and a reduction for any ratio, took 94 instructions here.

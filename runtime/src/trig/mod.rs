@@ -55,7 +55,8 @@ trait Kernel<F, const L: usize> {
     fn lanes(x: Lanes<F, L>) -> (Lanes<F, L>, Lanes<F, L>);
 }
 
-struct Double;
+/// The f64 kernel out of line; with `OWN` each result loaded on its own ([`OwnRegister`]).
+struct Double<const OWN: bool>;
 struct Single;
 
 // Each kernel is one out-of-line function taking its lanes as scalars, and the `lanes` that
@@ -68,7 +69,9 @@ struct Single;
 /// memory, written by the kernel's vector stores; where the caller read two of them with one
 /// 16-byte load the load could not be forwarded from those stores and waited for them (car_2r's
 /// law (8) step took 91 ns instead of 75, or 80 with loads that matched the stores' halves).
-/// An empty `asm` per value makes the compiler load each by itself.
+/// An empty `asm` per value makes the compiler load each by itself. Only for a batch of at most
+/// four angles (one call, its results used at once): in larger functions the registers it
+/// forces cost spills (tiago_diffdrive's f64 ∇H took 576 ns instead of 505).
 trait OwnRegister: Copy {
     fn own_register(self) -> Self;
 }
@@ -100,23 +103,27 @@ own_register!(f32);
 
 /// [`OwnRegister::own_register`] of each result.
 #[inline(always)]
-fn scalar_loads<F: OwnRegister, const N: usize>(r: [F; N]) -> [F; N] {
-    r.map(F::own_register)
+fn scalar_loads<F: OwnRegister, const OWN: bool, const N: usize>(r: [F; N]) -> [F; N] {
+    if OWN {
+        r.map(F::own_register)
+    } else {
+        r
+    }
 }
 
-impl Kernel<f64, 2> for Double {
+impl<const OWN: bool> Kernel<f64, 2> for Double<OWN> {
     #[inline(always)]
     fn lanes(x: Lanes<f64, 2>) -> (Lanes<f64, 2>, Lanes<f64, 2>) {
-        let [s0, s1, c0, c1] = scalar_loads(double_pair(x.0[0], x.0[1]));
+        let [s0, s1, c0, c1] = scalar_loads::<_, OWN, 4>(double_pair(x.0[0], x.0[1]));
         (Lanes([s0, s1]), Lanes([c0, c1]))
     }
 }
 
 // Only to satisfy `in_fours_and_twos`'s bound: without `ONES` a last angle goes in a padded pair.
-impl Kernel<f64, 1> for Double {
+impl<const OWN: bool> Kernel<f64, 1> for Double<OWN> {
     #[inline(always)]
     fn lanes(x: Lanes<f64, 1>) -> (Lanes<f64, 1>, Lanes<f64, 1>) {
-        let [s, _, c, _] = scalar_loads(double_pair(x.0[0], 0.0));
+        let [s, _, c, _] = scalar_loads::<_, OWN, 4>(double_pair(x.0[0], 0.0));
         (Lanes([s]), Lanes([c]))
     }
 }
@@ -135,13 +142,13 @@ fn double_pair(a: f64, b: f64) -> [f64; 4] {
 // emulated M7 took 31,160 instructions with four lanes, 25,800 with two.
 const DOUBLE_QUADS: bool = cfg!(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64"));
 
-impl Kernel<f64, 4> for Double {
+impl<const OWN: bool> Kernel<f64, 4> for Double<OWN> {
     #[inline(always)]
     fn lanes(x: Lanes<f64, 4>) -> (Lanes<f64, 4>, Lanes<f64, 4>) {
         #[cfg(target_arch = "x86_64")]
-        return four_lanes(x, double_quad, avx::double_quad);
+        return four_lanes::<_, OWN>(x, double_quad, avx::double_quad);
         #[cfg(not(target_arch = "x86_64"))]
-        four_lanes(x, double_quad)
+        four_lanes::<_, OWN>(x, double_quad)
     }
 }
 
@@ -149,7 +156,7 @@ impl Kernel<f64, 4> for Double {
 /// caller then calls itself (one test instead of a call through `kernel`), reading the
 /// results in that branch.
 #[inline(always)]
-fn four_lanes<F: OwnRegister>(
+fn four_lanes<F: OwnRegister, const OWN: bool>(
     x: Lanes<F, 4>,
     kernel: impl Fn(F, F, F, F) -> [F; 8],
     #[cfg(target_arch = "x86_64")] avx: impl Fn(F, F, F, F) -> [F; 8],
@@ -158,9 +165,9 @@ fn four_lanes<F: OwnRegister>(
     let split = |[s0, s1, s2, s3, c0, c1, c2, c3]: [F; 8]| (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]));
     #[cfg(target_arch = "x86_64")]
     if avx::detected() == Some(true) {
-        return split(scalar_loads(avx(a, b, c, d)));
+        return split(scalar_loads::<_, OWN, 8>(avx(a, b, c, d)));
     }
-    split(scalar_loads(kernel(a, b, c, d)))
+    split(scalar_loads::<_, OWN, 8>(kernel(a, b, c, d)))
 }
 
 /// (sin a, …, sin d, cos a, …, cos d) by the f64 kernel: on an x86-64 processor with AVX in
@@ -182,9 +189,9 @@ fn quad_lanes(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
 }
 
 /// f32 angles by the [`widened`] kernel, in f64 lanes.
-struct Widened;
+struct Widened<const OWN: bool>;
 
-impl Kernel<f32, 2> for Widened {
+impl<const OWN: bool> Kernel<f32, 2> for Widened<OWN> {
     #[inline(always)]
     fn lanes(x: Lanes<f32, 2>) -> (Lanes<f32, 2>, Lanes<f32, 2>) {
         let [s0, s1, c0, c1] = widened_pair(x.0[0], x.0[1]);
@@ -192,17 +199,17 @@ impl Kernel<f32, 2> for Widened {
     }
 }
 
-impl Kernel<f32, 4> for Widened {
+impl<const OWN: bool> Kernel<f32, 4> for Widened<OWN> {
     #[inline(always)]
     fn lanes(x: Lanes<f32, 4>) -> (Lanes<f32, 4>, Lanes<f32, 4>) {
         #[cfg(target_arch = "x86_64")]
-        return four_lanes(x, widened_quad, avx::widened_quad);
+        return four_lanes::<_, OWN>(x, widened_quad, avx::widened_quad);
         #[cfg(not(target_arch = "x86_64"))]
-        four_lanes(x, widened_quad)
+        four_lanes::<_, OWN>(x, widened_quad)
     }
 }
 
-impl Kernel<f32, 1> for Widened {
+impl<const OWN: bool> Kernel<f32, 1> for Widened<OWN> {
     #[inline(always)]
     fn lanes(x: Lanes<f32, 1>) -> (Lanes<f32, 1>, Lanes<f32, 1>) {
         let [s, c] = widened_one(x.0[0]);
@@ -456,8 +463,11 @@ where
 pub fn sin_cos_f64<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
     if INLINE_FEW && N <= 2 {
         in_groups::<f64, InlineDouble, N, 2>(x)
+    } else if N <= 4 {
+        // One call for the whole batch, whose results are used at once: each loaded on its own.
+        in_fours_and_twos::<f64, Double<true>, N, false>(x)
     } else {
-        in_fours_and_twos::<f64, Double, N, false>(x)
+        in_fours_and_twos::<f64, Double<false>, N, false>(x)
     }
 }
 
@@ -477,8 +487,10 @@ pub fn sin_cos_f32<const N: usize>(x: [f32; N]) -> [(f32, f32); N] {
         in_groups::<f32, InlineWidened, N, 1>(x)
     } else if F32_IN_F64 && INLINE_FEW && N == 2 {
         in_groups::<f32, InlineWidened, N, 2>(x)
+    } else if F32_IN_F64 && N <= 4 {
+        in_fours_and_twos::<f32, Widened<true>, N, true>(x)
     } else if F32_IN_F64 {
-        in_fours_and_twos::<f32, Widened, N, true>(x)
+        in_fours_and_twos::<f32, Widened<false>, N, true>(x)
     } else {
         single_sin_cos(x)
     }
