@@ -59,12 +59,6 @@ trait Kernel<F, const L: usize> {
 struct Double<const OWN: bool>;
 struct Single;
 
-// Each kernel is one out-of-line function taking its lanes as scalars, and the `lanes` that
-// calls it is inlined. Scalars travel in registers: a `Lanes` argument went through memory,
-// where two scalar stores read back as one vector stall store forwarding (car_2r's `f` took
-// 65 ns instead of 22); forced inline into every function instead, the kernel made nmm's
-// release build 80 % slower and a 13-angle batch slower than out of line (a loop of whole
-// inlined kernels is not unrolled: 1,300 instructions instead of 960).
 /// A kernel's result, held by the compiler in a register of its own. Results come back through
 /// memory, written by the kernel's vector stores; where the caller read two of them with one
 /// 16-byte load the load could not be forwarded from those stores and waited for them (car_2r's
@@ -111,6 +105,12 @@ fn scalar_loads<F: OwnRegister, const OWN: bool, const N: usize>(r: [F; N]) -> [
     }
 }
 
+// Each kernel is one out-of-line function taking its lanes as scalars, and the `lanes` that
+// calls it is inlined. Scalars travel in registers: a `Lanes` argument went through memory,
+// where two scalar stores read back as one vector stall store forwarding (car_2r's `f` took
+// 65 ns instead of 22); forced inline into every function instead, the kernel made nmm's
+// release build 80 % slower and a 13-angle batch slower than out of line (a loop of whole
+// inlined kernels is not unrolled: 1,300 instructions instead of 960).
 impl<const OWN: bool> Kernel<f64, 2> for Double<OWN> {
     #[inline(always)]
     fn lanes(x: Lanes<f64, 2>) -> (Lanes<f64, 2>, Lanes<f64, 2>) {
