@@ -540,6 +540,17 @@ mod tests {
         }
     }
 
+    /// Uniform angles in [-1e5, 1e5) from a xorshift stream.
+    #[cfg(target_arch = "x86_64")]
+    fn uniform_to_1e5(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2e5 - 1e5
+        }
+    }
+
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_four_lane_f64_kernel_gives_the_same_bits_in_avx_and_sse2_registers() {
@@ -547,13 +558,7 @@ mod tests {
             std::eprintln!("SKIPPED: no AVX on this processor; only SSE2's kernel runs here");
             return;
         }
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2e5 - 1e5
-        };
+        let mut next = uniform_to_1e5(0x9e37_79b9_7f4a_7c15);
         for _ in 0..200_000 {
             let [a, b, c, d] = [next(), next(), next(), next() * 1e-6];
             let bits = |r: [f64; 8]| r.map(f64::to_bits);
@@ -568,13 +573,8 @@ mod tests {
             std::eprintln!("SKIPPED: no AVX on this processor; only SSE2's kernel runs here");
             return;
         }
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            ((state >> 11) as f64 / (1u64 << 53) as f64 * 2e5 - 1e5) as f32
-        };
+        let mut uniform = uniform_to_1e5(0x2545_f491_4f6c_dd1d);
+        let mut next = || uniform() as f32;
         for _ in 0..200_000 {
             let [a, b, c, d] = [next(), next(), next() * 1e-5, next() * 1e-5];
             let bits = |r: [f32; 8]| r.map(f32::to_bits);

@@ -28,8 +28,8 @@ const C3: f64 = 2.443_315_704_820_951e-5;
 /// ±[`LIMIT`] or not finite as [`sin_cos`] computes each).
 #[inline(always)]
 #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN is not inside
-pub fn kernel_lanes<const L: usize>(x: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f32, L>) {
-    let x = Lanes(x.0.map(f64::from));
+pub fn kernel_lanes<const L: usize>(angles: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f32, L>) {
+    let x = Lanes(angles.0.map(f64::from));
     // One or two angles inside ±π/4 skip the reduction, which would give n = 0 and y = x: the
     // same bits sooner (a third of the kernel's latency). Not for four, which are seldom all
     // inside (a mispredicted branch costs more than the reduction saves).
@@ -38,7 +38,7 @@ pub fn kernel_lanes<const L: usize>(x: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f
     }
     // One test for the batch, in the kernel's vector registers rather than in every caller.
     if x.0.iter().fold(false, |any, v| any | !(v.abs() <= f64::from(LIMIT))) {
-        return outside(Lanes(x.0.map(|v| v as f32)));
+        return outside(angles);
     }
     let shifted = x * TWO_OVER_PI + TO_INT;
     let n = shifted - TO_INT;
