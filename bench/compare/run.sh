@@ -7,6 +7,9 @@
 #   ./run.sh --callgrind  also instructions per call of each side (nmm, CasADi and the hand-written
 #                         reference in src/hand.rs), from two callgrind runs
 #                         (1,000 and 3,000 calls; the difference cancels the set-up). Needs valgrind.
+#
+# NMM_AVX=off runs nmm's baseline code only (no AVX copies of the laws or the trigonometry);
+# CFLAGS=-mavx (read by the cc crate) builds CasADi's C for AVX too.
 set -euo pipefail
 cd "$(dirname "$0")"
 python3 -c "import casadi" 2>/dev/null || python3 -m pip install --quiet "casadi==3.8.2"

@@ -10,9 +10,9 @@
 //! a Cortex-M4F runs), so that a PC reproduces such a chip's f32 results bit for bit; without
 //! it a PC computes them in double precision ([`trig::widened`]), faster.
 #![no_std]
-// Two audited exceptions allow it locally: `sqrt::fpu` (the FPU's square root by inline
-// assembly on hard-float ARM) and `trig::avx` (the f64 and widened f32 kernels compiled for
-// AVX, called after detecting it).
+// Audited exceptions allow it locally: `sqrt::fpu` (the FPU's square root by inline assembly
+// on hard-float ARM), `isa` (detecting AVX), and the copies compiled for AVX, called after
+// detecting it (`trig::avx`, the laws' `step_avx`).
 #![deny(unsafe_code)]
 #![deny(missing_docs)]
 
@@ -23,6 +23,7 @@ pub use nalgebra;
 
 pub mod closed_loop;
 pub mod dims;
+pub mod isa;
 mod kinematics;
 pub mod laws;
 pub mod limits;

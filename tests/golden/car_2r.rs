@@ -691,7 +691,8 @@ pub mod car_2r {
     /// Fused: f, J_m and J_p G_p in one pass, for law (5).
     ///
     /// Operation count after CSE: 39 ops: 14 add, 18 mul, 1 div, 2 neg, 4 sin_cos.
-    #[inline]
+    #[cfg_attr(all(target_arch = "x86_64", not(target_feature = "avx")), inline(always))]
+    #[cfg_attr(not(all(target_arch = "x86_64", not(target_feature = "avx"))), inline)]
     pub fn velocity_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
@@ -730,7 +731,8 @@ pub mod car_2r {
     /// Fused: f, J_m, J_p G_p, G_p, H and ∇_q H (split as q_m, p, φ) in one pass, for law (8).
     ///
     /// Operation count after CSE: 123 ops: 37 add, 75 mul, 3 div, 2 neg, 1 abs, 4 sin_cos, 1 sqrt.
-    #[inline]
+    #[cfg_attr(all(target_arch = "x86_64", not(target_feature = "avx")), inline(always))]
+    #[cfg_attr(not(all(target_arch = "x86_64", not(target_feature = "avx"))), inline)]
     pub fn gradient_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
@@ -803,7 +805,8 @@ pub mod car_2r {
     /// Fused: f, J_m, J_p G_p, G_p, H̃ and ∇_q H̃ (the bounded manipulability, split as q_m, p, φ) in one pass, for law (8) with the bounded measure.
     ///
     /// Operation count after CSE: 145 ops: 41 add, 86 mul, 9 div, 2 neg, 1 abs, 4 sin_cos, 2 sqrt.
-    #[inline]
+    #[cfg_attr(all(target_arch = "x86_64", not(target_feature = "avx")), inline(always))]
+    #[cfg_attr(not(all(target_arch = "x86_64", not(target_feature = "avx"))), inline)]
     pub fn bounded_gradient_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         params: &Params<T>,
@@ -883,7 +886,8 @@ pub mod car_2r {
     /// Fused: f, J_m, J_p G_p, the steering block of A and b in one pass, for law (10).
     ///
     /// Operation count after CSE: 93 ops: 31 add, 53 mul, 1 div, 4 neg, 4 sin_cos.
-    #[inline]
+    #[cfg_attr(all(target_arch = "x86_64", not(target_feature = "avx")), inline(always))]
+    #[cfg_attr(not(all(target_arch = "x86_64", not(target_feature = "avx"))), inline)]
     pub fn acceleration_terms<T: ::nmm_runtime::nalgebra::RealField + Copy>(
         q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
         u_m: &::nmm_runtime::nalgebra::SVector<T, NM>,

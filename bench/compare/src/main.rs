@@ -174,6 +174,10 @@ fn col_major<const R: usize, const C: usize>(m: &nmm::runtime::nalgebra::SMatrix
 
 fn main() {
     let xs = inputs(256);
+    // NMM_AVX=off runs nmm's baseline code only (nmm_runtime::isa::set_avx): what AVX gives.
+    if std::env::var("NMM_AVX").as_deref() == Ok("off") {
+        nmm::runtime::isa::set_avx(false);
+    }
     let k = params();
     let ops: serde_like::Ops = serde_like::read(&std::env::var("CASADI_OUT").unwrap_or_else(|_| "out".into()));
     let reg = Regularization::Filtering { epsilon: 1e-9, lambda_max: 1e-9 };

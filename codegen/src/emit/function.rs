@@ -191,9 +191,20 @@ pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String], trig: 
     let doc = [format!(" {}", f.doc), String::new(), format!(" Operation count after CSE: {}.", p.ops)];
     let name = ident(f.name);
     let ret = &f.ret;
+    // The fused functions are what the laws call. Where nmm-runtime builds a copy of each law
+    // step for AVX (nmm_runtime::isa: x86-64 without AVX enabled) they are always inlined, so
+    // that they are part of that copy instead of a call into baseline code; elsewhere the
+    // compiler decides.
+    let inline = match f.value {
+        Value::Struct(..) => quote! {
+            #[cfg_attr(all(target_arch = "x86_64", not(target_feature = "avx")), inline(always))]
+            #[cfg_attr(not(all(target_arch = "x86_64", not(target_feature = "avx"))), inline)]
+        },
+        _ => quote!(#[inline]),
+    };
     let tokens = quote! {
         #(#[doc = #doc])*
-        #[inline]
+        #inline
         pub fn #name<T: ::nmm_runtime::nalgebra::RealField + Copy>(#(#inputs,)* #params_arg: &Params<T>) -> #ret {
             #(#unpack)*
             __nmm_body!(#name)

@@ -248,58 +248,13 @@ fn widened_quad_lanes(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
     [s.0[0], s.0[1], s.0[2], s.0[3], k.0[0], k.0[1], k.0[2], k.0[3]]
 }
 
-/// The four-lane f64 kernel compiled for AVX, called where the processor and the operating
-/// system support it (detected once, without std). AVX adds wider registers, not fused
-/// multiply–adds (FMA is a feature of its own, not enabled here), so every operation rounds
-/// as in SSE2 and the results are the same bits as on any other target: the firmware's
-/// emulated chips compare them with the PC's.
+/// The four-lane kernels compiled for AVX, called where [`crate::isa::avx`] says so. AVX adds
+/// wider registers, not fused multiply–adds, so every operation rounds as in SSE2 and the
+/// results are the same bits as on any other target.
 #[cfg(target_arch = "x86_64")]
 #[allow(unsafe_code)]
 mod avx {
-    use core::arch::x86_64::{__cpuid, _xgetbv, CpuidResult};
-    use core::sync::atomic::{AtomicU8, Ordering};
-
-    /// 0 not yet detected, 1 without AVX, 2 with.
-    static STATE: AtomicU8 = AtomicU8::new(0);
-
-    #[inline(always)]
-    pub(super) fn available() -> bool {
-        detected().unwrap_or_else(detect)
-    }
-
-    /// Whether there is AVX, once [`available`] has detected it.
-    #[inline(always)]
-    pub(super) fn detected() -> Option<bool> {
-        match STATE.load(Ordering::Relaxed) {
-            0 => None,
-            state => Some(state == 2),
-        }
-    }
-
-    #[cold]
-    #[inline(never)]
-    fn detect() -> bool {
-        let yes = cfg!(target_feature = "avx") || supported();
-        STATE.store(if yes { 2 } else { 1 }, Ordering::Relaxed);
-        yes
-    }
-
-    /// CPUID says AVX and OSXSAVE, and XCR0 says the OS saves the SSE and AVX registers.
-    fn supported() -> bool {
-        // SAFETY: CPUID exists on every x86-64 processor (the intrinsic is safe from Rust 1.87).
-        #[allow(unused_unsafe)]
-        let CpuidResult { ecx, .. } = unsafe { __cpuid(1) };
-        // SAFETY: XGETBV exists where CPUID reports OSXSAVE, tested first.
-        ecx & (1 << 27) != 0 && ecx & (1 << 28) != 0 && unsafe { xcr0() } & 0b110 == 0b110
-    }
-
-    #[target_feature(enable = "xsave")]
-    unsafe fn xcr0() -> u64 {
-        #[allow(unused_unsafe)]
-        unsafe {
-            _xgetbv(0)
-        }
-    }
+    pub(super) use crate::isa::{avx as available, detected};
 
     /// [`super::quad_lanes`] in AVX registers; the caller has checked [`available`].
     #[inline(always)]

@@ -12,10 +12,13 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DefaultAllocator, Dim, DimName, OMatrix, OVector, RealField, U1};
 
 use crate::dims::{ModelStorage, Shape, TaskStorage};
-use crate::kinematics::{GradientTerms, Kinematics};
+use crate::kinematics::Kinematics;
 use crate::limits::{saturate, Inputs, Limits, Saturation, TaskMap};
 use crate::pinv::{GramInverse, InversionReport, Regularization};
 use crate::trajectory::Desired;
+
+mod terms;
+use terms::{Terms, BASELINE_IN_PLACE};
 
 /// Why a step produced no command.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -179,6 +182,7 @@ where
     u_p: OVector<T, MP>,
 }
 
+#[inline(always)]
 fn task_velocity<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim>(
     error: OVector<T, NT>,
     jm: &OMatrix<T, NT, NM>,
@@ -202,6 +206,71 @@ where
     TaskVelocity { error, u_m: jm.transpose() * &s, u_p: jpgp.transpose() * &s, inverse }
 }
 
+/// A law's `step` and the two copies of its body (`step_here`) it chooses between: on x86-64
+/// built without AVX, `step_avx`, compiled for AVX with the model's terms computed in place,
+/// for f64 where [`crate::isa::avx`] says so, and `step_portable` otherwise; elsewhere the
+/// body itself.
+macro_rules! step_with_avx_copy {
+    (
+        $(#[$doc:meta])*
+        [$($receiver:tt)+] <$($generic:ident $(: $bound:ident)?),+> ($model:ident, $($arg:ident: $ty:ty),+)
+    ) => {
+        $(#[$doc])*
+        pub fn step<M, $($generic $(: $bound)?),+>(
+            $($receiver)+ self,
+            $model: &M,
+            $($arg: $ty),+
+        ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
+        where
+            M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+            DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
+        {
+            // f64 only: an f32 copy cost a second of nmm's rebuild for steps a PC runs mostly to
+            // reproduce a chip's.
+            #[cfg(all(target_arch = "x86_64", not(target_feature = "avx")))]
+            if const { core::mem::size_of::<T>() == 8 } && crate::isa::avx() {
+                // SAFETY: `isa::avx` found AVX supported by the processor and the OS, all that
+                // `target_feature(enable = "avx")` requires.
+                #[allow(unsafe_code)]
+                return unsafe { self.step_avx($model, $($arg),+) };
+            }
+            self.step_portable($model, $($arg),+)
+        }
+
+        /// `step` compiled for AVX (see [`crate::isa`]).
+        #[cfg(all(target_arch = "x86_64", not(target_feature = "avx")))]
+        #[allow(unsafe_code)]
+        #[target_feature(enable = "avx")]
+        unsafe fn step_avx<M, $($generic $(: $bound)?),+>(
+            $($receiver)+ self,
+            $model: &M,
+            $($arg: $ty),+
+        ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
+        where
+            M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+            DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
+        {
+            self.step_here($model, Terms::<M, true>($model), $($arg),+)
+        }
+
+        /// `step` in the target's baseline instructions: beside an AVX copy out of line, so that
+        /// the dispatch sets up no frame of its own.
+        #[cfg_attr(all(target_arch = "x86_64", not(target_feature = "avx")), inline(never))]
+        #[cfg_attr(not(all(target_arch = "x86_64", not(target_feature = "avx"))), inline(always))]
+        fn step_portable<M, $($generic $(: $bound)?),+>(
+            $($receiver)+ self,
+            $model: &M,
+            $($arg: $ty),+
+        ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
+        where
+            M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
+            DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
+        {
+            self.step_here($model, Terms::<M, BASELINE_IN_PLACE>($model), $($arg),+)
+        }
+    };
+}
+
 /// Law (5): u = J†(ṫ_d + F e), so u_φ ≡ 0.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pseudoinverse<T: RealField + Copy, NT: Dim>
@@ -220,10 +289,16 @@ impl<T: RealField + Copy, NT: Dim> Pseudoinverse<T, NT>
 where
     DefaultAllocator: Allocator<NT>,
 {
-    /// One step at q toward `desired`: u = J̄†(ṫ_d + F e), u_φ = 0. Allocates nothing, never panics.
-    pub fn step<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
+    step_with_avx_copy! {
+        /// One step at q toward `desired`: u = J̄†(ṫ_d + F e), u_φ = 0. Allocates nothing, never panics.
+        [&] <NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim> (model, q: &OVector<T, NQ>, desired: &Desired<T, NT>)
+    }
+
+    #[inline(always)]
+    fn step_here<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim, const IN_PLACE: bool>(
         &self,
         model: &M,
+        terms: Terms<'_, M, IN_PLACE>,
         q: &OVector<T, NQ>,
         desired: &Desired<T, NT>,
     ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
@@ -234,7 +309,7 @@ where
         if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) {
             return Err(ControlError::NonFiniteInput);
         }
-        let v = model.velocity_terms(q);
+        let v = terms.velocity(q);
         let tv =
             task_velocity(model.task_error(&desired.t, &v.f), &v.jm, &v.jpgp, desired, &self.gain, self.regularization);
         let cmd = Command {
@@ -275,7 +350,7 @@ where
         if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) || !period.is_finite() {
             return Err(ControlError::NonFiniteInput);
         }
-        let v = model.velocity_terms(q);
+        let v = Terms::<M, BASELINE_IN_PLACE>(model).velocity(q);
         let shape = model.shape();
         let error = model.task_error(&desired.t, &v.f);
         let y = &desired.t_dot + self.gain.component_mul(&error);
@@ -354,14 +429,56 @@ where
 
 impl<T: RealField + Copy, const NT: usize> Copy for Gradient<T, Const<NT>> {}
 
+/// Law (8)'s command as a function of the step size α: the task part plus α times the
+/// projected gradient P̄ w̄.
+#[derive(Clone)]
+struct ProjectedGradient<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim, NPHI: Dim>
+where
+    DefaultAllocator: Allocator<NT> + Allocator<NM> + Allocator<MP> + Allocator<NPHI>,
+{
+    task_m: OVector<T, NM>,
+    task_p: OVector<T, MP>,
+    null_m: OVector<T, NM>,
+    null_p: OVector<T, MP>,
+    w_phi: OVector<T, NPHI>,
+    task: OVector<T, NT>,
+    error: OVector<T, NT>,
+    inversion: InversionReport<T>,
+}
+
+impl<T: RealField + Copy, NT: Dim, NM: Dim, MP: Dim, NPHI: Dim> ProjectedGradient<T, NT, NM, MP, NPHI>
+where
+    DefaultAllocator: TaskStorage<NT, NM, MP, NPHI>,
+{
+    #[inline(always)]
+    fn at(&self, alpha: T) -> Command<T, NT, NM, MP, NPHI> {
+        Command {
+            u_m: &self.task_m + &self.null_m * alpha,
+            u_p: &self.task_p + &self.null_p * alpha,
+            u_phi: &self.w_phi * alpha,
+            task: self.task.clone(),
+            error: self.error.clone(),
+            inversion: self.inversion,
+            saturation: Saturation::none(),
+            step_size: alpha,
+        }
+    }
+}
+
 impl<T: RealField + Copy, NT: Dim> Gradient<T, NT>
 where
     DefaultAllocator: Allocator<NT>,
 {
-    /// One step of law (8) at q toward `desired`. Allocates nothing, never panics.
-    pub fn step<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
+    step_with_avx_copy! {
+        /// One step of law (8) at q toward `desired`. Allocates nothing, never panics.
+        [&] <NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim> (model, q: &OVector<T, NQ>, desired: &Desired<T, NT>)
+    }
+
+    #[inline(always)]
+    fn step_here<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim, const IN_PLACE: bool>(
         &self,
         model: &M,
+        terms: Terms<'_, M, IN_PLACE>,
         q: &OVector<T, NQ>,
         desired: &Desired<T, NT>,
     ) -> Result<Command<T, NT, NM, MP, NPHI>, ControlError>
@@ -371,37 +488,44 @@ where
     {
         // No check up front: q reaches the task, t_d the error, ṫ_d, F and α the inputs, all
         // by arithmetic, so a non-finite one shows in the outputs (checked at the end).
-        let g = self.terms(model, q);
+        let g = terms.gradient(q, self.measure);
         let TaskVelocity { error, inverse: inv, u_m: task_m, u_p: task_p } =
             task_velocity(model.task_error(&desired.t, &g.f), &g.jm, &g.jpgp, desired, &self.gain, self.regularization);
         // ∇H is unbounded where H = 0; there the null-space term is dropped.
-        let gradient_ok = all_finite(&g.grad_m) && all_finite(&g.grad_p) && all_finite(&g.grad_phi);
-        let (w_m, w_p, w_phi) = if gradient_ok {
-            (g.grad_m.clone(), g.gp.transpose() * &g.grad_p, g.grad_phi.clone())
-        } else {
-            (g.grad_m.map(|_| T::zero()), task_p.map(|_| T::zero()), g.grad_phi.map(|_| T::zero()))
-        };
+        // Entry by entry: a choice between whole vectors became a choice of the slot to load
+        // them from, read in wider loads than it was written in (a stall).
+        let gradient_ok = all_finite(&g.grad_m) & all_finite(&g.grad_p) & all_finite(&g.grad_phi);
+        let kept = |x: T| if gradient_ok { x } else { T::zero() };
+        let (w_m, w_p, w_phi) = (g.grad_m.map(kept), (g.gp.transpose() * &g.grad_p).map(kept), g.grad_phi.map(kept));
         // P̄ w̄ = w̄ − J̄† J̄ w̄.
         let back = inv.solve(&(&g.jm * &w_m + &g.jpgp * &w_p));
         let (null_m, null_p) = (&w_m - g.jm.transpose() * &back, &w_p - g.jpgp.transpose() * &back);
-        let command = |alpha: T| Command {
-            u_m: &task_m + &null_m * alpha,
-            u_p: &task_p + &null_p * alpha,
-            u_phi: &w_phi * alpha,
-            task: g.f.clone(),
-            error: error.clone(),
+        let projected = ProjectedGradient {
+            task_m,
+            task_p,
+            null_m,
+            null_p,
+            w_phi: w_phi.clone(),
+            task: g.f,
+            error,
             inversion: inv.report,
-            saturation: Saturation::none(),
-            step_size: alpha,
         };
-        let cmd = match self.step {
-            StepSize::Constant(alpha) => command(alpha),
-            StepSize::LineSearch { .. } => self.line_search(model, q, (&w_m, &w_p, &w_phi), command),
+        let checked = |cmd: Command<T, NT, NM, MP, NPHI>| {
+            if cmd.reported_finite() {
+                Ok(cmd)
+            } else {
+                Err(self.failure(q, desired))
+            }
         };
-        if cmd.reported_finite() {
-            Ok(cmd)
-        } else {
-            Err(self.failure(q, desired))
+        match self.step {
+            StepSize::Constant(alpha) => checked(projected.at(alpha)),
+            StepSize::LineSearch { .. } => {
+                // The out-of-line search gets copies: values whose address escapes stay in
+                // memory, and the constant step would read them back from there, in wider
+                // loads than they were written in (a stall).
+                let (owned, w) = (projected.clone(), (w_m.clone(), w_p.clone(), w_phi.clone()));
+                checked(self.line_search(model, q, (&w.0, &w.1, &w.2), move |alpha| owned.at(alpha)))
+            }
         }
     }
 
@@ -424,21 +548,6 @@ where
             ControlError::NonFiniteCommand
         } else {
             ControlError::NonFiniteInput
-        }
-    }
-
-    fn terms<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
-        &self,
-        model: &M,
-        q: &OVector<T, NQ>,
-    ) -> GradientTerms<T, NT, NM, NP, NPHI, MP>
-    where
-        M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
-        DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
-    {
-        match self.measure {
-            Measure::Manipulability => model.gradient_terms(q),
-            Measure::Bounded => model.bounded_gradient_terms(q),
         }
     }
 
@@ -489,7 +598,7 @@ where
     {
         match self.measure {
             Measure::Manipulability => model.h(q),
-            Measure::Bounded => model.bounded_gradient_terms(q).h,
+            Measure::Bounded => Terms::<M, BASELINE_IN_PLACE>(model).gradient(q, Measure::Bounded).h,
         }
     }
 
@@ -513,7 +622,7 @@ where
         if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) || !period.is_finite() {
             return Err(ControlError::NonFiniteInput);
         }
-        let g = self.terms(model, q);
+        let g = Terms::<M, BASELINE_IN_PLACE>(model).gradient(q, self.measure);
         let shape = model.shape();
         let error = model.task_error(&desired.t, &g.f);
         let y = &desired.t_dot + self.gain.component_mul(&error);
@@ -616,7 +725,7 @@ where
         if !all_finite(q) || !all_finite(t_dot) {
             return Err(ControlError::NonFiniteInput);
         }
-        let v = model.velocity_terms(q);
+        let v = Terms::<M, BASELINE_IN_PLACE>(model).velocity(q);
         let s = GramInverse::new(&gram2(&v.jm, &v.jpgp), self.regularization).solve(t_dot);
         let (u_m, u_p) = (v.jm.transpose() * &s, v.jpgp.transpose() * &s);
         if !all_finite(&u_m) || !all_finite(&u_p) {
@@ -626,11 +735,17 @@ where
         Ok(())
     }
 
-    /// One step: the command to hold for `dt` (the current state and the new u_φ), then the
-    /// state advanced by `dt`. On error the state is left unchanged.
-    pub fn step<M, NQ: Dim, NP: Dim, NPHI: Dim>(
+    step_with_avx_copy! {
+        /// One step: the command to hold for `dt` (the current state and the new u_φ), then the
+        /// state advanced by `dt`. On error the state is left unchanged.
+        [&mut] <NQ: Dim, NP: Dim, NPHI: Dim> (model, q: &OVector<T, NQ>, desired: &Desired<T, NT>, dt: T)
+    }
+
+    #[inline(always)]
+    fn step_here<M, NQ: Dim, NP: Dim, NPHI: Dim, const IN_PLACE: bool>(
         &mut self,
         model: &M,
+        terms: Terms<'_, M, IN_PLACE>,
         q: &OVector<T, NQ>,
         desired: &Desired<T, NT>,
         dt: T,
@@ -641,7 +756,7 @@ where
     {
         // No check up front: every input reaches the task, the error, u_φ or the next state
         // by arithmetic alone (0 · NaN is NaN), so the outputs are checked at the end.
-        let k = model.acceleration_terms(q, &self.u_m, &self.u_p);
+        let k = terms.acceleration(q, &self.u_m, &self.u_p);
         let error = model.task_error(&desired.t, &k.f);
         let error_dot = &desired.t_dot - (&k.jm * &self.u_m + &k.jpgp * &self.u_p);
         let r = &desired.t_ddot + self.kd.component_mul(&error_dot) + self.kp.component_mul(&error) - &k.b;
@@ -719,7 +834,7 @@ where
         // clamped to them.
         self.u_m = self.u_m.zip_zip_map(&limits.arm_velocity, &limits.arm_velocity, |u, v, _| u.max(-v).min(v));
         self.u_p = self.u_p.zip_zip_map(&limits.drive_velocity, &limits.drive_velocity, |u, v, _| u.max(-v).min(v));
-        let k = model.acceleration_terms(q, &self.u_m, &self.u_p);
+        let k = Terms::<M, BASELINE_IN_PLACE>(model).acceleration(q, &self.u_m, &self.u_p);
         let error = model.task_error(&desired.t, &k.f);
         let error_dot = &desired.t_dot - (&k.jm * &self.u_m + &k.jpgp * &self.u_p);
         let r = &desired.t_ddot + self.kd.component_mul(&error_dot) + self.kp.component_mul(&error) - &k.b;

@@ -1,0 +1,89 @@
+//! Which instruction set the hot paths run in on an x86-64 PC.
+//!
+//! A program built for the baseline x86-64 target (Rust's default) has only SSE2, whose
+//! arithmetic overwrites one of its operands: a value used twice costs a register copy, a fifth
+//! of a law step's instructions. Where the processor and the operating system support AVX
+//! (detected once, without std), the trigonometric kernels and the laws' `step` functions run
+//! copies compiled for it, with three-operand instructions and wider registers. AVX does not
+//! include fused multiply–adds (FMA is a feature of its own, not enabled), so every operation
+//! rounds as in SSE2: both copies give the same bits, as the tests check, and as the firmware's
+//! emulated chips do.
+//!
+//! A program built with AVX enabled (`-C target-cpu=native` on such a machine) has no second
+//! copy, and on other targets there is nothing to choose.
+
+#[cfg(target_arch = "x86_64")]
+use core::sync::atomic::{AtomicU8, Ordering};
+
+/// 0 not yet detected, 1 without AVX (or turned off), 2 with.
+#[cfg(target_arch = "x86_64")]
+static STATE: AtomicU8 = AtomicU8::new(0);
+
+/// Whether the AVX copies are in use (detecting AVX on the first call).
+///
+/// ```
+/// let on_this_machine = nmm_runtime::isa::avx();
+/// nmm_runtime::isa::set_avx(false);
+/// assert!(!nmm_runtime::isa::avx());
+/// nmm_runtime::isa::set_avx(true);
+/// assert_eq!(nmm_runtime::isa::avx(), on_this_machine);
+/// ```
+#[inline(always)]
+pub fn avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return detected().unwrap_or_else(detect);
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// Turns the AVX copies off (`false`: from now on every thread runs the baseline code) or back
+/// on where the processor has AVX (`true`). The results are the same either way; this is for
+/// measuring the difference and for the tests that compare the two.
+pub fn set_avx(allowed: bool) {
+    #[cfg(target_arch = "x86_64")]
+    STATE.store(if allowed { 0 } else { 1 }, Ordering::Relaxed);
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = allowed;
+}
+
+/// Whether there is AVX, once [`avx`] has detected it: one load and compare, for callers that
+/// take the portable path until then.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) fn detected() -> Option<bool> {
+    match STATE.load(Ordering::Relaxed) {
+        0 => None,
+        state => Some(state == 2),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[cold]
+#[inline(never)]
+fn detect() -> bool {
+    let yes = cfg!(target_feature = "avx") || supported();
+    STATE.store(if yes { 2 } else { 1 }, Ordering::Relaxed);
+    yes
+}
+
+/// CPUID says AVX and OSXSAVE, and XCR0 says the OS saves the SSE and AVX registers.
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+fn supported() -> bool {
+    use core::arch::x86_64::{__cpuid, CpuidResult};
+    // SAFETY: CPUID exists on every x86-64 processor (the intrinsic is safe from Rust 1.87).
+    #[allow(unused_unsafe)]
+    let CpuidResult { ecx, .. } = unsafe { __cpuid(1) };
+    // SAFETY: XGETBV exists where CPUID reports OSXSAVE, tested first.
+    ecx & (1 << 27) != 0 && ecx & (1 << 28) != 0 && unsafe { xcr0() } & 0b110 == 0b110
+}
+
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+#[target_feature(enable = "xsave")]
+unsafe fn xcr0() -> u64 {
+    #[allow(unused_unsafe)]
+    unsafe {
+        core::arch::x86_64::_xgetbv(0)
+    }
+}
