@@ -1,10 +1,11 @@
 //! Which instruction set the hot paths run in on an x86-64 PC.
 //!
 //! A program built for the baseline x86-64 target (Rust's default) has only SSE2, whose
-//! arithmetic overwrites one of its operands: a value used twice costs a register copy, a fifth
-//! of a law step's instructions. Where the processor and the operating system support AVX
-//! (detected once, without std), the trigonometric kernels and the laws' `step` functions run
-//! copies compiled for it, with three-operand instructions and wider registers. AVX does not
+//! arithmetic overwrites one of its operands: a value used twice costs a register copy (a fifth
+//! of car_2r's law (8) step). Where the processor and the operating system support AVX
+//! (detected once, without std), the four-angle trigonometric kernels and the laws' f64 `step`
+//! functions run copies compiled for it, with three-operand instructions and wider registers
+//! (the limited steps and f32 steps keep the baseline code). AVX does not
 //! include fused multiply–adds (FMA is a feature of its own, not enabled), so every operation
 //! rounds as in SSE2: both copies give the same bits, as the tests check, and as the firmware's
 //! emulated chips do.
