@@ -250,7 +250,7 @@ macro_rules! step_with_avx_copy {
             M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
             DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
         {
-            self.step_here($model, Terms::<M, true>($model), $($arg),+)
+            self.step_here(Terms::<M, true>($model), $($arg),+)
         }
 
         /// `step` in the target's baseline instructions: beside an AVX copy out of line, so that
@@ -266,7 +266,7 @@ macro_rules! step_with_avx_copy {
             M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
             DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
         {
-            self.step_here($model, Terms::<M, BASELINE_IN_PLACE>($model), $($arg),+)
+            self.step_here(Terms::<M, BASELINE_IN_PLACE>($model), $($arg),+)
         }
     };
 }
@@ -297,7 +297,6 @@ where
     #[inline(always)]
     fn step_here<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim, const IN_PLACE: bool>(
         &self,
-        model: &M,
         terms: Terms<'_, M, IN_PLACE>,
         q: &OVector<T, NQ>,
         desired: &Desired<T, NT>,
@@ -306,6 +305,7 @@ where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
         DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
+        let model = terms.0;
         if !all_finite(q) || !desired_finite(desired) || !all_finite(&self.gain) {
             return Err(ControlError::NonFiniteInput);
         }
@@ -477,7 +477,6 @@ where
     #[inline(always)]
     fn step_here<M, NQ: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim, const IN_PLACE: bool>(
         &self,
-        model: &M,
         terms: Terms<'_, M, IN_PLACE>,
         q: &OVector<T, NQ>,
         desired: &Desired<T, NT>,
@@ -486,6 +485,7 @@ where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
         DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
+        let model = terms.0;
         // No check up front: q reaches the task, t_d the error, ṫ_d, F and α the inputs, all
         // by arithmetic, so a non-finite one shows in the outputs (checked at the end).
         let g = terms.gradient(q, self.measure);
@@ -744,7 +744,6 @@ where
     #[inline(always)]
     fn step_here<M, NQ: Dim, NP: Dim, NPHI: Dim, const IN_PLACE: bool>(
         &mut self,
-        model: &M,
         terms: Terms<'_, M, IN_PLACE>,
         q: &OVector<T, NQ>,
         desired: &Desired<T, NT>,
@@ -754,6 +753,7 @@ where
         M: Kinematics<T, NQ, NT, NM, NP, NPHI, MP>,
         DefaultAllocator: ModelStorage<NQ, NT, NM, NP, NPHI, MP>,
     {
+        let model = terms.0;
         // No check up front: every input reaches the task, the error, u_φ or the next state
         // by arithmetic alone (0 · NaN is NaN), so the outputs are checked at the end.
         let k = terms.acceleration(q, &self.u_m, &self.u_p);

@@ -16,7 +16,7 @@ use crate::kinematics::{AccelerationTerms, GradientTerms, Kinematics, VelocityTe
 /// built beside it.
 pub(super) const BASELINE_IN_PLACE: bool = !cfg!(all(target_arch = "x86_64", not(target_feature = "avx")));
 
-/// The fused terms of `model`, in place (`IN_PLACE`) or by a shared out-of-line call.
+/// The fused terms of the model it holds, in place (`IN_PLACE`) or by a shared out-of-line call.
 pub(super) struct Terms<'a, M, const IN_PLACE: bool>(pub(super) &'a M);
 
 impl<M, const IN_PLACE: bool> Terms<'_, M, IN_PLACE> {
