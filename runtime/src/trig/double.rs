@@ -57,12 +57,21 @@ pub fn kernel(x: f64) -> (f64, f64) {
 /// a PC, two on a chip, one in the interpreter) gives the same bits.
 #[inline(always)]
 pub fn kernel_lanes<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>) {
+    kernel_lanes_choosing::<L, false>(x)
+}
+
+/// [`kernel_lanes`], the quadrant's choice made in floating-point registers with
+/// `FLOAT_CHOICE` (code compiled for AVX: the same bits, fewer instructions).
+#[inline(always)]
+pub(super) fn kernel_lanes_choosing<const L: usize, const FLOAT_CHOICE: bool>(
+    x: Lanes<f64, L>,
+) -> (Lanes<f64, L>, Lanes<f64, L>) {
     // One or two angles inside ±π/4 skip the reduction, which would give n = 0, y = x and no
     // tail: the same bits sooner. Not for four, which are seldom all inside (a mispredicted
     // branch costs more than the reduction saves), nor on a Cortex-M7, where it saved no
     // instructions per step and cost 1.4 KB of code.
     if SKIP_SMALL && L <= 2 && x.0.iter().fold(true, |inside, v| inside & (v.abs() < NO_REDUCTION)) {
-        return polynomials(x, Lanes::splat(0.0), Lanes::splat(TO_INT));
+        return polynomials::<L, FLOAT_CHOICE>(x, Lanes::splat(0.0), Lanes::splat(TO_INT));
     }
     let (y, tail, shifted, close) = one_step(x);
     // One test for the batch (no early exit, which would split the lanes' code apart), in the
@@ -72,7 +81,7 @@ pub fn kernel_lanes<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f
         // the compiler stored x at the kernel's entry (7 instructions per call).
         return mixed(core::hint::black_box(x));
     }
-    polynomials(y, tail, shifted)
+    polynomials::<L, FLOAT_CHOICE>(y, tail, shifted)
 }
 
 /// x = n π/2 + (y + tail), |y| ≤ π/4 (a little more where rounding of 2x/π ties), by one
@@ -110,7 +119,7 @@ fn one_step<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>, 
 #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN is not inside
 fn mixed<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>) {
     let (y, tail, shifted, close) = one_step(x);
-    let (mut s, mut c) = polynomials(y, tail, shifted);
+    let (mut s, mut c) = polynomials::<L, false>(y, tail, shifted);
     let (s3, c3) = three_pieces(x);
     for (i, &lane_close) in close.iter().enumerate() {
         if !(x.0[i].abs() <= LIMIT) {
@@ -133,13 +142,13 @@ fn three_pieces<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, 
     // Written as a negated difference so that x = -0 keeps its sign through y = r + rest.
     let rest = -(n * P3T - (e1 + e2));
     let y = r + rest;
-    polynomials(y, (r - y) + rest, shifted)
+    polynomials::<L, false>(y, (r - y) + rest, shifted)
 }
 
 /// sin and cos of n π/2 + y + tail, |y| ≤ π/4 and |tail| ≤ ulp(y); `shifted` holds n in
 /// its low bits.
 #[inline(always)]
-fn polynomials<const L: usize>(
+fn polynomials<const L: usize, const FLOAT_CHOICE: bool>(
     y: Lanes<f64, L>,
     tail: Lanes<f64, L>,
     shifted: Lanes<f64, L>,
@@ -164,13 +173,33 @@ fn polynomials<const L: usize>(
 
     // Quadrant n mod 4: swap for odd n, negate both from the second half-turn on.
     let (mut s, mut c) = (sin.0, cos.0);
+    if !FLOAT_CHOICE {
+        for i in 0..L {
+            let quadrant = shifted.0[i].to_bits();
+            let odd = 0u64.wrapping_sub(quadrant & 1);
+            let (sb, cb) = (s[i].to_bits(), c[i].to_bits());
+            let flip = ((quadrant >> 1) & 1) << 63;
+            s[i] = f64::from_bits(((sb & !odd) | (cb & odd)) ^ flip);
+            c[i] = f64::from_bits(((cb & !odd) | ((sb ^ (1 << 63)) & odd)) ^ flip);
+        }
+        return (Lanes(s), Lanes(c));
+    }
+    // Each bit of n tested as a double, `shifted`'s exponent with that one mantissa bit (2^52
+    // or not), so that tests and choices stay in floating-point registers. AVX has no 256-bit
+    // integer operations: in integers its four-lane choice took 27 instructions, this way 14.
+    // (In SSE2's registers the integer operations are the shorter, by 9 instructions per four
+    // lanes and 16 per pair.)
     for i in 0..L {
         let quadrant = shifted.0[i].to_bits();
-        let odd = 0u64.wrapping_sub(quadrant & 1);
-        let (sb, cb) = (s[i].to_bits(), c[i].to_bits());
-        let flip = ((quadrant >> 1) & 1) << 63;
-        s[i] = f64::from_bits(((sb & !odd) | (cb & odd)) ^ flip);
-        c[i] = f64::from_bits(((cb & !odd) | ((sb ^ (1 << 63)) & odd)) ^ flip);
+        let bit = |k: u64| f64::from_bits(quadrant & (EXPONENT | k)) != TWO_52;
+        let (odd, flip) = (bit(1), bit(2));
+        let (swapped_s, swapped_c) = if odd { (c[i], -s[i]) } else { (s[i], c[i]) };
+        (s[i], c[i]) = if flip { (-swapped_s, -swapped_c) } else { (swapped_s, swapped_c) };
     }
     (Lanes(s), Lanes(c))
 }
+
+/// The exponent bits of a double, and 2^52: `shifted`'s exponent (|n| < 2^20 keeps
+/// 1.5 · 2^52 + n inside [2^52, 2^53)) with a zero mantissa.
+const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+const TWO_52: f64 = 4_503_599_627_370_496.0;

@@ -184,7 +184,14 @@ fn double_quad(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
 
 #[inline(always)]
 fn quad_lanes(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
-    let (s, k) = double::kernel_lanes(Lanes([a, b, c, d]));
+    quad_lanes_choosing::<false>(a, b, c, d)
+}
+
+/// [`quad_lanes`], with `FLOAT_CHOICE` for code compiled for AVX
+/// ([`double::kernel_lanes_choosing`]).
+#[inline(always)]
+fn quad_lanes_choosing<const FLOAT_CHOICE: bool>(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
+    let (s, k) = double::kernel_lanes_choosing::<4, FLOAT_CHOICE>(Lanes([a, b, c, d]));
     [s.0[0], s.0[1], s.0[2], s.0[3], k.0[0], k.0[1], k.0[2], k.0[3]]
 }
 
@@ -256,7 +263,8 @@ fn widened_quad_lanes(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
 mod avx {
     pub(super) use crate::isa::{avx as available, detected};
 
-    /// [`super::quad_lanes`] in AVX registers; the caller has checked [`available`].
+    /// [`super::quad_lanes`] in AVX registers (the quadrant chosen in floating-point
+    /// registers, which AVX makes the shorter); the caller has checked [`available`].
     #[inline(always)]
     pub(super) fn double_quad(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
         // SAFETY: `available()` found AVX supported by the processor and the OS, which is all
@@ -267,7 +275,7 @@ mod avx {
 
     #[target_feature(enable = "avx")]
     unsafe fn quad(a: f64, b: f64, c: f64, d: f64) -> [f64; 8] {
-        super::quad_lanes(a, b, c, d)
+        super::quad_lanes_choosing::<true>(a, b, c, d)
     }
 
     /// [`super::widened_quad_lanes`] in AVX registers; the caller has checked [`available`].
