@@ -171,24 +171,35 @@ fn polynomials<const L: usize, const FLOAT_CHOICE: bool>(
     let one_minus = one - half;
     let cos = one_minus + ((((one - one_minus) - half) - y * tail) + w * rc);
 
+    if FLOAT_CHOICE {
+        return in_quadrant_by_floats(sin, cos, shifted);
+    }
     // Quadrant n mod 4: swap for odd n, negate both from the second half-turn on.
     let (mut s, mut c) = (sin.0, cos.0);
-    if !FLOAT_CHOICE {
-        for i in 0..L {
-            let quadrant = shifted.0[i].to_bits();
-            let odd = 0u64.wrapping_sub(quadrant & 1);
-            let (sb, cb) = (s[i].to_bits(), c[i].to_bits());
-            let flip = ((quadrant >> 1) & 1) << 63;
-            s[i] = f64::from_bits(((sb & !odd) | (cb & odd)) ^ flip);
-            c[i] = f64::from_bits(((cb & !odd) | ((sb ^ (1 << 63)) & odd)) ^ flip);
-        }
-        return (Lanes(s), Lanes(c));
+    for i in 0..L {
+        let quadrant = shifted.0[i].to_bits();
+        let odd = 0u64.wrapping_sub(quadrant & 1);
+        let (sb, cb) = (s[i].to_bits(), c[i].to_bits());
+        let flip = ((quadrant >> 1) & 1) << 63;
+        s[i] = f64::from_bits(((sb & !odd) | (cb & odd)) ^ flip);
+        c[i] = f64::from_bits(((cb & !odd) | ((sb ^ (1 << 63)) & odd)) ^ flip);
     }
-    // Each bit of n tested as a double, `shifted`'s exponent with that one mantissa bit (2^52
-    // or not), so that tests and choices stay in floating-point registers. AVX has no 256-bit
-    // integer operations: in integers its four-lane choice took 27 instructions, this way 14.
-    // (In SSE2's registers the integer operations are the shorter, by 9 instructions per four
-    // lanes and 16 per pair.)
+    (Lanes(s), Lanes(c))
+}
+
+/// sin and cos of n π/2 + y from sin y and cos y, `shifted` holding n in its low bits, with
+/// each bit of n tested as a double: `shifted`'s exponent with that one mantissa bit, 2^52 or
+/// not. So tests and choices stay in floating-point registers, which is the shorter way in
+/// AVX, with no 256-bit integer operations (14 instructions per four lanes, in integers 27);
+/// in SSE2's registers the integer operations are the shorter (by 9 per four lanes, 16 per
+/// pair).
+#[inline(always)]
+pub(super) fn in_quadrant_by_floats<const L: usize>(
+    sin: Lanes<f64, L>,
+    cos: Lanes<f64, L>,
+    shifted: Lanes<f64, L>,
+) -> (Lanes<f64, L>, Lanes<f64, L>) {
+    let (mut s, mut c) = (sin.0, cos.0);
     for i in 0..L {
         let quadrant = shifted.0[i].to_bits();
         let bit = |k: u64| f64::from_bits(quadrant & (EXPONENT | k)) != TWO_52;
@@ -199,7 +210,7 @@ fn polynomials<const L: usize, const FLOAT_CHOICE: bool>(
     (Lanes(s), Lanes(c))
 }
 
-/// The exponent bits of a double, and 2^52: `shifted`'s exponent (|n| < 2^20 keeps
-/// 1.5 · 2^52 + n inside [2^52, 2^53)) with a zero mantissa.
+/// The exponent bits of a double, and 2^52: `shifted`'s exponent (|n| < 2^20, in both kernels
+/// that call this, keeps 1.5 · 2^52 + n inside [2^52, 2^53)) with a zero mantissa.
 const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
 const TWO_52: f64 = 4_503_599_627_370_496.0;

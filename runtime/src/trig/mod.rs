@@ -251,7 +251,14 @@ fn widened_quad(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
 
 #[inline(always)]
 fn widened_quad_lanes(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
-    let (s, k) = widened::kernel_lanes(Lanes([a, b, c, d]));
+    widened_quad_lanes_choosing::<false>(a, b, c, d)
+}
+
+/// [`widened_quad_lanes`], with `FLOAT_CHOICE` for code compiled for AVX
+/// ([`widened::kernel_lanes_choosing`]).
+#[inline(always)]
+fn widened_quad_lanes_choosing<const FLOAT_CHOICE: bool>(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
+    let (s, k) = widened::kernel_lanes_choosing::<4, FLOAT_CHOICE>(Lanes([a, b, c, d]));
     [s.0[0], s.0[1], s.0[2], s.0[3], k.0[0], k.0[1], k.0[2], k.0[3]]
 }
 
@@ -287,7 +294,7 @@ mod avx {
 
     #[target_feature(enable = "avx")]
     unsafe fn widened(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
-        super::widened_quad_lanes(a, b, c, d)
+        super::widened_quad_lanes_choosing::<true>(a, b, c, d)
     }
 }
 

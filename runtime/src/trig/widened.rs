@@ -6,7 +6,7 @@
 
 // The f64 kernel's reduction constants: π/2 = P1 + P1T, P1 of 33 bits (n · P1 exact for
 // |n| < 2^20), and the rounding of 2x/π to an integer by adding and subtracting 1.5 · 2^52.
-use super::double::{NO_REDUCTION, P1, P1T, TO_INT, TWO_OVER_PI};
+use super::double::{self, NO_REDUCTION, P1, P1T, TO_INT, TWO_OVER_PI};
 use super::lanes::Lanes;
 use super::single::in_quadrant;
 
@@ -29,6 +29,17 @@ const C3: f64 = 2.443_315_704_820_951e-5;
 #[inline(always)]
 #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN is not inside
 pub fn kernel_lanes<const L: usize>(angles: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f32, L>) {
+    kernel_lanes_choosing::<L, false>(angles)
+}
+
+/// [`kernel_lanes`], the quadrant's choice made in floating-point registers, before the
+/// rounding to f32, with `FLOAT_CHOICE` (code compiled for AVX: the same bits, as rounding
+/// commutes with negation, in fewer instructions).
+#[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN is not inside
+pub(super) fn kernel_lanes_choosing<const L: usize, const FLOAT_CHOICE: bool>(
+    angles: Lanes<f32, L>,
+) -> (Lanes<f32, L>, Lanes<f32, L>) {
     let x = Lanes(angles.0.map(f64::from));
     // One or two angles inside ±π/4 skip the reduction, which would give n = 0 and y = x: the
     // same bits sooner (a third of the kernel's latency). Not for four, which are seldom all
@@ -45,20 +56,36 @@ pub fn kernel_lanes<const L: usize>(angles: Lanes<f32, L>) -> (Lanes<f32, L>, La
     // x - n P1 is exact (n P1 has 53 bits and lies within a factor 2 of x); the second step
     // rounds once, 2^-53 of y.
     let y = (x - n * P1) - n * P1T;
+    if FLOAT_CHOICE {
+        let (sin, cos) = double::in_quadrant_by_floats(sin_polynomial(y), cos_polynomial(y), shifted);
+        return (Lanes(sin.0.map(|v| v as f32)), Lanes(cos.0.map(|v| v as f32)));
+    }
     polynomials(y, shifted.0.map(|s| s.to_bits() as u32))
 }
 
 /// sin and cos of n π/2 + y, |y| ≤ π/4, `quadrant` holding n in its low bits.
 #[inline(always)]
 fn polynomials<const L: usize>(y: Lanes<f64, L>, quadrant: [u32; L]) -> (Lanes<f32, L>, Lanes<f32, L>) {
-    // Estrin's scheme, in pairs of terms: half the dependent steps of Horner's.
+    let (sin, cos) = (sin_polynomial(y), cos_polynomial(y));
+    in_quadrant(Lanes(sin.0.map(|v| v as f32)), Lanes(cos.0.map(|v| v as f32)), quadrant)
+}
+
+// Estrin's scheme, in pairs of terms: half the dependent steps of Horner's.
+
+/// sin y, |y| ≤ π/4, in double precision.
+#[inline(always)]
+fn sin_polynomial<const L: usize>(y: Lanes<f64, L>) -> Lanes<f64, L> {
+    let z = y * y;
+    // A product rather than y + y³ S, so that sin(-0) = -0.
+    y * ((z * S1 + Lanes::splat(1.0)) + (z * z) * (z * S3 + S2))
+}
+
+/// cos y, |y| ≤ π/4, in double precision.
+#[inline(always)]
+fn cos_polynomial<const L: usize>(y: Lanes<f64, L>) -> Lanes<f64, L> {
     let z = y * y;
     let z2 = z * z;
-    let one = Lanes::splat(1.0);
-    // A product rather than y + y³ S, so that sin(-0) = -0.
-    let sin = y * ((z * S1 + one) + z2 * (z * S3 + S2));
-    let cos = (one - z * 0.5) + z2 * ((z * C2 + C1) + z2 * C3);
-    in_quadrant(Lanes(sin.0.map(|v| v as f32)), Lanes(cos.0.map(|v| v as f32)), quadrant)
+    (Lanes::splat(1.0) - z * 0.5) + z2 * ((z * C2 + C1) + z2 * C3)
 }
 
 /// A batch with a lane beyond ±[`LIMIT`] or not finite: each lane as [`sin_cos`] computes it.
