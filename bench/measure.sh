@@ -28,6 +28,17 @@ log() { tee -a "$file"; }
 
 cargo build --release --quiet --bin nmm
 nmm="$root/target/release/nmm"
+source "$root/bench/callgrind.sh"
+
+# The executable of one of nmm's benches, as cargo reports it: target/release/deps may also hold
+# older builds of it under other hashes, which a search by name could pick.
+bench_executable() {
+    cargo bench --no-run --quiet --bench "$1" --message-format=json | python3 -c '
+import json, sys
+paths = [m["executable"] for m in map(json.loads, sys.stdin)
+         if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] == sys.argv[1]]
+print(paths[-1])' "$1"
+}
 
 for step in "${steps[@]}"; do
     case "$step" in
@@ -49,9 +60,8 @@ for step in "${steps[@]}"; do
     bench)
         # "cargo bench": each group on its own, twice; the tables give the lower median.
         begin bench
-        cargo bench --no-run --quiet --bench kinematics --bench control
         for bench in kinematics control; do
-            exe=$(find target/release/deps -maxdepth 1 -type f -perm -u+x -name "$bench-*" | head -n 1)
+            exe=$(bench_executable "$bench")
             for round in 1 2; do
                 echo "-- $bench, round $round" | log
                 "$exe" --bench 2>&1 | log
@@ -63,15 +73,10 @@ for step in "${steps[@]}"; do
         # law (10)'s of panda_car, in instructions (callgrind:
         # the bench at 3,000 and at 1,000 iterations, the difference over 2,000).
         begin laws
-        cargo bench --no-run --quiet --bench control
-        exe=$(find target/release/deps -maxdepth 1 -type f -perm -u+x -name "control-*" | head -n 1)
-        count() {
-            valgrind --tool=callgrind --callgrind-out-file="$out/callgrind.out" "$@" >/dev/null 2>&1
-            callgrind_annotate "$out/callgrind.out" | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1 }'
-        }
+        exe=$(bench_executable control)
         for b in law5_step law8_step law8_line_search_step law10_step law10_step_f32 law10_step_panda_car; do
-            a=$(count "$exe" --bench --exact "control::$b" --sample-count 1 --sample-size 3000)
-            c=$(count "$exe" --bench --exact "control::$b" --sample-count 1 --sample-size 1000)
+            a=$(callgrind_total "$exe" --bench --exact "control::$b" --sample-count 1 --sample-size 3000)
+            c=$(callgrind_total "$exe" --bench --exact "control::$b" --sample-count 1 --sample-size 1000)
             echo "$b: $(((a - c) / 2000)) instructions per step" | log
         done
         ;;

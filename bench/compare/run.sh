@@ -17,18 +17,20 @@ python3 casadi_model.py ../../models/car_2r.json out >/dev/null
 CASADI_OUT=out cargo run --release --quiet
 if [[ "${1:-}" == "--callgrind" ]]; then
     bin=target/release/nmm-compare
+    source ../callgrind.sh
     instructions() { # side name calls
-        CASADI_OUT=out valgrind --tool=callgrind --callgrind-out-file=/dev/null "$bin" --count "$1" "$2" "$3" 2>&1 \
-            | sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
+        CASADI_OUT=out callgrind_total "$bin" --count "$1" "$2" "$3"
     }
     echo
     echo "| function | nmm instructions/call | CasADi instructions/call | hand-written instructions/call | nmm/CasADi | nmm/hand |"
     echo "|---|---|---|---|---|---|"
     for f in f jbar gp dgp_dphi a b h grad_h acceleration_terms law10_step law8_step; do
-        per_call() { echo $(( ($(instructions "$1" "$f" 3000) - $(instructions "$1" "$f" 1000)) / 2000 )); }
-        ours=$(per_call nmm)
-        theirs=$(per_call casadi)
-        hand=$(per_call hand)
+        per_call() {
+            local many few
+            many=$(instructions "$1" "$f" 3000) && few=$(instructions "$1" "$f" 1000) || exit 1
+            echo $(((many - few) / 2000))
+        }
+        ours=$(per_call nmm) && theirs=$(per_call casadi) && hand=$(per_call hand) || exit 1
         if (( hand > 100 )); then
             echo "| $f | $ours | $theirs | $hand | $(python3 -c "print(f'{$ours / $theirs:.2f}')") | $(python3 -c "print(f'{$ours / $hand:.2f}')") |"
         else

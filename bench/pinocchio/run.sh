@@ -60,15 +60,15 @@ PY
     done
 
     if [ "$callgrind" = 1 ]; then
-        count() {
-            valgrind --tool=callgrind --callgrind-out-file=target/callgrind.out "$@" >/dev/null 2>&1
-            callgrind_annotate target/callgrind.out | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1 }'
+        per_call() {
+            local many few
+            many=$(callgrind_total "$@" 3000 "${extra[@]}") && few=$(callgrind_total "$@" 1000 "${extra[@]}") || exit 1
+            echo $(((many - few) / 2000))
         }
-        per_call() { echo $(( ($(count "$@" 3000 "${extra[@]}") - $(count "$@" 1000 "${extra[@]}")) / 2000 )); }
-        extra=(); v=$(per_call "$nmm" "$robot" calls)
-        extra=(f); f=$(per_call "$nmm" "$robot" calls)
-        extra=(bare); bare=$(per_call "$pin" "$robot" "$urdf" calls)
-        extra=(converted); converted=$(per_call "$pin" "$robot" "$urdf" calls)
+        extra=() && v=$(per_call "$nmm" "$robot" calls)
+        extra=(f) && f=$(per_call "$nmm" "$robot" calls)
+        extra=(bare) && bare=$(per_call "$pin" "$robot" "$urdf" calls)
+        extra=(converted) && converted=$(per_call "$pin" "$robot" "$urdf" calls)
         echo "instructions per call: nmm velocity_terms $v, nmm f $f; Pinocchio bare $bare, converted $converted"
         python3 -c "print(f'nmm/Pinocchio: {$v / $bare:.2f} (bare), {$v / $converted:.2f} (converted)')"
     fi
@@ -76,5 +76,6 @@ PY
 
 callgrind=0
 [ "${1:-}" = "--callgrind" ] && callgrind=1
+source ../callgrind.sh
 compare panda ../../models/urdf/panda/panda.urdf 7
 compare ur5 ../../models/urdf/ur5/ur5_robot.urdf 6
