@@ -25,7 +25,7 @@ use nalgebra::{Matrix3, RealField, SVector, Vector3};
 use crate::sqrt::sqrt;
 use crate::trig::sin_cos;
 
-/// A unit quaternion (w, v) with w ≥ 0.
+/// A quaternion (w, v): a unit one, or a multiple of one where so documented.
 type Quaternion<T> = (T, Vector3<T>);
 
 fn c<T: RealField + Copy>(x: f64) -> T {
@@ -42,13 +42,14 @@ fn quaternion<T: RealField + Copy>(r: &Vector3<T>) -> Quaternion<T> {
     (co, r * k)
 }
 
-/// The rotation vector of a unit quaternion, on the shorter arc (q and −q give the same).
+/// The rotation vector of a unit quaternion, or of any nonzero multiple of one (it depends on
+/// the direction alone), on the shorter arc (q and −q give the same).
 fn rotation_vector<T: RealField + Copy>((w, v): Quaternion<T>) -> Vector3<T> {
     let (w, v) = if w < T::zero() { (-w, -v) } else { (w, v) };
     let n2 = v.norm_squared();
     let n = sqrt(n2);
-    // θ/n = 2 atan2(n, w)/n; near n = 0 (then w ≈ 1) by its series in (n/w)².
-    let k = if n < c(1e-3) {
+    // θ/n = 2 atan2(n, w)/n; where n/w < 1e-3 by its series in (n/w)².
+    let k = if n < c::<T>(1e-3) * w {
         let x = n2 / (w * w);
         c::<T>(2.0) / w * (T::one() - x / c(3.0) + x * x / c(5.0))
     } else {
@@ -106,28 +107,24 @@ fn half_angle<T: RealField + Copy>(n: T, w: T) -> T {
     hi - ((u * (odd + even) - lo) - u)
 }
 
-/// The unit quaternion of a rotation matrix (Shepperd's method: the largest of w², x², y²,
-/// z² is found from the diagonal, so no branch divides by a small number).
-fn quaternion_of_matrix<T: RealField + Copy>(r: &Matrix3<T>) -> Quaternion<T> {
+/// A positive multiple of the unit quaternion of a rotation matrix, by Shepperd's method: the
+/// largest of w², x², y², z² is found from the diagonal, and 4 times that component is the
+/// multiple, so that the components come without a square root or a division (what
+/// [`rotation_vector`] makes of it does not depend on the multiple). For w: 4w q = (1 + tr R,
+/// r21 − r12, r02 − r20, r10 − r01).
+fn scaled_quaternion_of_matrix<T: RealField + Copy>(r: &Matrix3<T>) -> Quaternion<T> {
     let (r00, r11, r22) = (r[(0, 0)], r[(1, 1)], r[(2, 2)]);
     let trace = r00 + r11 + r22;
-    let quarter = c::<T>(0.25);
+    let one = T::one();
+    let (d0, d1, d2) = (r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
     if trace >= r00 && trace >= r11 && trace >= r22 {
-        let w = sqrt(T::one() + trace) * c(0.5);
-        let k = quarter / w;
-        (w, Vector3::new((r[(2, 1)] - r[(1, 2)]) * k, (r[(0, 2)] - r[(2, 0)]) * k, (r[(1, 0)] - r[(0, 1)]) * k))
+        (one + trace, Vector3::new(d0, d1, d2))
     } else if r00 >= r11 && r00 >= r22 {
-        let x = sqrt(T::one() + r00 - r11 - r22) * c(0.5);
-        let k = quarter / x;
-        ((r[(2, 1)] - r[(1, 2)]) * k, Vector3::new(x, (r[(0, 1)] + r[(1, 0)]) * k, (r[(0, 2)] + r[(2, 0)]) * k))
+        (d0, Vector3::new(one + r00 - r11 - r22, r[(0, 1)] + r[(1, 0)], r[(0, 2)] + r[(2, 0)]))
     } else if r11 >= r22 {
-        let y = sqrt(T::one() - r00 + r11 - r22) * c(0.5);
-        let k = quarter / y;
-        ((r[(0, 2)] - r[(2, 0)]) * k, Vector3::new((r[(0, 1)] + r[(1, 0)]) * k, y, (r[(1, 2)] + r[(2, 1)]) * k))
+        (d1, Vector3::new(r[(0, 1)] + r[(1, 0)], one - r00 + r11 - r22, r[(1, 2)] + r[(2, 1)]))
     } else {
-        let z = sqrt(T::one() - r00 - r11 + r22) * c(0.5);
-        let k = quarter / z;
-        ((r[(1, 0)] - r[(0, 1)]) * k, Vector3::new((r[(0, 2)] + r[(2, 0)]) * k, (r[(1, 2)] + r[(2, 1)]) * k, z))
+        (d2, Vector3::new(r[(0, 2)] + r[(2, 0)], r[(1, 2)] + r[(2, 1)], one - r00 - r11 + r22))
     }
 }
 
@@ -152,7 +149,7 @@ pub fn exp<T: RealField + Copy>(r: &Vector3<T>) -> Matrix3<T> {
 /// log(R): the rotation vector θ a of a rotation matrix, θ ∈ [0, π]. At θ = π, where ±a
 /// are the same rotation, one of them.
 pub fn log<T: RealField + Copy>(r: &Matrix3<T>) -> Vector3<T> {
-    rotation_vector(quaternion_of_matrix(r))
+    rotation_vector(scaled_quaternion_of_matrix(r))
 }
 
 /// The orientation error log(R_d Rᵀ) of two rotation vectors, in world axes: the rotation
