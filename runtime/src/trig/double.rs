@@ -171,6 +171,17 @@ fn polynomials<const L: usize, const FLOAT_CHOICE: bool>(
     let one_minus = one - half;
     let cos = one_minus + ((((one - one_minus) - half) - y * tail) + w * rc);
 
+    in_quadrant::<L, FLOAT_CHOICE>(sin, cos, shifted)
+}
+
+/// sin and cos of n π/2 + y from sin y and cos y, `shifted` holding n in its low bits: with
+/// `FLOAT_CHOICE` by [`in_quadrant_by_floats`], else in integer operations on the bits.
+#[inline(always)]
+pub(super) fn in_quadrant<const L: usize, const FLOAT_CHOICE: bool>(
+    sin: Lanes<f64, L>,
+    cos: Lanes<f64, L>,
+    shifted: Lanes<f64, L>,
+) -> (Lanes<f64, L>, Lanes<f64, L>) {
     if FLOAT_CHOICE {
         return in_quadrant_by_floats(sin, cos, shifted);
     }

@@ -210,6 +210,10 @@ impl<const OWN: bool> Kernel<f32, 4> for Widened<OWN> {
     #[inline(always)]
     fn lanes(x: Lanes<f32, 4>) -> (Lanes<f32, 4>, Lanes<f32, 4>) {
         #[cfg(target_arch = "x86_64")]
+        if !OWN {
+            return four_lanes_in_double(x);
+        }
+        #[cfg(target_arch = "x86_64")]
         return four_lanes::<_, OWN>(x, widened_quad, avx::widened_quad);
         #[cfg(not(target_arch = "x86_64"))]
         four_lanes::<_, OWN>(x, widened_quad)
@@ -236,6 +240,41 @@ fn widened_one(a: f32) -> [f32; 2] {
 fn widened_pair(a: f32, b: f32) -> [f32; 4] {
     let (s, c) = widened::kernel_lanes(Lanes([a, b]));
     [s.0[0], s.0[1], c.0[0], c.0[1]]
+}
+
+/// Four f32 lanes of a batch of more than four, their results taken in double and each rounded
+/// where it is read ([`widened::kernel_lanes_in_double`]): tiago_diffdrive's f32 b 229 → 178 ns,
+/// A 105 → 94 ns, car_3r_spatial's A 38.1 → 35.6 ns (`bench/trig`). Not for batches of at most
+/// four, whose results are each loaded on their own already (car_2r_custom's f took 1.46 of
+/// `sincosf`'s time with it).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn four_lanes_in_double(x: Lanes<f32, 4>) -> (Lanes<f32, 4>, Lanes<f32, 4>) {
+    let [a, b, c, d] = x.0;
+    let r = if avx::detected() == Some(true) {
+        avx::widened_quad_in_double(a, b, c, d)
+    } else {
+        widened_quad_in_double(a, b, c, d)
+    };
+    let [s0, s1, s2, s3, c0, c1, c2, c3] = r.map(|v| v as f32);
+    (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]))
+}
+
+/// [`widened_quad`] with the results in double, before their rounding to f32.
+#[cfg(target_arch = "x86_64")]
+#[inline(never)]
+fn widened_quad_in_double(a: f32, b: f32, c: f32, d: f32) -> [f64; 8] {
+    if avx::available() {
+        return avx::widened_quad_in_double(a, b, c, d);
+    }
+    widened_quad_in_double_choosing::<false>(a, b, c, d)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn widened_quad_in_double_choosing<const FLOAT_CHOICE: bool>(a: f32, b: f32, c: f32, d: f32) -> [f64; 8] {
+    let (s, k) = widened::kernel_lanes_in_double::<4, FLOAT_CHOICE>(Lanes([a, b, c, d]));
+    [s.0[0], s.0[1], s.0[2], s.0[3], k.0[0], k.0[1], k.0[2], k.0[3]]
 }
 
 /// (sin a, …, sin d, cos a, …, cos d) by the widened f32 kernel, in AVX registers where the
@@ -290,6 +329,19 @@ mod avx {
     pub(super) fn widened_quad(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
         // SAFETY: as in `double_quad`.
         unsafe { widened(a, b, c, d) }
+    }
+
+    /// [`super::widened_quad_in_double_choosing`] in AVX registers; the caller has checked
+    /// [`available`].
+    #[inline(always)]
+    pub(super) fn widened_quad_in_double(a: f32, b: f32, c: f32, d: f32) -> [f64; 8] {
+        // SAFETY: as in `double_quad`.
+        unsafe { widened_in_double(a, b, c, d) }
+    }
+
+    #[target_feature(enable = "avx")]
+    unsafe fn widened_in_double(a: f32, b: f32, c: f32, d: f32) -> [f64; 8] {
+        super::widened_quad_in_double_choosing::<true>(a, b, c, d)
     }
 
     #[target_feature(enable = "avx")]
@@ -548,7 +600,13 @@ mod tests {
         for _ in 0..200_000 {
             let [a, b, c, d] = [next(), next(), next() * 1e-5, next() * 1e-5];
             let bits = |r: [f32; 8]| r.map(f32::to_bits);
-            assert_eq!(bits(avx::widened_quad(a, b, c, d)), bits(widened_quad_lanes(a, b, c, d)), "{a} {b} {c} {d}");
+            let want = bits(widened_quad_lanes(a, b, c, d));
+            assert_eq!(bits(avx::widened_quad(a, b, c, d)), want, "{a} {b} {c} {d}");
+            // The results left in double round to the same f32 values, in both registers' code.
+            for wide in [avx::widened_quad_in_double(a, b, c, d), widened_quad_in_double_choosing::<false>(a, b, c, d)]
+            {
+                assert_eq!(bits(wide.map(|v| v as f32)), want, "{a} {b} {c} {d}");
+            }
         }
     }
 

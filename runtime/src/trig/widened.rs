@@ -27,7 +27,6 @@ const C3: f64 = 2.443_315_704_820_951e-5;
 /// (sin xᵢ, cos xᵢ) of `L` angles, each lane on its own (a batch with a lane beyond
 /// ±[`LIMIT`] or not finite as [`sin_cos`] computes each).
 #[inline(always)]
-#[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN is not inside
 pub fn kernel_lanes<const L: usize>(angles: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f32, L>) {
     kernel_lanes_choosing::<L, false>(angles)
 }
@@ -36,7 +35,6 @@ pub fn kernel_lanes<const L: usize>(angles: Lanes<f32, L>) -> (Lanes<f32, L>, La
 /// rounding to f32, with `FLOAT_CHOICE` (code compiled for AVX: the same bits, as rounding
 /// commutes with negation, in fewer instructions).
 #[inline(always)]
-#[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN is not inside
 pub(super) fn kernel_lanes_choosing<const L: usize, const FLOAT_CHOICE: bool>(
     angles: Lanes<f32, L>,
 ) -> (Lanes<f32, L>, Lanes<f32, L>) {
@@ -47,20 +45,55 @@ pub(super) fn kernel_lanes_choosing<const L: usize, const FLOAT_CHOICE: bool>(
     if L <= 2 && x.0.iter().fold(true, |inside, v| inside & (v.abs() < NO_REDUCTION)) {
         return polynomials(x, [0; L]);
     }
-    // One test for the batch, in the kernel's vector registers rather than in every caller.
-    if x.0.iter().fold(false, |any, v| any | !(v.abs() <= f64::from(LIMIT))) {
+    if any_outside(x) {
         return outside(angles);
     }
-    let shifted = x * TWO_OVER_PI + TO_INT;
-    let n = shifted - TO_INT;
-    // x - n P1 is exact (n P1 has 53 bits and lies within a factor 2 of x); the second step
-    // rounds once, 2^-53 of y.
-    let y = (x - n * P1) - n * P1T;
+    let (y, shifted) = reduce(x);
     if FLOAT_CHOICE {
         let (sin, cos) = double::in_quadrant_by_floats(sin_polynomial(y), cos_polynomial(y), shifted);
         return (Lanes(sin.0.map(|v| v as f32)), Lanes(cos.0.map(|v| v as f32)));
     }
     polynomials(y, shifted.0.map(|s| s.to_bits() as u32))
+}
+
+/// [`kernel_lanes_choosing`] with the results left in double, for the caller to round to f32
+/// (the same bits: the quadrant's choice only swaps and negates, which commutes with
+/// rounding; the lanes beyond ±[`LIMIT`] come as f32 values, which round to themselves). For
+/// batches of four in functions of more than four angles, whose bodies the compiler packs
+/// into four-float vector operations where the results arrive as adjacent floats in memory,
+/// and on x86 packed them worse than the same body with `sincosf`'s results (tiago_diffdrive's
+/// f32 b took 1.24 of its time).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(super) fn kernel_lanes_in_double<const L: usize, const FLOAT_CHOICE: bool>(
+    angles: Lanes<f32, L>,
+) -> (Lanes<f64, L>, Lanes<f64, L>) {
+    let x = Lanes(angles.0.map(f64::from));
+    if any_outside(x) {
+        let (sin, cos) = outside(angles);
+        return (Lanes(sin.0.map(f64::from)), Lanes(cos.0.map(f64::from)));
+    }
+    let (y, shifted) = reduce(x);
+    double::in_quadrant::<L, FLOAT_CHOICE>(sin_polynomial(y), cos_polynomial(y), shifted)
+}
+
+/// Whether a lane is beyond ±[`LIMIT`] or not finite: one test for the batch, in the kernel's
+/// vector registers rather than in every caller.
+#[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN is not inside
+fn any_outside<const L: usize>(x: Lanes<f64, L>) -> bool {
+    x.0.iter().fold(false, |any, v| any | !(v.abs() <= f64::from(LIMIT)))
+}
+
+/// x = n π/2 + y, |y| ≤ π/4, by one step of Cody–Waite reduction, with `shifted` holding n in
+/// its low bits.
+#[inline(always)]
+fn reduce<const L: usize>(x: Lanes<f64, L>) -> (Lanes<f64, L>, Lanes<f64, L>) {
+    let shifted = x * TWO_OVER_PI + TO_INT;
+    let n = shifted - TO_INT;
+    // x - n P1 is exact (n P1 has 53 bits and lies within a factor 2 of x); the second step
+    // rounds once, 2^-53 of y.
+    ((x - n * P1) - n * P1T, shifted)
 }
 
 /// sin and cos of n π/2 + y, |y| ≤ π/4, `quadrant` holding n in its low bits.
