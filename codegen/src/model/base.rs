@@ -23,6 +23,9 @@ struct BodyWheel {
 enum Angle {
     /// Orientation over q (fixed, a steering angle, or a function of the steering angles).
     Of(Id),
+    /// Orientation atan2(v_y, v_x) over q of the centre's velocity (v_x, v_y) under one unit
+    /// of the one driving input: the wheel rolls at |v| per unit, which needs no atan2.
+    Along(Id, (Id, Id)),
     /// Orientation of the velocity of the wheel centre under the commanded u_p.
     FollowsMotion,
 }
@@ -229,7 +232,7 @@ impl Loader<'_> {
             // Per unit drive the motion depends on φ only: so do the dependent orientations.
             for wheel in &mut wheels[2..] {
                 let (vx, vy) = wheel_velocity(g, &twist, wheel.x, wheel.y);
-                wheel.angle = Angle::Of(g.atan2(vy, vx));
+                wheel.angle = Angle::Along(g.atan2(vy, vx), (vx, vy));
             }
             vec![twist]
         } else {
@@ -296,7 +299,7 @@ impl Loader<'_> {
             // A wheel whose orientation follows the motion is drawn straight: its
             // orientation needs u_p (see `wheel_angles`).
             let angle = match wheel.angle {
-                Angle::Of(a) => a,
+                Angle::Of(a) | Angle::Along(a, _) => a,
                 Angle::FollowsMotion => g.zero(),
             };
             self.sketch.wheels.push([centre[0], centre[1], g.add(theta, angle)]);
@@ -304,11 +307,22 @@ impl Loader<'_> {
             let velocities: Vec<(Id, Id)> =
                 body.twists.iter().map(|t| wheel_velocity(g, t, wheel.x, wheel.y)).collect();
             let (angle, speed) = match wheel.angle {
-                Angle::Of(a) => {
-                    let (ca, sa) = (g.call(Func::Cos, a), g.call(Func::Sin, a));
+                Angle::Of(a) | Angle::Along(a, _) => {
+                    let along = match wheel.angle {
+                        Angle::Along(_, velocity) => Some(velocity),
+                        _ => None,
+                    };
                     let speed = velocities
                         .iter()
                         .map(|&(vx, vy)| {
+                            if along == Some((vx, vy)) {
+                                // cos(atan2(v_y, v_x)) v_x + sin(atan2(v_y, v_x)) v_y = |v|,
+                                // at v = 0 too (atan2(0, 0) = 0).
+                                let (p, q) = (g.powi(vx, 2), g.powi(vy, 2));
+                                let n = g.add(p, q);
+                                return g.call(Func::Sqrt, n);
+                            }
+                            let (ca, sa) = (g.call(Func::Cos, a), g.call(Func::Sin, a));
                             let (p, q) = (g.mul(ca, vx), g.mul(sa, vy));
                             g.add(p, q)
                         })
@@ -388,7 +402,7 @@ fn wheel_velocity(g: &mut Graph, twist: &Twist, px: Id, py: Id) -> (Id, Id) {
 /// without slip: ω = sin(β_d − β_o) / (d_o · (p_d − p_o)), v_origin = d_d − ω J p_d.
 fn two_wheel_twist(g: &mut Graph, wheels: &[BodyWheel], driven: usize, other: usize) -> Twist {
     let angle = |w: &BodyWheel| match w.angle {
-        Angle::Of(a) => a,
+        Angle::Of(a) | Angle::Along(a, _) => a,
         Angle::FollowsMotion => unreachable!("both wheels of the twist are steered"),
     };
     let (bd, bo) = (angle(&wheels[driven]), angle(&wheels[other]));
