@@ -243,8 +243,8 @@ fn widened_pair(a: f32, b: f32) -> [f32; 4] {
 }
 
 /// Four f32 lanes of a batch of more than four, their results taken in double and each rounded
-/// where it is read ([`widened::kernel_lanes_in_double`]): tiago_diffdrive's f32 b 229 → 178 ns,
-/// A 105 → 94 ns, car_3r_spatial's A 38.1 → 35.6 ns (`bench/trig`). Not for batches of at most
+/// where it is read ([`widened::kernel_lanes_in_double`]): tiago_diffdrive's f32 b 229 → 181 ns,
+/// A 105 → 94 ns, car_3r_spatial's A 38.1 → 34.4 ns (`bench/trig`). Not for batches of at most
 /// four, whose results are each loaded on their own already (car_2r_custom's f took 1.46 of
 /// `sincosf`'s time with it).
 #[cfg(target_arch = "x86_64")]
