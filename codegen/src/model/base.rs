@@ -307,28 +307,8 @@ impl Loader<'_> {
             let velocities: Vec<(Id, Id)> =
                 body.twists.iter().map(|t| wheel_velocity(g, t, wheel.x, wheel.y)).collect();
             let (angle, speed) = match wheel.angle {
-                Angle::Of(a) | Angle::Along(a, _) => {
-                    let along = match wheel.angle {
-                        Angle::Along(_, velocity) => Some(velocity),
-                        _ => None,
-                    };
-                    let speed = velocities
-                        .iter()
-                        .map(|&(vx, vy)| {
-                            if along == Some((vx, vy)) {
-                                // cos(atan2(v_y, v_x)) v_x + sin(atan2(v_y, v_x)) v_y = |v|,
-                                // at v = 0 too (atan2(0, 0) = 0).
-                                let (p, q) = (g.powi(vx, 2), g.powi(vy, 2));
-                                let n = g.add(p, q);
-                                return g.call(Func::Sqrt, n);
-                            }
-                            let (ca, sa) = (g.call(Func::Cos, a), g.call(Func::Sin, a));
-                            let (p, q) = (g.mul(ca, vx), g.mul(sa, vy));
-                            g.add(p, q)
-                        })
-                        .collect();
-                    (WheelAngle::Fixed(a), speed)
-                }
+                Angle::Of(a) => (WheelAngle::Fixed(a), rolling_speeds(g, a, None, &velocities)),
+                Angle::Along(a, v) => (WheelAngle::Fixed(a), rolling_speeds(g, a, Some(v), &velocities)),
                 Angle::FollowsMotion => (WheelAngle::Follows(velocities.clone()), Vec::new()),
             };
             self.wheels.push(Wheel { angle, speed });
@@ -392,6 +372,26 @@ impl Loader<'_> {
 }
 
 /// Body-frame velocity of the point (px, py) under a unit twist.
+/// A wheel's rolling speed at orientation `angle` per unit of each driving input, from its
+/// centre's velocities: cos a v_x + sin a v_y, or |v| for the velocity `along` whose direction
+/// the orientation is (cos(atan2(v_y, v_x)) v_x + sin(atan2(v_y, v_x)) v_y = |v|, at v = 0
+/// too, where atan2 gives 0).
+fn rolling_speeds(g: &mut Graph, angle: Id, along: Option<(Id, Id)>, velocities: &[(Id, Id)]) -> Vec<Id> {
+    velocities
+        .iter()
+        .map(|&(vx, vy)| {
+            if along == Some((vx, vy)) {
+                let (p, q) = (g.powi(vx, 2), g.powi(vy, 2));
+                let n = g.add(p, q);
+                return g.call(Func::Sqrt, n);
+            }
+            let (ca, sa) = (g.call(Func::Cos, angle), g.call(Func::Sin, angle));
+            let (p, q) = (g.mul(ca, vx), g.mul(sa, vy));
+            g.add(p, q)
+        })
+        .collect()
+}
+
 fn wheel_velocity(g: &mut Graph, twist: &Twist, px: Id, py: Id) -> (Id, Id) {
     let [vx, vy, w] = *twist;
     let (a, b) = (g.mul(w, py), g.mul(w, px));
