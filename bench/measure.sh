@@ -56,6 +56,11 @@ for step in "${steps[@]}"; do
         # "The batched kernel against Trig::Std": every function of every model, f64 and f32.
         begin trig
         cargo run --release --quiet --manifest-path bench/trig/Cargo.toml 2>&1 | log
+        # The f32 functions that run found slower, by callgrind's instructions per call of each
+        # side: fewer with the kernel means a longer dependent chain, not more work.
+        slower=$(sed -n 's/^f32: .*more than 5 %: [0-9]* of them: //p' "$file" |
+            python3 -c 'import sys; print(" ".join(" ".join(r.split()[:2]) for r in sys.stdin.read().split(", ") if r.strip() != "none"))')
+        [ -z "$slower" ] || bench/trig/instructions.sh f32 $slower 2>&1 | log
         ;;
     bench)
         # "cargo bench": each group on its own, twice; the tables give the lower median.

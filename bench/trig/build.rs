@@ -31,6 +31,9 @@ fn main() {
             }
         }
     }
-    std::fs::write(out.join("angle_free.rs"), format!("const ANGLE_FREE: &[(&str, &str)] = &[{}];\n", angle_free.join(", ")))
-        .expect("OUT_DIR is writable");
+    std::fs::write(
+        out.join("angle_free.rs"),
+        format!("const ANGLE_FREE: &[(&str, &str)] = &[{}];\n", angle_free.join(", ")),
+    )
+    .expect("OUT_DIR is writable");
 }

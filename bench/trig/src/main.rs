@@ -4,6 +4,11 @@
 //!
 //! `cargo run --release --manifest-path bench/trig/Cargo.toml [-- MODEL...]`
 //!
+//! `nmm-bench-trig calls MODEL FUNCTION batched|std f64|f32 N` makes N calls (rounded up to
+//! whole rounds of 2,000) of one function on one side, in the timed loop's code, and nothing
+//! else, for callgrind (`bench/trig/instructions.sh` counts the instructions per call of both
+//! sides).
+//!
 //! Each function gets 31 rounds of 2,000 calls per side on 64 cycled random inputs in [−1, 1],
 //! the sides alternating which goes first; it prints the median ns per call of each side and
 //! the median of the per-round ratios (batched / std), then each function's median ratio over
@@ -12,6 +17,8 @@
 //! (their ratio only shows where the linker placed them) and are left out of the summary.
 
 use std::hint::black_box;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::OnceLock;
 use std::time::Instant;
 
 use nmm_runtime::nalgebra::{self, RealField, SVector};
@@ -66,6 +73,43 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// What a run does: time every function on both sides, or call one function on one side.
+enum Mode {
+    Time,
+    Calls { model: String, function: String, std: bool, calls: usize },
+}
+
+static MODE: OnceLock<Mode> = OnceLock::new();
+/// Whether `Mode::Calls` found its function.
+static CALLED: AtomicBool = AtomicBool::new(false);
+
+/// One function of one model on both sides: timed side by side (`Mode::Time`), or, where it is
+/// the one `Mode::Calls` names, called on its side that many times (and no row).
+fn pair<A, B>(
+    model: &str,
+    function: &str,
+    mut batched: impl FnMut(usize) -> A,
+    mut std: impl FnMut(usize) -> B,
+) -> Option<(f64, f64, f64)> {
+    match MODE.get_or_init(|| Mode::Time) {
+        Mode::Time => Some(side_by_side(batched, std)),
+        Mode::Calls { model: m, function: f, std: on_std, calls } => {
+            if m == model && f == function {
+                CALLED.store(true, Ordering::Relaxed);
+                // Through `time`, so that callgrind counts the very code the timings run.
+                for _ in 0..calls.div_ceil(CALLS) {
+                    if *on_std {
+                        time(&mut std);
+                    } else {
+                        time(&mut batched);
+                    }
+                }
+            }
+            None
+        }
+    }
+}
+
 /// Both sides, interleaved: (batched ns, std ns, median ratio).
 fn side_by_side<A, B>(mut batched: impl FnMut(usize) -> A, mut std: impl FnMut(usize) -> B) -> (f64, f64, f64) {
     time(&mut batched);
@@ -89,7 +133,7 @@ fn side_by_side<A, B>(mut batched: impl FnMut(usize) -> A, mut std: impl FnMut(u
 /// The functions of the configuration alone, both sides (`a` and `s` are the two modules).
 macro_rules! q_only {
     ($add:ident, $xs:ident, $pa:ident, $ps:ident; $($f:ident),*) => {$(
-        $add(stringify!($f), side_by_side(|i| a::$f(&$xs[i].0, &$pa), |i| s::$f(&$xs[i].0, &$ps)));
+        $add!(stringify!($f), |i| a::$f(&$xs[i].0, &$pa), |i| s::$f(&$xs[i].0, &$ps));
     )*};
 }
 
@@ -101,24 +145,23 @@ macro_rules! functions {
         let (pa, ps) = (a::Params::<$T>::default(), s::Params::<$T>::default());
         let xs = inputs::<$T, { a::NQ }, { a::NM }, { a::MP }>();
         let model = stringify!($model);
-        let mut add = |function: &'static str, (batched, std, ratio): (f64, f64, f64)| {
-            $rows.push(Row { model, function, batched, std, ratio })
-        };
+        macro_rules! add {
+            ($function:expr, $batched:expr, $std:expr) => {
+                if let Some((batched, std, ratio)) = pair(model, $function, $batched, $std) {
+                    $rows.push(Row { model, function: $function, batched, std, ratio })
+                }
+            };
+        }
         q_only!(add, xs, pa, ps; f, jm, jp, gp, jbar, dgp_dphi, h, grad_h, h_bounded, grad_h_bounded);
         q_only!(add, xs, pa, ps; velocity_terms, gradient_terms, bounded_gradient_terms);
-        add("a", side_by_side(|i| a::a(&xs[i].0, &xs[i].2, &pa), |i| s::a(&xs[i].0, &xs[i].2, &ps)));
-        add("b", side_by_side(|i| a::b(&xs[i].0, &xs[i].1, &xs[i].2, &pa), |i| s::b(&xs[i].0, &xs[i].1, &xs[i].2, &ps)));
-        add(
+        add!("a", |i| a::a(&xs[i].0, &xs[i].2, &pa), |i| s::a(&xs[i].0, &xs[i].2, &ps));
+        add!("b", |i| a::b(&xs[i].0, &xs[i].1, &xs[i].2, &pa), |i| s::b(&xs[i].0, &xs[i].1, &xs[i].2, &ps));
+        add!(
             "acceleration_terms",
-            side_by_side(
-                |i| a::acceleration_terms(&xs[i].0, &xs[i].1, &xs[i].2, &pa),
-                |i| s::acceleration_terms(&xs[i].0, &xs[i].1, &xs[i].2, &ps),
-            ),
+            |i| a::acceleration_terms(&xs[i].0, &xs[i].1, &xs[i].2, &pa),
+            |i| s::acceleration_terms(&xs[i].0, &xs[i].1, &xs[i].2, &ps)
         );
-        add(
-            "wheel_speeds",
-            side_by_side(|i| a::wheel_speeds(&xs[i].0, &xs[i].2, &pa), |i| s::wheel_speeds(&xs[i].0, &xs[i].2, &ps)),
-        );
+        add!("wheel_speeds", |i| a::wheel_speeds(&xs[i].0, &xs[i].2, &pa), |i| s::wheel_speeds(&xs[i].0, &xs[i].2, &ps));
     }};
 }
 
@@ -197,7 +240,46 @@ fn report<T: Scalar>(only: &[String]) {
 }
 
 fn main() {
-    let only: Vec<String> = std::env::args().skip(1).collect();
-    report::<f64>(&only);
-    report::<f32>(&only);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("calls") {
+        std::process::exit(calls(&args[1..]));
+    }
+    report::<f64>(&args);
+    report::<f32>(&args);
+}
+
+/// `calls MODEL FUNCTION batched|std f64|f32 N`: the exit status.
+fn calls(args: &[String]) -> i32 {
+    let usage = "usage: nmm-bench-trig calls MODEL FUNCTION batched|std f64|f32 N";
+    let [model, function, side, scalar, n] = args else {
+        eprintln!("{usage}");
+        return 2;
+    };
+    let (Some(std), Ok(calls)) = (
+        match side.as_str() {
+            "batched" => Some(false),
+            "std" => Some(true),
+            _ => None,
+        },
+        n.parse(),
+    ) else {
+        eprintln!("{usage}");
+        return 2;
+    };
+    let _ = MODE.set(Mode::Calls { model: model.clone(), function: function.clone(), std, calls });
+    let only = std::slice::from_ref(model);
+    match scalar.as_str() {
+        "f64" => drop(measure::<f64>(only)),
+        "f32" => drop(measure::<f32>(only)),
+        _ => {
+            eprintln!("{usage}");
+            return 2;
+        }
+    }
+    if CALLED.load(Ordering::Relaxed) {
+        0
+    } else {
+        eprintln!("nmm-bench-trig: no function `{function}` of a model `{model}`");
+        1
+    }
 }
