@@ -272,6 +272,22 @@ fn f32_payne_hanek_reduction_is_right_for_every_exponent() {
 }
 
 #[test]
+#[ignore = "every float to 1.1e5: minutes; run with --release -- --ignored"]
+fn every_f32_angle_gets_the_same_bits_alone_in_a_pair_and_in_four_lanes() {
+    // One angle alone, in a pair with a small and with a large partner (which choose the
+    // pair's paths), and with two others in four lanes: the one-angle code, the pair's and the
+    // four lanes' each choose the quadrant their own way; -0 keeps its sign in the pair.
+    let bits = |(s, c): (f32, f32)| (s.to_bits(), c.to_bits());
+    for x in (0..=u32::MAX).map(f32::from_bits).filter(|x| x.abs() <= 1.1e5) {
+        let alone = bits(sin_cos_f32([x])[0]);
+        assert_eq!(bits(sin_cos_f32([x, 0.5, 2.0])[0]), alone, "{x:e}");
+        let [small, zero] = sin_cos_f32([x, -0.0]);
+        assert_eq!((bits(small), zero.0.to_bits()), (alone, (-0.0f32).to_bits()), "{x:e}");
+        assert_eq!(bits(sin_cos_f32([2.5, x])[1]), alone, "{x:e}");
+    }
+}
+
+#[test]
 #[ignore = "all 2^32 floats: minutes; run with --release -- --ignored"]
 fn f32_path_is_within_an_ulp_for_every_float() {
     let (d, x) = worst32((0..=u32::MAX).map(f32::from_bits));

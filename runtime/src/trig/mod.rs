@@ -449,6 +449,10 @@ struct InlineWidened;
 impl<const L: usize> Kernel<f32, L> for InlineWidened {
     #[inline(always)]
     fn lanes(x: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f32, L>) {
+        if L == 1 {
+            let (s, c) = widened::one(x.0[0]);
+            return (Lanes([s; L]), Lanes([c; L]));
+        }
         widened::kernel_lanes(x)
     }
 }

@@ -56,6 +56,34 @@ pub(super) fn kernel_lanes_choosing<const L: usize, const FLOAT_CHOICE: bool>(
     polynomials(y, shifted.0.map(|s| s.to_bits() as u32))
 }
 
+/// [`kernel_lanes`] of one angle (the same bits), for the functions of one angle: each path's
+/// results taken apart where it ends, so that they join as two floats (a pair of one-lane
+/// arrays joined as one 64-bit integer, packed and unpacked again), and the quadrant's choice
+/// by [`QUADRANT`] in floating-point registers, not in the integer ones. diffdrive_2r's f32
+/// G_p: 62 → 56 instructions per call (glibc's `sincosf` 51), car_2r's wheel speeds 78 → 69
+/// (`bench/trig/instructions.sh`).
+#[inline(always)]
+pub(super) fn one(angle: f32) -> (f32, f32) {
+    let x = Lanes([f64::from(angle)]);
+    let first = |(s, c): (Lanes<f32, 1>, Lanes<f32, 1>)| (s.0[0], c.0[0]);
+    if x.0[0].abs() < NO_REDUCTION {
+        return first(polynomials(x, [0]));
+    }
+    if any_outside(x) {
+        return first(outside(Lanes([angle])));
+    }
+    let (y, shifted) = reduce(x);
+    let (sin, cos) = (sin_polynomial(y).0[0] as f32, cos_polynomial(y).0[0] as f32);
+    let [a, b, c, d] = QUADRANT[(shifted.0[0].to_bits() & 3) as usize];
+    (sin * a - cos * b, cos * c - sin * d)
+}
+
+/// Per quadrant n mod 4, (A, B, C, D) of sin(nπ/2 + y) = A sin y − B cos y and
+/// cos(nπ/2 + y) = C cos y − D sin y, the zeros +0: products that are exact, so the same bits
+/// as swapping and negating (cos y > 0.7 and sin y ≠ 0 for every reduced f32 angle).
+const QUADRANT: [[f32; 4]; 4] =
+    [[1.0, 0.0, 1.0, 0.0], [0.0, -1.0, 0.0, 1.0], [-1.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, -1.0]];
+
 /// [`kernel_lanes_choosing`] with the results left in double, for the caller to round to f32
 /// (the same bits: the quadrant's choice only swaps and negates, which commutes with
 /// rounding; the lanes beyond ±[`LIMIT`] come as f32 values, which round to themselves). For
@@ -134,8 +162,7 @@ fn outside<const L: usize>(x: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f32, L>) {
 #[inline]
 pub fn sin_cos(x: f32) -> (f32, f32) {
     if x.abs() <= LIMIT {
-        let (s, c) = kernel_lanes(Lanes([x]));
-        (s.0[0], c.0[0])
+        one(x)
     } else {
         let [(s, c)] = super::sin_cos_f64([f64::from(x)]);
         (s as f32, c as f32)
