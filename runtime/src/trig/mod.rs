@@ -231,8 +231,8 @@ impl<const OWN: bool> Kernel<f32, 1> for Widened<OWN> {
 /// (sin a, cos a) by the widened f32 kernel.
 #[inline(never)]
 fn widened_one(a: f32) -> [f32; 2] {
-    let (s, c) = widened::kernel_lanes(Lanes([a]));
-    [s.0[0], c.0[0]]
+    let (s, c) = widened::one(a);
+    [s, c]
 }
 
 /// (sin a, sin b, cos a, cos b) by the widened f32 kernel.
@@ -459,7 +459,7 @@ impl<const L: usize> Kernel<f32, L> for InlineWidened {
 
 /// A kernel over `N` angles: where there are vector registers four lanes per call while three
 /// or more remain, then two per call, and with `ONES` one for an odd last angle (the widened
-/// f32 kernel on a PC, whose one-lane function is 104 instructions against the pair's 122).
+/// f32 kernel on a PC, whose one-lane function is 107 instructions against the pair's 133).
 /// Each lane's result depends on its own angle alone ([`double::kernel_lanes`],
 /// [`widened::kernel_lanes`]), so every grouping gives the same bits.
 #[inline(always)]
