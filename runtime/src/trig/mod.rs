@@ -223,16 +223,16 @@ impl<const OWN: bool> Kernel<f32, 4> for Widened<OWN> {
 impl<const OWN: bool> Kernel<f32, 1> for Widened<OWN> {
     #[inline(always)]
     fn lanes(x: Lanes<f32, 1>) -> (Lanes<f32, 1>, Lanes<f32, 1>) {
-        let [s, c] = widened_one(x.0[0]);
+        let (s, c) = widened_one(x.0[0]);
         (Lanes([s]), Lanes([c]))
     }
 }
 
-/// (sin a, cos a) by the widened f32 kernel.
+/// (sin a, cos a) by the widened f32 kernel, returned in two registers (as an array, in one
+/// integer register, taken apart again by the caller).
 #[inline(never)]
-fn widened_one(a: f32) -> [f32; 2] {
-    let (s, c) = widened::one(a);
-    [s, c]
+fn widened_one(a: f32) -> (f32, f32) {
+    widened::one(a)
 }
 
 /// (sin a, sin b, cos a, cos b) by the widened f32 kernel.
