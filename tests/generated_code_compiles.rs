@@ -303,8 +303,7 @@ fn main() {
                 "    {{ use {name} as k; let q = SVector::from({q:?}); let u_m = SVector::from({um:?}); let u_p = SVector::from({up:?}); let p = k::Params::<f64>::default();"
             );
             for f in ["f", "jm", "jp", "gp", "jbar", "h", "grad_h", "h_bounded", "grad_h_bounded", "sketch"] {
-                let call =
-                    if f.starts_with("h") { format!("vec![k::{f}(&q, &p)]") } else { format!("m(&k::{f}(&q, &p))") };
+                let call = if f.starts_with("h") { format!("[k::{f}(&q, &p)]") } else { format!("m(&k::{f}(&q, &p))") };
                 let _ = writeln!(s, "      out({name:?}, {f:?}, &{call});");
             }
             for f in ["wheel_angles", "wheel_speeds", "a"] {
@@ -404,25 +403,25 @@ fn random_models_compile_warning_free_and_compute_what_the_interpreter_computes(
     std::fs::write(scratch.join("src/bin/eval.rs"), main_rs(&models)).unwrap();
 
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
-    // Users run clippy on their crates: the generated code must pass it, warnings denied.
-    let lint = Command::new(&cargo)
-        .args(["clippy", "--quiet", "--lib", "--", "-D", "warnings"])
-        .current_dir(&scratch)
-        .env("CARGO_TARGET_DIR", root.join("target/scratch/target"))
-        .env_remove("CARGO_ENCODED_RUSTFLAGS")
-        .output()
-        .unwrap();
-    assert!(lint.status.success(), "clippy refuses the generated code:\n{}", String::from_utf8_lossy(&lint.stderr));
+    // Users run clippy on their crates: the generated code must pass it, warnings denied. One
+    // build does both, with clippy's driver as the compiler of the scratch crate (as `cargo
+    // clippy` runs it, here in a full build): a `cargo clippy` before the run built the
+    // dependencies a second time, about a fifth of this test.
+    let clippy = Path::new(&cargo).with_file_name("clippy-driver");
     let output = Command::new(&cargo)
         .args(["run", "--quiet", "--bin", "eval"])
         .current_dir(&scratch)
         .env("CARGO_TARGET_DIR", root.join("target/scratch/target"))
+        .env("RUSTC_WORKSPACE_WRAPPER", &clippy)
         .env("RUSTFLAGS", "-D warnings")
         .env_remove("CARGO_ENCODED_RUSTFLAGS")
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "the generated code of random models does not build:\n{stderr}");
+    assert!(
+        output.status.success(),
+        "the generated code of random models does not build or clippy refuses it:\n{stderr}"
+    );
     assert!(!stderr.contains("warning"), "the generated code warns:\n{stderr}");
 
     let stdout = String::from_utf8(output.stdout).unwrap();
@@ -447,5 +446,4 @@ fn random_models_compile_warning_free_and_compute_what_the_interpreter_computes(
     }
     assert_eq!(compared, cases * 3 * 19);
     assert!(lines.next().is_none(), "more output than functions");
-    let _ = Path::new(&scratch);
 }
