@@ -57,9 +57,9 @@ pub(super) fn kernel_lanes_choosing<const L: usize, const FLOAT_CHOICE: bool>(
 }
 
 /// [`kernel_lanes`] of one angle (the same bits), for the functions of one angle: each path's
-/// results taken apart where it ends, so that they join as two floats (a pair of one-lane
-/// arrays joined as one 64-bit integer, packed and unpacked again), and the quadrant's choice
-/// by [`QUADRANT`] in floating-point registers, not in the integer ones. diffdrive_2r's f32
+/// results are taken apart where it ends, so that the paths join as two floats (joined as a
+/// pair of one-lane arrays they became one 64-bit integer, packed and unpacked again), and the
+/// quadrant is chosen by [`QUADRANT`] in floating-point registers, not in the integer ones. diffdrive_2r's f32
 /// G_p: 62 → 56 instructions per call (glibc's `sincosf` 51), car_2r's wheel speeds 78 → 69
 /// (`bench/trig/instructions.sh`).
 #[inline(always)]
