@@ -371,7 +371,6 @@ impl Loader<'_> {
     }
 }
 
-/// Body-frame velocity of the point (px, py) under a unit twist.
 /// A wheel's rolling speed at orientation `angle` per unit of each driving input, from its
 /// centre's velocities: cos a v_x + sin a v_y, or |v| for the velocity `along` whose direction
 /// the orientation is (cos(atan2(v_y, v_x)) v_x + sin(atan2(v_y, v_x)) v_y = |v|, at v = 0
@@ -392,6 +391,7 @@ fn rolling_speeds(g: &mut Graph, angle: Id, along: Option<(Id, Id)>, velocities:
         .collect()
 }
 
+/// Body-frame velocity of the point (px, py) under a unit twist.
 fn wheel_velocity(g: &mut Graph, twist: &Twist, px: Id, py: Id) -> (Id, Id) {
     let [vx, vy, w] = *twist;
     let (a, b) = (g.mul(w, py), g.mul(w, px));
