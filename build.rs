@@ -19,7 +19,12 @@ fn main() {
             return;
         }
     };
-    let mut builder = nmm_codegen::Builder::new().registry("crate::models").derivative_tests("nmm::models").trig(trig);
+    // The tests check the registry's entries, which the lib compiles: with entries of their
+    // own they compiled every generated function again (24.7 s of a clean test build).
+    let mut builder = nmm_codegen::Builder::new()
+        .registry("crate::models")
+        .derivative_tests_from_registry("nmm::models::REGISTRY")
+        .trig(trig);
     for file in files {
         let robot = file.file_stem().and_then(|s| s.to_str()).is_some_and(|s| ROBOT_MODELS.contains(&s));
         if !robot {

@@ -21,7 +21,7 @@ fn main() {
     let mut builder = nmm_codegen::Builder::new()
         .registry("crate::models")
         .nmm_path("::nmm_tools")
-        .derivative_tests("nmm_robots::models")
+        .derivative_tests_from_registry("nmm_robots::models::REGISTRY")
         .trig(trig);
     for name in ROBOT_MODELS {
         builder = builder.model(format!("models/{name}.json"));

@@ -1,7 +1,8 @@
 //! Every generated function of every model in `models/` against central finite differences,
 //! at many random configurations: the tests file the builder writes (one test per model and
-//! check, `nmm::derivative_tests!`), the same entry a user's crate includes. A new model file
-//! is covered with no change here.
+//! check, `nmm::derivative_tests!`), the same entry a user's crate includes, here in its
+//! registry form: each model's entry is `nmm::models::REGISTRY`'s, the code the lib compiled.
+//! A new model file is covered with no change here.
 
 include!(concat!(env!("OUT_DIR"), "/nmm_tests.rs"));
 
@@ -69,4 +70,11 @@ fn a_wrong_derivative_fails_its_check_with_a_located_message() {
     let err = nmm::check::run(&wrong, nmm::check::Check::Jbar, &config).unwrap_err();
     assert!(err.starts_with("wrong (wrong.json): J̄ entry 1 disagrees"), "{err}");
     assert!(err.contains("at q = [") && err.contains("got ") && err.contains("want "), "{err}");
+}
+
+#[test]
+#[should_panic(expected = "models/car_2r.json: the registry has no entry for the model `car_2r_renamed`")]
+fn a_model_missing_from_the_registry_fails_its_tests() {
+    // The tests file looks each model up by name and file; one the registry lacks must fail.
+    nmm::check::registry_entry(&nmm::models::REGISTRY, "car_2r_renamed", "models/car_2r.json");
 }

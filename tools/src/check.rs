@@ -15,7 +15,7 @@
 //! assert!(report.worst.iter().all(|w| w.error < 1e-6));
 //! ```
 
-use crate::registry::{Model, Objects, Point, Scalar};
+use crate::registry::{Entry, Model, Objects, Point, Scalar};
 
 /// One family of checks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -160,7 +160,10 @@ pub fn assert_check(model: &dyn Model, check: Check) {
 }
 
 /// One `#[test]` per model and [`Check`]: `derivative_tests!(models: car_2r = "models/car_2r.json")`
-/// with `models` a module path in scope holding the generated modules. The builder's tests
+/// with `models` a module path in scope holding the generated modules, or
+/// `derivative_tests!(registry: my_robot::models::REGISTRY; car_2r = "models/car_2r.json")`
+/// to check the entries of a registry the crate compiles (each found by name and file; the
+/// generated functions are then not compiled again into the test). The builder's tests
 /// file ([`nmm_codegen::write::TESTS_FILE`]) invokes it with every model of a crate, so an
 /// integration test of one line covers every model file, including one added later:
 ///
@@ -170,46 +173,72 @@ pub fn assert_check(model: &dyn Model, check: Check) {
 /// ```
 #[macro_export]
 macro_rules! derivative_tests {
+    (registry: $registry:path; $($m:ident = $file:literal),* $(,)?) => {
+        $(
+            mod $m {
+                fn entry() -> &'static $crate::registry::Entry {
+                    $crate::check::registry_entry(&$registry, stringify!($m), $file)
+                }
+                $crate::derivative_tests!(@checks);
+            }
+        )*
+    };
     ($models:ident: $($m:ident = $file:literal),* $(,)?) => {
         $(
             mod $m {
                 use super::$models::$m as model;
                 static ENTRY: $crate::registry::Entry = $crate::registry_entry!(model, $file, None);
-                #[test]
-                fn task_jacobians() {
-                    $crate::check::assert_check(&ENTRY, $crate::check::Check::TaskJacobians);
+                fn entry() -> &'static $crate::registry::Entry {
+                    &ENTRY
                 }
-                #[test]
-                fn jbar() {
-                    $crate::check::assert_check(&ENTRY, $crate::check::Check::Jbar);
-                }
-                #[test]
-                fn dgp_dphi() {
-                    $crate::check::assert_check(&ENTRY, $crate::check::Check::DgpDphi);
-                }
-                #[test]
-                fn acceleration_map() {
-                    $crate::check::assert_check(&ENTRY, $crate::check::Check::AccelerationMap);
-                }
-                #[test]
-                fn manipulability() {
-                    $crate::check::assert_check(&ENTRY, $crate::check::Check::Manipulability);
-                }
-                #[test]
-                fn fused() {
-                    $crate::check::assert_check(&ENTRY, $crate::check::Check::Fused);
-                }
-                #[test]
-                fn single_precision() {
-                    $crate::check::assert_check(&ENTRY, $crate::check::Check::SinglePrecision);
-                }
-                #[test]
-                fn rolling() {
-                    $crate::check::assert_check(&ENTRY, $crate::check::Check::Rolling);
-                }
+                $crate::derivative_tests!(@checks);
             }
         )*
     };
+    (@checks) => {
+        #[test]
+        fn task_jacobians() {
+            $crate::check::assert_check(entry(), $crate::check::Check::TaskJacobians);
+        }
+        #[test]
+        fn jbar() {
+            $crate::check::assert_check(entry(), $crate::check::Check::Jbar);
+        }
+        #[test]
+        fn dgp_dphi() {
+            $crate::check::assert_check(entry(), $crate::check::Check::DgpDphi);
+        }
+        #[test]
+        fn acceleration_map() {
+            $crate::check::assert_check(entry(), $crate::check::Check::AccelerationMap);
+        }
+        #[test]
+        fn manipulability() {
+            $crate::check::assert_check(entry(), $crate::check::Check::Manipulability);
+        }
+        #[test]
+        fn fused() {
+            $crate::check::assert_check(entry(), $crate::check::Check::Fused);
+        }
+        #[test]
+        fn single_precision() {
+            $crate::check::assert_check(entry(), $crate::check::Check::SinglePrecision);
+        }
+        #[test]
+        fn rolling() {
+            $crate::check::assert_check(entry(), $crate::check::Check::Rolling);
+        }
+    };
+}
+
+/// The entry of `registry` for the model `name` generated from `file`, for
+/// [`derivative_tests!`](crate::derivative_tests)' registry form; panics, as a failed test,
+/// if the registry has none.
+pub fn registry_entry<'a>(registry: &'a [Entry], name: &str, file: &str) -> &'a Entry {
+    match registry.iter().find(|e| e.name == name && e.file == file) {
+        Some(entry) => entry,
+        None => panic!("{file}: the registry has no entry for the model `{name}`"),
+    }
 }
 
 /// SplitMix64: small, seeded, good enough to spread test configurations.
