@@ -181,3 +181,34 @@ fn a_runtime_path_that_cannot_name_a_crate_is_refused_in_one_line() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_tests_file_builds_its_own_entries_or_looks_them_up_in_a_registry() {
+    let dir = std::env::temp_dir().join(format!("nmm_tests_file_{}", std::process::id()));
+    let tests_file = |builder: nmm_codegen::Builder| {
+        builder.model("../models/car_2r.json").out_dir(&dir).generate().unwrap_or_else(|e| panic!("{e}"));
+        std::fs::read_to_string(dir.join(nmm_codegen::write::TESTS_FILE)).unwrap()
+    };
+    let own = tests_file(nmm_codegen::Builder::new().derivative_tests("my_robot::models"));
+    assert!(own.contains("use my_robot::models as models;"), "{own}");
+    assert!(own.contains(r#"::nmm::derivative_tests!(models: car_2r = "../models/car_2r.json");"#), "{own}");
+    let looked_up =
+        tests_file(nmm_codegen::Builder::new().derivative_tests_from_registry("my_robot::models::REGISTRY"));
+    assert!(
+        looked_up.contains(
+            r#"::nmm::derivative_tests!(registry: my_robot::models::REGISTRY; car_2r = "../models/car_2r.json");"#
+        ),
+        "{looked_up}"
+    );
+    assert!(!looked_up.contains("use "), "{looked_up}");
+    let err = nmm_codegen::Builder::new()
+        .model("../models/car_2r.json")
+        .out_dir(&dir)
+        .derivative_tests_from_registry("my robot")
+        .generate()
+        .err()
+        .expect("a registry path with a space was accepted")
+        .to_string();
+    assert!(err.contains("derivative_tests_from_registry") && err.contains("is not a module path"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
