@@ -206,8 +206,7 @@ fn the_tests_file_builds_its_own_entries_or_looks_them_up_in_a_registry() {
         .out_dir(&dir)
         .derivative_tests_from_registry("my robot")
         .generate()
-        .err()
-        .expect("a registry path with a space was accepted")
+        .expect_err("a registry path with a space was accepted")
         .to_string();
     assert!(err.contains("derivative_tests_from_registry") && err.contains("is not a module path"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
