@@ -6,7 +6,9 @@
 //! compile, warns, or computes something else fails here.
 //!
 //! Budget: 24 models per run (`NMM_COMPILE_CASES` to change, `NMM_COMPILE_SEED` for other
-//! draws); about a minute in CI, most of it compiling nalgebra once into target/scratch.
+//! draws); about a minute in CI. From clean (target/scratch removed) the scratch build took
+//! 48.7 s on 2026-12-23: 16 s for nalgebra and the runtime, 9 s for the library, 24 s for the
+//! binary that instantiates every function (20 s without clippy's driver).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
