@@ -20,7 +20,8 @@ fn main() {
         }
     };
     // The tests check the registry's entries, which the lib compiles: with entries of their
-    // own they compiled every generated function again (24.7 s of a clean test build).
+    // own they compiled every generated function again (with nmm-robots' tests, 23.7 s to build
+    // after a touch instead of 1.3 s; docs/guide/performance.md).
     let mut builder = nmm_codegen::Builder::new()
         .registry("crate::models")
         .derivative_tests_from_registry("nmm::models::REGISTRY")
