@@ -1,15 +1,15 @@
 //! Generates one module per model file in `models/` into OUT_DIR, through the same builder
 //! a user's crate calls (see nmm-codegen's `Builder`), plus the registry behind the command
-//! line and one derivative-check test per model for `tests/derivatives.rs`. The real robots'
-//! arms that `robots/partition.rs` names are nmm-robots' to generate and compile.
+//! line and one derivative-check test per model for `tests/derivatives.rs`. The files that
+//! `partition.rs` names are nmm-catalog's and nmm-robots' to generate and compile.
 
 use std::path::Path;
 
-include!("robots/partition.rs");
+include!("partition.rs");
 
 fn main() {
     let Some(trig) = trig_from_env() else { return };
-    println!("cargo::rerun-if-changed=robots/partition.rs");
+    println!("cargo::rerun-if-changed=partition.rs");
     // The folder, for a new model file.
     println!("cargo::rerun-if-changed=models");
     let files = match nmm_codegen::write::model_files(Path::new("models")) {
@@ -27,8 +27,11 @@ fn main() {
         .derivative_tests_from_registry("nmm::models::REGISTRY")
         .trig(trig);
     for file in files {
-        let robot = file.file_stem().and_then(|s| s.to_str()).is_some_and(|s| ROBOT_MODELS.contains(&s));
-        if !robot {
+        let apart = file
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .is_some_and(|s| ROBOT_MODELS.contains(&s) || CATALOG_MODELS.contains(&s));
+        if !apart {
             builder = builder.model(file);
         }
     }

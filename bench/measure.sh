@@ -117,9 +117,9 @@ for step in "${steps[@]}"; do
         ;;
     rebuild)
         # Rebuilding nmm after a model file changes, three times each: one of nmm's own, then
-        # one of nmm-robots' (which rebuilds both crates).
+        # one of nmm-catalog's and one of nmm-robots' (each rebuilds its crate and nmm's lib).
         begin rebuild
-        for model in car_2r panda_car; do
+        for model in car_2r cycab_3r panda_car; do
             for round in 1 2 3; do
                 touch models/$model.json
                 /usr/bin/time -f "touch models/$model.json && cargo build --release: %e s" \

@@ -1,9 +1,10 @@
-//! The generated models, one module per file in `models/` (see `build.rs`; the real robots'
-//! arms are compiled in nmm-robots and re-exported here), and with `std` their [`REGISTRY`]
-//! for the command line and the checks.
+//! The generated models, one module per file in `models/` (see `build.rs`; the files that
+//! `partition.rs` names are compiled in nmm-catalog and nmm-robots and re-exported here), and
+//! with `std` their [`REGISTRY`] for the command line and the checks.
 
 include!(concat!(env!("OUT_DIR"), "/nmm_models.rs"));
 
+pub use nmm_catalog::models::*;
 pub use nmm_robots::models::*;
 
 #[cfg(feature = "std")]
@@ -13,11 +14,15 @@ mod own {
 }
 
 /// Every built-in model, in file-name order, behind nmm's dynamic interface: this crate's
-/// and nmm-robots'.
+/// nmm-catalog's and nmm-robots'.
 #[cfg(feature = "std")]
 pub static REGISTRY: std::sync::LazyLock<Vec<crate::registry::Entry>> = std::sync::LazyLock::new(|| {
-    let mut all: Vec<crate::registry::Entry> =
-        own::REGISTRY.iter().chain(nmm_robots::models::REGISTRY).copied().collect();
+    let mut all: Vec<crate::registry::Entry> = own::REGISTRY
+        .iter()
+        .chain(nmm_catalog::models::REGISTRY)
+        .chain(nmm_robots::models::REGISTRY)
+        .copied()
+        .collect();
     all.sort_by_key(|e| e.file);
     all
 });

@@ -1,0 +1,84 @@
+// Included by the build scripts of nmm, nmm-catalog and nmm-robots: which model files of
+// `models/` each crate generates, the trigonometry of all three, and how the two crates
+// apart generate theirs.
+//
+// A model edit recompiles the crate that holds the model's generated code and every crate
+// above it, nmm's lib included, and the registry instantiates every function of every model
+// it compiles in f64 and f32, with the simulator and its laws. So nmm's lib keeps few models
+// (the paper's case study, its variants and any new file); the others are compiled apart,
+// below it, where editing one of them does not rebuild the rest.
+
+/// The model files of `models/` (by file stem) that nmm-robots generates and compiles: the
+/// real robots' arms, whose generated functions are the largest.
+#[allow(dead_code)] // Each crate apart reads its own list.
+const ROBOT_MODELS: &[&str] = &["car_ur_pose", "justin_7dof", "panda_car", "tiago_diffdrive", "ur5_justin"];
+
+/// The model files that nmm-catalog generates and compiles: the other bases (CyCab, the
+/// differential drive, the Justin-like base) and the longer and spatial arms on the car.
+/// nmm's build script generates every file of `models/` that neither list names, a new one
+/// included, so that editing those (the paper's case study among them) recompiles nmm alone.
+#[allow(dead_code)]
+const CATALOG_MODELS: &[&str] = &["car_12r", "car_3r_spatial", "cycab_3r", "diffdrive_2r", "justin_steer1_2r"];
+
+/// The trigonometry of the built-in models: NMM_TRIG=inline|std|libm (a user's crate picks
+/// with `Builder::trig`; the firmware example compares them). `None` after printing the
+/// build error for any other value.
+fn trig_from_env() -> Option<nmm_codegen::Trig> {
+    println!("cargo::rerun-if-env-changed=NMM_TRIG");
+    match std::env::var("NMM_TRIG").as_deref() {
+        Err(_) | Ok("inline") => Some(nmm_codegen::Trig::Inline),
+        Ok("std") => Some(nmm_codegen::Trig::Std),
+        Ok("libm") => Some(nmm_codegen::Trig::Libm),
+        Ok(other) => {
+            println!("cargo::error=NMM_TRIG={other}: expected inline, std or libm");
+            None
+        }
+    }
+}
+
+/// The build script of a crate that compiles `models` apart (`package` is its name, `krate`
+/// the same as a path): their modules, registry entries and one derivative-check test per
+/// model and check into OUT_DIR.
+#[allow(dead_code)] // nmm's own build script reads the lists only.
+fn generate_apart(package: &str, krate: &str, models: &[&str]) {
+    let Some(trig) = trig_from_env() else { return };
+    println!("cargo::rerun-if-changed=../partition.rs");
+    // The files are named from the workspace root, as nmm names its own: an entry's `file` is
+    // where nmm's command line and tests open the model file.
+    let Some(root) = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent() else {
+        println!("cargo::error={package} must be inside nmm's workspace, next to models/");
+        return;
+    };
+    if let Err(e) = std::env::set_current_dir(root) {
+        println!("cargo::error=cannot enter {}: {e}", root.display());
+        return;
+    }
+    let mut builder = nmm_codegen::Builder::new()
+        .registry("crate::models")
+        .nmm_path("::nmm_tools")
+        .derivative_tests_from_registry(&format!("{krate}::models::REGISTRY"))
+        .trig(trig);
+    for name in models {
+        builder = builder.model(format!("models/{name}.json"));
+    }
+    match builder.generate() {
+        Ok(out) => {
+            // Printed from the package's folder, where cargo reads them.
+            for path in &out.watched {
+                println!("cargo::rerun-if-changed={}", root.join(path).display());
+            }
+            for w in &out.warnings {
+                println!("cargo::warning={w}");
+            }
+            for (g, file) in &out.models {
+                if !file.ends_with(&format!("/{}.json", g.name)) {
+                    println!(
+                        "cargo::error={file}: name: `{}` must be the file's name, as nmm's registry lists it",
+                        g.name
+                    );
+                }
+            }
+        }
+        Err(e) => println!("cargo::error={e}"),
+    }
+}
