@@ -1,7 +1,8 @@
 //! Generates one module per model file in `models/` into OUT_DIR, through the same builder
 //! a user's crate calls (see nmm-codegen's `Builder`), plus the registry behind the command
 //! line and one derivative-check test per model for `tests/derivatives.rs`. The files that
-//! `partition.rs` names are nmm-catalog's and nmm-robots' to generate and compile.
+//! `partition.rs` names (every built-in model) are nmm-paper's, nmm-catalog's and
+//! nmm-robots' to generate and compile: this script generates a new file until it is listed.
 
 use std::path::Path;
 
@@ -27,10 +28,8 @@ fn main() {
         .derivative_tests_from_registry("nmm::models::REGISTRY")
         .trig(trig);
     for file in files {
-        let apart = file
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .is_some_and(|s| ROBOT_MODELS.contains(&s) || CATALOG_MODELS.contains(&s));
+        let apart =
+            file.file_stem().and_then(|s| s.to_str()).is_some_and(|s| APART.iter().any(|models| models.contains(&s)));
         if !apart {
             builder = builder.model(file);
         }

@@ -1,24 +1,29 @@
-// Included by the build scripts of nmm, nmm-catalog and nmm-robots: which model files of
-// `models/` each crate generates, the trigonometry of all three, and how the two crates
-// apart generate theirs.
+// Included by the build scripts of nmm and of the crates that compile models apart
+// (nmm-paper, nmm-catalog, nmm-robots): which model files of `models/` each crate generates,
+// the trigonometry of all of them, and the build script the crates apart share.
 //
 // A model edit recompiles the crate that holds the model's generated code and every crate
 // above it, nmm's lib included, and the registry instantiates every function of every model
-// it compiles in f64 and f32, with the simulator and its laws. So nmm's lib keeps few models
-// (the paper's case study, its variants and any new file); the others are compiled apart,
-// below it, where editing one of them does not rebuild the rest.
+// it compiles in f64 and f32, with the simulator and its laws: an edit costs about as much as
+// the models of its crate. So the built-in models are compiled apart, a few per crate, below
+// nmm's lib, which generates only the files no list names (a new one, until it is listed).
 
-/// The model files of `models/` (by file stem) that nmm-robots generates and compiles: the
-/// real robots' arms, whose generated functions are the largest.
+/// The model files of `models/` (by file stem) that nmm-paper generates and compiles: the
+/// paper's case study and its variants.
+#[allow(dead_code)] // Each crate apart reads its own list.
+const PAPER_MODELS: &[&str] = &["car_2r", "car_2r_custom", "car_2r_pose", "car_2r_rear"];
+
 #[allow(dead_code)] // Each crate apart reads its own list.
 const ROBOT_MODELS: &[&str] = &["car_ur_pose", "justin_7dof", "panda_car", "tiago_diffdrive", "ur5_justin"];
 
 /// The model files that nmm-catalog generates and compiles: the other bases (CyCab, the
 /// differential drive, the Justin-like base) and the longer and spatial arms on the car.
-/// nmm's build script generates every file of `models/` that neither list names, a new one
-/// included, so that editing those (the paper's case study among them) recompiles nmm alone.
 #[allow(dead_code)]
 const CATALOG_MODELS: &[&str] = &["car_12r", "car_3r_spatial", "cycab_3r", "diffdrive_2r", "justin_steer1_2r"];
+
+/// Every list above: nmm's build script generates the files none of them names.
+#[allow(dead_code)]
+const APART: &[&[&str]] = &[PAPER_MODELS, CATALOG_MODELS, ROBOT_MODELS];
 
 /// The trigonometry of the built-in models: NMM_TRIG=inline|std|libm (a user's crate picks
 /// with `Builder::trig`; the firmware example compares them). `None` after printing the

@@ -1,8 +1,10 @@
-//! Every generated function of every model in `models/` against central finite differences,
-//! at many random configurations: the tests file the builder writes (one test per model and
-//! check, `nmm::derivative_tests!`), the same entry a user's crate includes, here in its
-//! registry form: each model's entry is `nmm::models::REGISTRY`'s, the code the lib compiled.
-//! A new model file is covered with no change here.
+//! Every generated function of every model nmm's lib compiles against central finite
+//! differences, at many random configurations: the tests file the builder writes (one test per
+//! model and check, `nmm::derivative_tests!`), the same entry a user's crate includes, here in
+//! its registry form: each model's entry is `nmm::models::REGISTRY`'s, the code the lib
+//! compiled. The lib compiles the files of `models/` that `partition.rs` lists for no other
+//! crate, so a new model file is covered with no change here; the built-in ones are checked by
+//! the same tests file in `paper/tests/`, `catalog/tests/` and `robots/tests/`.
 
 include!(concat!(env!("OUT_DIR"), "/nmm_tests.rs"));
 
