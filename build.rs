@@ -27,6 +27,15 @@ fn main() {
         .registry("crate::models")
         .derivative_tests_from_registry("nmm::models::REGISTRY")
         .trig(trig);
+    // A file in two lists would be generated twice, and listed twice in the registry.
+    let twice = APART
+        .iter()
+        .enumerate()
+        .find_map(|(i, models)| models.iter().find(|name| APART[i + 1..].iter().any(|later| later.contains(name))));
+    if let Some(name) = twice {
+        println!("cargo::error=partition.rs: `{name}` is in two crates' lists");
+        return;
+    }
     for file in files {
         let apart =
             file.file_stem().and_then(|s| s.to_str()).is_some_and(|s| APART.iter().any(|models| models.contains(&s)));

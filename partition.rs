@@ -43,12 +43,12 @@ fn trig_from_env() -> Option<nmm_codegen::Trig> {
     }
 }
 
-/// The build script of a crate that compiles `models` apart (`package` is its name, `krate`
-/// the same as a path): their modules, registry entries and one derivative-check test per
-/// model and check into OUT_DIR.
+/// The build script of a crate that compiles `models` apart: their modules, registry entries
+/// and one derivative-check test per model and check into OUT_DIR.
 #[allow(dead_code)] // nmm's own build script reads the lists only.
-fn generate_apart(package: &str, krate: &str, models: &[&str]) {
+fn generate_apart(models: &[&str]) {
     let Some(trig) = trig_from_env() else { return };
+    let package = env!("CARGO_PKG_NAME");
     println!("cargo::rerun-if-changed=../partition.rs");
     // The files are named from the workspace root, as nmm names its own: an entry's `file` is
     // where nmm's command line and tests open the model file.
@@ -63,7 +63,7 @@ fn generate_apart(package: &str, krate: &str, models: &[&str]) {
     let mut builder = nmm_codegen::Builder::new()
         .registry("crate::models")
         .nmm_path("::nmm_tools")
-        .derivative_tests_from_registry(&format!("{krate}::models::REGISTRY"))
+        .derivative_tests_from_registry(&format!("{}::models::REGISTRY", package.replace('-', "_")))
         .trig(trig);
     for name in models {
         builder = builder.model(format!("models/{name}.json"));

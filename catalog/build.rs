@@ -5,5 +5,5 @@
 include!("../partition.rs");
 
 fn main() {
-    generate_apart("nmm-catalog", "nmm_catalog", CATALOG_MODELS);
+    generate_apart(CATALOG_MODELS);
 }

@@ -5,5 +5,5 @@
 include!("../partition.rs");
 
 fn main() {
-    generate_apart("nmm-paper", "nmm_paper", PAPER_MODELS);
+    generate_apart(PAPER_MODELS);
 }

@@ -5,5 +5,5 @@
 include!("../partition.rs");
 
 fn main() {
-    generate_apart("nmm-robots", "nmm_robots", ROBOT_MODELS);
+    generate_apart(ROBOT_MODELS);
 }

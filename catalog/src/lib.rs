@@ -5,8 +5,7 @@
 //!
 //! nmm instantiates every function of every built-in model in f64 and f32 for its simulator
 //! and checks, so a model edit takes as long as the crate that compiles it: here these five
-//! are rebuilt only when one of their files changes, and nmm's lib keeps the paper's case
-//! study and its variants. Use them as `nmm::models::cycab_3r`, … (nmm re-exports every
+//! are rebuilt only when one of their files changes. Use them as `nmm::models::cycab_3r`, … (nmm re-exports every
 //! module and lists them in `nmm::models::REGISTRY`).
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
