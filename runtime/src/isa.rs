@@ -6,9 +6,10 @@
 //! (detected once, without std), the four-angle trigonometric kernels and the laws' f64 `step`
 //! functions run copies compiled for it, with three-operand instructions and wider registers
 //! (the limited steps and f32 steps keep the baseline code). AVX does not
-//! include fused multiply–adds (FMA is a feature of its own, not enabled), so every operation
-//! rounds as in SSE2: both copies give the same bits, as the tests check, and as the firmware's
-//! emulated chips do.
+//! include fused multiply–adds, so every operation rounds as in SSE2: both copies give the same
+//! bits, as the tests check, and as the firmware's emulated chips do. Where the processor also
+//! has FMA (a feature of its own, detected with AVX), only the four-angle f32 sine–cosine
+//! kernel uses it ([`fma`]), with the same f32 bits as without it, tested for every input.
 //!
 //! A program built with AVX enabled (`-C target-cpu=native` on such a machine) has no second
 //! copy, and on other targets there is nothing to choose.
@@ -16,9 +17,12 @@
 #[cfg(target_arch = "x86_64")]
 use core::sync::atomic::{AtomicU8, Ordering};
 
-/// 0 not yet detected, 1 without AVX (or turned off), 2 with.
+/// 0 not yet detected, 1 without AVX (or turned off), 2 with AVX, 3 with AVX and FMA.
 #[cfg(target_arch = "x86_64")]
 static STATE: AtomicU8 = AtomicU8::new(0);
+/// Whether [`set_fma`] turned the FMA kernel off.
+#[cfg(target_arch = "x86_64")]
+static NO_FMA: core::sync::atomic::AtomicBool = core::sync::atomic::AtomicBool::new(false);
 
 /// Whether the AVX copies are in use (detecting AVX on the first call).
 ///
@@ -47,6 +51,62 @@ pub fn set_avx(allowed: bool) {
     let _ = allowed;
 }
 
+/// Whether the four-angle f32 sine–cosine kernel uses fused multiply–adds (detecting AVX and
+/// FMA on the first call): results sooner, with the same bits as without them (the test
+/// `every_f32_angle_gets_the_same_bits_fused_and_unfused` compares every f32 angle the kernel
+/// takes, to ±1e5).
+///
+/// ```
+/// let on_this_machine = nmm_runtime::isa::fma();
+/// nmm_runtime::isa::set_fma(false);
+/// assert!(!nmm_runtime::isa::fma());
+/// nmm_runtime::isa::set_fma(true);
+/// assert_eq!(nmm_runtime::isa::fma(), on_this_machine);
+/// ```
+#[inline]
+pub fn fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return avx() && STATE.load(Ordering::Relaxed) == 3;
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// Turns the FMA kernel off (`false`) or back on where the processor has FMA (`true`), leaving
+/// the AVX copies as [`set_avx`] left them: for measuring and for the tests that compare.
+pub fn set_fma(allowed: bool) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        NO_FMA.store(!allowed, Ordering::Relaxed);
+        // Detected again on the next call, unless AVX is turned off.
+        let _ = STATE.compare_exchange(2, 0, Ordering::Relaxed, Ordering::Relaxed);
+        let _ = STATE.compare_exchange(3, 0, Ordering::Relaxed, Ordering::Relaxed);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = allowed;
+}
+
+/// What was detected, for callers that take the portable path until then: one load and
+/// compare.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Detected {
+    /// Not yet, or neither AVX nor FMA.
+    Baseline,
+    Avx,
+    AvxFma,
+}
+
+/// [`Detected`], once [`avx`] has detected it.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) fn detected_level() -> Detected {
+    match STATE.load(Ordering::Relaxed) {
+        3 => Detected::AvxFma,
+        2 => Detected::Avx,
+        _ => Detected::Baseline,
+    }
+}
+
 /// Whether there is AVX, once [`avx`] has detected it: one load and compare, for callers that
 /// take the portable path until then.
 #[cfg(target_arch = "x86_64")]
@@ -54,7 +114,7 @@ pub fn set_avx(allowed: bool) {
 pub(crate) fn detected() -> Option<bool> {
     match STATE.load(Ordering::Relaxed) {
         0 => None,
-        state => Some(state == 2),
+        state => Some(state >= 2),
     }
 }
 
@@ -62,21 +122,34 @@ pub(crate) fn detected() -> Option<bool> {
 #[cold]
 #[inline(never)]
 fn detect() -> bool {
-    let yes = cfg!(target_feature = "avx") || supported();
-    STATE.store(if yes { 2 } else { 1 }, Ordering::Relaxed);
-    yes
+    let (avx, fma) = supported();
+    let avx = cfg!(target_feature = "avx") || avx;
+    let fma = avx && (cfg!(target_feature = "fma") || fma) && !NO_FMA.load(Ordering::Relaxed);
+    STATE.store(
+        if fma {
+            3
+        } else if avx {
+            2
+        } else {
+            1
+        },
+        Ordering::Relaxed,
+    );
+    avx
 }
 
-/// CPUID says AVX and OSXSAVE, and XCR0 says the OS saves the SSE and AVX registers.
+/// (AVX, FMA): CPUID says AVX (or FMA) and OSXSAVE, and XCR0 says the OS saves the SSE and AVX
+/// registers.
 #[cfg(target_arch = "x86_64")]
 #[allow(unsafe_code)]
-fn supported() -> bool {
+fn supported() -> (bool, bool) {
     use core::arch::x86_64::{__cpuid, CpuidResult};
     // SAFETY: CPUID exists on every x86-64 processor (the intrinsic is safe from Rust 1.87).
     #[allow(unused_unsafe)]
     let CpuidResult { ecx, .. } = unsafe { __cpuid(1) };
     // SAFETY: XGETBV exists where CPUID reports OSXSAVE, tested first.
-    ecx & (1 << 27) != 0 && ecx & (1 << 28) != 0 && unsafe { xcr0() } & 0b110 == 0b110
+    let os = ecx & (1 << 27) != 0 && unsafe { xcr0() } & 0b110 == 0b110;
+    (os && ecx & (1 << 28) != 0, os && ecx & (1 << 28) != 0 && ecx & (1 << 12) != 0)
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -2,7 +2,7 @@
 //! batched kernel of `nmm_runtime::trig`) and with `Trig::Std` (the platform's `sin_cos`, one
 //! call per angle), timed side by side in one interleaved run, in f64 and f32.
 //!
-//! `cargo run --release --manifest-path bench/trig/Cargo.toml [-- MODEL...]`
+//! `cargo run --release --manifest-path bench/trig/Cargo.toml [-- [--processes N] [--no-fma] MODEL...]`
 //!
 //! `nmm-bench-trig calls MODEL FUNCTION batched|std f64|f32 N` makes N calls (rounded up to
 //! whole rounds of 2,000) of one function on one side, in the timed loop's code, and nothing
@@ -10,10 +10,13 @@
 //! sides).
 //!
 //! Each function gets 31 rounds of 2,000 calls per side on 64 cycled random inputs in [−1, 1],
-//! the sides alternating which goes first; it prints the median ns per call of each side and
-//! the median of the per-round ratios (batched / std), then each function's median ratio over
-//! the models and the functions where the batched kernel is slower by more than the noise
-//! (ratio above 1.05). Functions that compute no sine or cosine are the same code on both sides
+//! the sides alternating which goes first, in each of three processes (`--processes N`) that
+//! the program starts one after another: a process's layout of memory can make one side of a
+//! function slower for that whole process. It prints the median over the processes of each
+//! side's median ns per call and of the per-round ratios' median (batched / std), with each
+//! process's ratio, then each function's median ratio over the models and the functions where
+//! the batched kernel is slower by more than the noise (ratio above 1.05). `--no-fma` turns off
+//! the fused multiply–adds of the four-angle f32 kernel (the same bits) to compare. Functions that compute no sine or cosine are the same code on both sides
 //! (their ratio only shows where the linker placed them) and are left out of the summary.
 
 use std::hint::black_box;
@@ -180,17 +183,14 @@ macro_rules! every_model {
 
         /// f64 or f32: which instantiation of each model's functions to time.
         trait Scalar {
-            const NAME: &'static str;
             fn functions_of(model: &str, rows: &mut Vec<Row>);
         }
         impl Scalar for f64 {
-            const NAME: &'static str = "f64";
             fn functions_of(model: &str, rows: &mut Vec<Row>) {
                 $(if model == stringify!($model) { functions!(rows, $model, f64) })*
             }
         }
         impl Scalar for f32 {
-            const NAME: &'static str = "f32";
             fn functions_of(model: &str, rows: &mut Vec<Row>) {
                 $(if model == stringify!($model) { functions!(rows, $model, f32) })*
             }
@@ -200,34 +200,96 @@ macro_rules! every_model {
 include!(concat!(env!("OUT_DIR"), "/models.rs"));
 include!(concat!(env!("OUT_DIR"), "/angle_free.rs"));
 
-fn report<T: Scalar>(only: &[String]) {
-    let rows = measure::<T>(only);
-    println!(
-        "\n{}: ns per call, batched kernel (default) and Trig::Std, median of {ROUNDS} interleaved rounds",
-        T::NAME
-    );
-    println!("{:<18} {:<24} {:>10} {:>10} {:>8}", "model", "function", "batched", "std", "ratio");
-    for r in &rows {
-        let same = if ANGLE_FREE.contains(&(r.model, r.function)) { "  (no sin or cos: the same code)" } else { "" };
-        println!("{:<18} {:<24} {:>10.1} {:>10.1} {:>8.2}{same}", r.model, r.function, r.batched, r.std, r.ratio);
+/// One function of one model over the processes: the medians of their medians, and each
+/// process's ratio.
+struct Summary {
+    model: String,
+    function: String,
+    batched: f64,
+    std: f64,
+    ratio: f64,
+    ratios: Vec<f64>,
+}
+
+/// One measured row: (model, function, batched ns, std ns, ratio).
+type Measured = (String, String, f64, f64, f64);
+
+/// The rows of one scalar gathered from several processes, each on its own layout of memory.
+fn summaries(rows_by_process: &[Vec<Measured>]) -> Vec<Summary> {
+    let mut out: Vec<Summary> = Vec::new();
+    for rows in rows_by_process {
+        for (model, function, _, _, ratio) in rows {
+            match out.iter_mut().find(|s| &s.model == model && &s.function == function) {
+                Some(s) => s.ratios.push(*ratio),
+                None => out.push(Summary {
+                    model: model.clone(),
+                    function: function.clone(),
+                    batched: f64::NAN,
+                    std: f64::NAN,
+                    ratio: f64::NAN,
+                    ratios: vec![*ratio],
+                }),
+            }
+        }
     }
-    let rows: Vec<&Row> = rows.iter().filter(|r| !ANGLE_FREE.contains(&(r.model, r.function))).collect();
+    for s in &mut out {
+        let column = |k: usize| {
+            median(
+                rows_by_process
+                    .iter()
+                    .filter_map(|rows| rows.iter().find(|r| r.0 == s.model && r.1 == s.function))
+                    .map(|r| [r.2, r.3][k])
+                    .collect(),
+            )
+        };
+        (s.batched, s.std, s.ratio) = (column(0), column(1), median(s.ratios.clone()));
+    }
+    out
+}
+
+/// This process's rows of scalar `T`: (model, function, batched ns, std ns, ratio).
+fn rows_here<T: Scalar>(only: &[String]) -> Vec<Measured> {
+    measure::<T>(only)
+        .into_iter()
+        .map(|r| (r.model.to_string(), r.function.to_string(), r.batched, r.std, r.ratio))
+        .collect()
+}
+
+fn report(scalar: &str, summaries: &[Summary], processes: usize) {
+    println!(
+        "\n{scalar}: ns per call, batched kernel (default) and Trig::Std: the median over {processes} process(es) of each one's median of {ROUNDS} interleaved rounds"
+    );
+    println!("{:<18} {:<24} {:>10} {:>10} {:>8}  each process's ratio", "model", "function", "batched", "std", "ratio");
+    let angle_free = |r: &Summary| ANGLE_FREE.contains(&(r.model.as_str(), r.function.as_str()));
+    for r in summaries {
+        let same = if angle_free(r) { "  (no sin or cos: the same code)" } else { "" };
+        let each: Vec<String> = r.ratios.iter().map(|v| format!("{v:.2}")).collect();
+        println!(
+            "{:<18} {:<24} {:>10.1} {:>10.1} {:>8.2}  {}{same}",
+            r.model,
+            r.function,
+            r.batched,
+            r.std,
+            r.ratio,
+            each.join(" ")
+        );
+    }
+    let rows: Vec<&Summary> = summaries.iter().filter(|r| !angle_free(r)).collect();
     let mut functions: Vec<&str> = Vec::new();
     for r in &rows {
-        if !functions.contains(&r.function) {
-            functions.push(r.function);
+        if !functions.contains(&r.function.as_str()) {
+            functions.push(&r.function);
         }
     }
     let by_function: Vec<String> = functions
         .iter()
         .map(|f| format!("{f} {:.2}", median(rows.iter().filter(|r| r.function == *f).map(|r| r.ratio).collect())))
         .collect();
-    println!("{}: median ratio of each function over the models: {}", T::NAME, by_function.join(", "));
-    let slower: Vec<&&Row> = rows.iter().filter(|r| r.ratio > 1.05).collect();
+    println!("{scalar}: median ratio of each function over the models: {}", by_function.join(", "));
+    let slower: Vec<&&Summary> = rows.iter().filter(|r| r.ratio > 1.05).collect();
     let ratios: Vec<f64> = rows.iter().map(|r| r.ratio).collect();
     println!(
-        "{}: {} functions with sines or cosines; median ratio {:.2}; slower than Trig::Std by more than 5 %: {} of them: {}",
-        T::NAME,
+        "{scalar}: {} functions with sines or cosines; median ratio {:.2}; slower than Trig::Std by more than 5 %: {} of them: {}",
         rows.len(),
         median(ratios),
         slower.len(),
@@ -239,13 +301,76 @@ fn report<T: Scalar>(only: &[String]) {
     );
 }
 
+/// How many processes measure by default: a process's layout of memory (where ASLR puts the
+/// stack, the heap and the code) can make one side of a function 20–40 % slower for that
+/// whole process; the median of three is free of one such process.
+const PROCESSES: usize = 3;
+
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
     if args.first().map(String::as_str) == Some("calls") {
         std::process::exit(calls(&args[1..]));
     }
-    report::<f64>(&args);
-    report::<f32>(&args);
+    let mut flag = |name: &str| args.iter().position(|a| a == name).map(|i| args.remove(i)).is_some();
+    let (one, no_fma) = (flag("--one"), flag("--no-fma"));
+    if no_fma {
+        // The four-angle f32 kernel without fused multiply–adds, as before they came (the same
+        // bits).
+        nmm_runtime::isa::set_fma(false);
+    }
+    let processes = match args.iter().position(|a| a == "--processes") {
+        Some(i) => {
+            let n = args.get(i + 1).and_then(|v| v.parse().ok()).filter(|&n: &usize| n > 0);
+            let Some(n) = n else {
+                eprintln!("usage: nmm-bench-trig [--processes N] [--no-fma] [MODEL...]");
+                std::process::exit(2);
+            };
+            args.drain(i..i + 2);
+            n
+        }
+        None => PROCESSES,
+    };
+    if one {
+        // A child's rows, for the parent to gather.
+        for (scalar, rows) in [("f64", rows_here::<f64>(&args)), ("f32", rows_here::<f32>(&args))] {
+            for (m, f, b, s, r) in rows {
+                println!("row {scalar} {m} {f} {b} {s} {r}");
+            }
+        }
+        return;
+    }
+    println!("FMA in the four-angle f32 kernel: {}", if nmm_runtime::isa::fma() { "yes" } else { "no" });
+    let mut by_scalar: [Vec<Vec<Measured>>; 2] = [Vec::new(), Vec::new()];
+    for _ in 0..processes {
+        let exe = std::env::current_exe().expect("the running program's path");
+        let mut child = std::process::Command::new(exe);
+        child.arg("--one").args(&args);
+        if no_fma {
+            child.arg("--no-fma");
+        }
+        let output = child.output().expect("the benchmark runs itself");
+        assert!(output.status.success(), "a measuring process failed: {}", String::from_utf8_lossy(&output.stderr));
+        let mut rows = [Vec::new(), Vec::new()];
+        for line in String::from_utf8_lossy(&output.stdout).lines() {
+            let v: Vec<&str> = line.split(' ').collect();
+            if let ["row", scalar, m, f, b, s, r] = v[..] {
+                let number = |t: &str| t.parse::<f64>().expect("a child's number");
+                rows[usize::from(scalar == "f32")].push((
+                    m.to_string(),
+                    f.to_string(),
+                    number(b),
+                    number(s),
+                    number(r),
+                ));
+            }
+        }
+        for (k, r) in rows.into_iter().enumerate() {
+            by_scalar[k].push(r);
+        }
+    }
+    for (k, scalar) in ["f64", "f32"].into_iter().enumerate() {
+        report(scalar, &summaries(&by_scalar[k]), processes);
+    }
 }
 
 /// `calls MODEL FUNCTION batched|std f64|f32 N`: the exit status.

@@ -21,6 +21,8 @@ use core::any::Any;
 use nalgebra::RealField;
 
 pub mod double;
+#[cfg(target_arch = "x86_64")]
+mod fused;
 mod lanes;
 pub mod single;
 pub mod widened;
@@ -214,6 +216,14 @@ impl<const OWN: bool> Kernel<f32, 4> for Widened<OWN> {
             return four_lanes_in_double(x);
         }
         #[cfg(target_arch = "x86_64")]
+        if crate::isa::detected_level() == crate::isa::Detected::AvxFma {
+            let [a, b, c, d] = x.0;
+            // SAFETY: `isa` detected AVX and FMA, all the fused kernel needs.
+            #[allow(unsafe_code)]
+            let [s0, s1, s2, s3, c0, c1, c2, c3] = scalar_loads::<_, OWN, 8>(unsafe { fused::quad(a, b, c, d) });
+            return (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]));
+        }
+        #[cfg(target_arch = "x86_64")]
         return four_lanes::<_, OWN>(x, widened_quad, avx::widened_quad);
         #[cfg(not(target_arch = "x86_64"))]
         four_lanes::<_, OWN>(x, widened_quad)
@@ -250,11 +260,14 @@ fn widened_pair(a: f32, b: f32) -> [f32; 4] {
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn four_lanes_in_double(x: Lanes<f32, 4>) -> (Lanes<f32, 4>, Lanes<f32, 4>) {
+    use crate::isa::Detected;
     let [a, b, c, d] = x.0;
-    let r = if avx::detected() == Some(true) {
-        avx::widened_quad_in_double(a, b, c, d)
-    } else {
-        widened_quad_in_double(a, b, c, d)
+    let r = match crate::isa::detected_level() {
+        // SAFETY: `isa` detected AVX and FMA, all the fused kernel needs.
+        #[allow(unsafe_code)]
+        Detected::AvxFma => unsafe { fused::quad_in_double(a, b, c, d) },
+        Detected::Avx => avx::widened_quad_in_double(a, b, c, d),
+        Detected::Baseline => widened_quad_in_double(a, b, c, d),
     };
     let [s0, s1, s2, s3, c0, c1, c2, c3] = r.map(|v| v as f32);
     (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]))
@@ -612,6 +625,56 @@ mod tests {
                 assert_eq!(bits(wide.map(|v| v as f32)), want, "{a} {b} {c} {d}");
             }
         }
+    }
+
+    /// The fused kernel's four lanes against the unfused kernel's (portable code), in f32 and
+    /// in double rounded: the same bits for the angles `next` gives, batch by batch.
+    #[cfg(target_arch = "x86_64")]
+    fn fused_and_unfused_agree(batches: impl Iterator<Item = [f32; 4]>) -> usize {
+        let bits = |r: [f32; 8]| r.map(f32::to_bits);
+        let mut compared = 0;
+        for [a, b, c, d] in batches {
+            let want = bits(widened_quad_lanes(a, b, c, d));
+            // SAFETY: the callers checked that the processor has AVX and FMA.
+            #[allow(unsafe_code)]
+            let (fused, in_double) = unsafe { (fused::quad(a, b, c, d), fused::quad_in_double(a, b, c, d)) };
+            assert_eq!(bits(fused), want, "{a:e} {b:e} {c:e} {d:e}");
+            assert_eq!(bits(in_double.map(|v| v as f32)), want, "{a:e} {b:e} {c:e} {d:e}");
+            compared += 4;
+        }
+        compared
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_fused_f32_kernel_gives_the_bits_of_the_unfused_one() {
+        if !crate::isa::fma() {
+            std::eprintln!("SKIPPED: no AVX and FMA on this processor; only the unfused kernel runs here");
+            return;
+        }
+        let mut uniform = uniform_to_1e5(0x5851_f42d_4c95_7f2d);
+        let mut next = || uniform() as f32;
+        // Uniform in ±1e5, small angles, NaN and beyond the range (the unfused kernel's lanes).
+        let random = (0..200_000).map(|_| [next(), next() * 1e-4, next() * 1e-9, next()]);
+        let special = [[f32::NAN, 1.0, -0.0, 0.0], [2e5, -1e9, f32::INFINITY, 3.0], [1e5, -1e5, 0.785, -0.786]];
+        assert_eq!(fused_and_unfused_agree(random.chain(special)), 800_012);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    #[ignore = "every float to ±1e5 (2.4e9): a minute in release; run with --release -- --ignored"]
+    fn every_f32_angle_gets_the_same_bits_fused_and_unfused() {
+        if !crate::isa::fma() {
+            std::eprintln!("SKIPPED: no AVX and FMA on this processor");
+            return;
+        }
+        // Four consecutive floats per batch, both signs, from 0 to 1e5.
+        let last = widened::LIMIT.to_bits();
+        let batches = (0..=last / 4).flat_map(|k| {
+            let quad = core::array::from_fn(|i| f32::from_bits((4 * k + i as u32).min(last)));
+            [quad, quad.map(|v| -v)]
+        });
+        assert_eq!(fused_and_unfused_agree(batches), 8 * (last as usize / 4 + 1));
     }
 
     #[test]

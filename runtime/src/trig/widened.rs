@@ -17,12 +17,12 @@ pub const LIMIT: f32 = 1e5;
 /// sin y = y (1 + y² S(y²)) and cos y = 1 - y²/2 + y⁴ C(y²) on [-π/4, π/4]: the f32 kernel's
 /// Remez fits (`constants.py`) at full double precision, relative errors 3.8e-9 and 1.2e-10,
 /// so that with the roundings of the double arithmetic each result is within 0.57 ulp of f32.
-const S1: f64 = -0.166_666_546_095_504_46;
-const S2: f64 = 0.008_332_160_761_960_819;
-const S3: f64 = -0.000_195_152_832_026_684_8;
-const C1: f64 = 0.041_666_645_682_976_26;
-const C2: f64 = -0.001_388_731_625_431_185_2;
-const C3: f64 = 2.443_315_704_820_951e-5;
+pub(super) const S1: f64 = -0.166_666_546_095_504_46;
+pub(super) const S2: f64 = 0.008_332_160_761_960_819;
+pub(super) const S3: f64 = -0.000_195_152_832_026_684_8;
+pub(super) const C1: f64 = 0.041_666_645_682_976_26;
+pub(super) const C2: f64 = -0.001_388_731_625_431_185_2;
+pub(super) const C3: f64 = 2.443_315_704_820_951e-5;
 
 /// (sin xᵢ, cos xᵢ) of `L` angles, each lane on its own (a batch with a lane beyond
 /// ±[`LIMIT`] or not finite as [`sin_cos`] computes each).
