@@ -8,8 +8,9 @@
 //! (the limited steps and f32 steps keep the baseline code). AVX does not
 //! include fused multiply–adds, so every operation rounds as in SSE2: both copies give the same
 //! bits, as the tests check, and as the firmware's emulated chips do. Where the processor also
-//! has FMA (a feature of its own, detected with AVX), only the four-angle f32 sine–cosine
-//! kernel uses it ([`fma`]), with the same f32 bits as without it, tested for every input.
+//! has FMA (a feature of its own, detected with AVX), only the f32 sine–cosine kernel uses it
+//! (for four angles and for one, [`fma`]), with the same f32 bits as without it, tested for
+//! every input.
 //!
 //! A program built with AVX enabled (`-C target-cpu=native` on such a machine) has no second
 //! copy, and on other targets there is nothing to choose.
@@ -51,8 +52,9 @@ pub fn set_avx(allowed: bool) {
     let _ = allowed;
 }
 
-/// Whether the four-angle f32 sine–cosine kernel uses fused multiply–adds (detecting AVX and
-/// FMA on the first call): results sooner, with the same bits as without them (the test
+/// Whether the f32 sine–cosine kernel's four-angle and one-angle calls use fused multiply–adds
+/// (detecting AVX and FMA on the first call): results sooner, with the same bits as without
+/// them (the test
 /// `every_f32_angle_gets_the_same_bits_fused_and_unfused` compares every f32 angle the kernel
 /// takes, to ±1e5).
 ///
@@ -71,7 +73,7 @@ pub fn fma() -> bool {
     false
 }
 
-/// Turns the FMA kernel off (`false`) or back on where the processor has FMA (`true`), leaving
+/// Turns the fused f32 kernel off (`false`) or back on where the processor has FMA (`true`), leaving
 /// the AVX copies as [`set_avx`] left them: for measuring and for the tests that compare.
 pub fn set_fma(allowed: bool) {
     #[cfg(target_arch = "x86_64")]

@@ -11,12 +11,13 @@
 //!
 //! Each function gets 31 rounds of 2,000 calls per side on 64 cycled random inputs in [−1, 1],
 //! the sides alternating which goes first, in each of three processes (`--processes N`) that
-//! the program starts one after another: a process's layout of memory can make one side of a
-//! function slower for that whole process. It prints the median over the processes of each
-//! side's median ns per call and of the per-round ratios' median (batched / std), with each
-//! process's ratio, then each function's median ratio over the models and the functions where
-//! the batched kernel is slower by more than the noise (ratio above 1.05). `--no-fma` turns off
-//! the fused multiply–adds of the four-angle f32 kernel (the same bits) to compare. Functions that compute no sine or cosine are the same code on both sides
+//! the program starts one after another: one process can find one side of a function 20–40 %
+//! slower for its whole run (its layout of memory, or the machine's state then). It prints the
+//! median over the processes of each side's median ns per call and of the per-round ratios'
+//! median (batched / std), with each process's ratio, then each function's median ratio over
+//! the models and the functions where the batched kernel is slower by more than the noise
+//! (ratio above 1.05). `--no-fma` turns off the fused multiply–adds of the f32 kernel (the same
+//! bits) to compare. Functions that compute no sine or cosine are the same code on both sides
 //! (their ratio only shows where the linker placed them) and are left out of the summary.
 
 use std::hint::black_box;
@@ -301,9 +302,8 @@ fn report(scalar: &str, summaries: &[Summary], processes: usize) {
     );
 }
 
-/// How many processes measure by default: a process's layout of memory (where ASLR puts the
-/// stack, the heap and the code) can make one side of a function 20–40 % slower for that
-/// whole process; the median of three is free of one such process.
+/// How many processes measure by default: one process can find one side of a function 20–40 %
+/// slower for its whole run; the median of three is free of one such process.
 const PROCESSES: usize = 3;
 
 fn main() {
@@ -314,8 +314,7 @@ fn main() {
     let mut flag = |name: &str| args.iter().position(|a| a == name).map(|i| args.remove(i)).is_some();
     let (one, no_fma) = (flag("--one"), flag("--no-fma"));
     if no_fma {
-        // The four-angle f32 kernel without fused multiply–adds, as before they came (the same
-        // bits).
+        // The f32 kernel without fused multiply–adds, as before they came (the same bits).
         nmm_runtime::isa::set_fma(false);
     }
     let processes = match args.iter().position(|a| a == "--processes") {
@@ -339,7 +338,7 @@ fn main() {
         }
         return;
     }
-    println!("FMA in the four-angle f32 kernel: {}", if nmm_runtime::isa::fma() { "yes" } else { "no" });
+    println!("FMA in the f32 kernel: {}", if nmm_runtime::isa::fma() { "yes" } else { "no" });
     let mut by_scalar: [Vec<Vec<Measured>>; 2] = [Vec::new(), Vec::new()];
     for _ in 0..processes {
         let exe = std::env::current_exe().expect("the running program's path");

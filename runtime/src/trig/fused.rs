@@ -1,27 +1,26 @@
-//! The [`widened`](super::widened) f32 kernel's batch of four angles with fused multiply–adds
-//! in its polynomials, for x86-64 processors with AVX and FMA ([`crate::isa::fma`]), and the
-//! same f32 bits as without them.
+//! The [`widened`](super::widened) f32 kernel with fused multiply–adds, for x86-64 processors
+//! with AVX and FMA ([`crate::isa::fma`]): its batch of four angles, and one angle out of line
+//! (which the unfused kernel computes inline), with the same f32 bits as without them.
 //!
-//! The batch's results are chains of dependent operations that a calling function waits for;
+//! A kernel's results are chains of dependent operations that the calling function waits for;
 //! fused, each of the two polynomials takes three dependent steps after y² instead of five,
-//! the reduction three after n instead of four, and `vroundpd` gives n = round(2x/π) one
-//! addition sooner (the same n). The doubles, fused and unfused, differ in about one lane in
-//! 800, by at most 2 of their ulps (16 million sampled), and never across a boundary between
-//! two f32 values: the test `every_f32_angle_gets_the_same_bits_fused_and_unfused`
-//! (ignored, half a minute in release) compares the two kernels' f32 results for every float
-//! to ±1e5, the kernel's whole range (the lanes are independent, and a batch with a lane
-//! beyond goes to the unfused kernel). A change of the kernel or its coefficients must pass it
-//! again.
+//! the reduction two after n instead of three, and `roundpd` gives n = round(2x/π) one addition
+//! sooner (the same n). The doubles, fused and unfused, differ in about one lane in 800, by at
+//! most 2 of their ulps (16 million sampled), and never across a boundary between two f32
+//! values: the test `every_f32_angle_gets_the_same_bits_fused_and_unfused` (ignored, under a
+//! minute in release) compares the kernels' f32 results for every float to ±1e5, the kernel's
+//! whole range (the lanes are independent, and a batch with a lane beyond goes to the unfused
+//! kernel). A change of the kernel or its coefficients must pass it again.
 
 use core::arch::x86_64::{
     __m256d, _mm256_add_pd, _mm256_andnot_pd, _mm256_cmp_pd, _mm256_cvtps_pd, _mm256_fmadd_pd, _mm256_fnmadd_pd,
-    _mm256_movemask_pd, _mm256_mul_pd, _mm256_round_pd, _mm256_set1_pd, _mm_setr_ps, _CMP_LE_OQ, _MM_FROUND_NO_EXC,
-    _MM_FROUND_TO_NEAREST_INT,
+    _mm256_movemask_pd, _mm256_mul_pd, _mm256_round_pd, _mm256_set1_pd, _mm_cvtsd_f64, _mm_fmadd_sd, _mm_round_sd,
+    _mm_set_sd, _mm_setr_ps, _CMP_LE_OQ, _MM_FROUND_NO_EXC, _MM_FROUND_TO_NEAREST_INT,
 };
 
-use super::double::{in_quadrant_by_floats, P1, P1T, TO_INT, TWO_OVER_PI};
+use super::double::{in_quadrant_by_floats, NO_REDUCTION, P1, P1T, TO_INT, TWO_OVER_PI};
 use super::lanes::Lanes;
-use super::widened::{C1, C2, C3, LIMIT, S1, S2, S3};
+use super::widened::{C1, C2, C3, LIMIT, QUADRANT, S1, S2, S3};
 
 /// The kernel's body, expanded in both entries below: as a function of its own (which cannot
 /// be `inline(always)` with its target features) it was called from them, its results passed
@@ -118,4 +117,58 @@ unsafe fn lanes(v: __m256d) -> [f64; 4] {
 #[allow(unsafe_code)]
 unsafe fn unfused(a: f32, b: f32, c: f32, d: f32) -> [f64; 8] {
     super::widened_quad_in_double_choosing::<true>(a, b, c, d)
+}
+
+/// (sin a, cos a) with fused multiply–adds, out of line: the bits of [`super::widened::one`]
+/// (the quadrant chosen the same way, by products with a row of ±1 and +0).
+///
+/// # Safety
+/// As for [`quad_in_double`].
+#[target_feature(enable = "avx,fma")]
+#[inline(never)]
+#[allow(unsafe_code)]
+pub(super) unsafe fn one(a: f32) -> (f32, f32) {
+    let x = f64::from(a);
+    if x.abs() < NO_REDUCTION {
+        return (sin_polynomial(x) as f32, cos_polynomial(x) as f32);
+    }
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN is not inside
+    if !(x.abs() <= f64::from(LIMIT)) {
+        return super::widened::one(a);
+    }
+    let p = fma(x, TWO_OVER_PI, 0.0);
+    let shifted = p + TO_INT;
+    let n =
+        _mm_cvtsd_f64(_mm_round_sd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(_mm_set_sd(p), _mm_set_sd(p)));
+    let y = fma(-n, P1T, fma(-n, P1, x));
+    let (sin, cos) = (sin_polynomial(y) as f32, cos_polynomial(y) as f32);
+    let [a, b, c, d] = QUADRANT[(shifted.to_bits() & 3) as usize];
+    (sin * a - cos * b, cos * c - sin * d)
+}
+
+/// a b + c, rounded once.
+#[target_feature(enable = "avx,fma")]
+#[inline]
+#[allow(unsafe_code)]
+unsafe fn fma(a: f64, b: f64, c: f64) -> f64 {
+    _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(a), _mm_set_sd(b), _mm_set_sd(c)))
+}
+
+/// sin y, |y| ≤ π/4, fused.
+#[target_feature(enable = "avx,fma")]
+#[inline]
+#[allow(unsafe_code)]
+unsafe fn sin_polynomial(y: f64) -> f64 {
+    let z = y * y;
+    y * fma(z * z, fma(z, S3, S2), fma(z, S1, 1.0))
+}
+
+/// cos y, |y| ≤ π/4, fused.
+#[target_feature(enable = "avx,fma")]
+#[inline]
+#[allow(unsafe_code)]
+unsafe fn cos_polynomial(y: f64) -> f64 {
+    let z = y * y;
+    let z2 = z * z;
+    fma(z2, fma(z2, C3, fma(z, C2, C1)), fma(-z, 0.5, 1.0))
 }

@@ -242,6 +242,19 @@ impl<const OWN: bool> Kernel<f32, 1> for Widened<OWN> {
 /// integer register, taken apart again by the caller).
 #[inline(never)]
 fn widened_one(a: f32) -> (f32, f32) {
+    fused_or_inline_one(a)
+}
+
+/// One angle by the fused kernel, out of line, where AVX and FMA have been detected, else by
+/// the widened kernel inline: the same bits.
+#[inline(always)]
+fn fused_or_inline_one(a: f32) -> (f32, f32) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::isa::detected_level() == crate::isa::Detected::AvxFma {
+        // SAFETY: `isa` detected AVX and FMA, all the fused kernel needs.
+        #[allow(unsafe_code)]
+        return unsafe { fused::one(a) };
+    }
     widened::one(a)
 }
 
@@ -463,7 +476,7 @@ impl<const L: usize> Kernel<f32, L> for InlineWidened {
     #[inline(always)]
     fn lanes(x: Lanes<f32, L>) -> (Lanes<f32, L>, Lanes<f32, L>) {
         if L == 1 {
-            let (s, c) = widened::one(x.0[0]);
+            let (s, c) = fused_or_inline_one(x.0[0]);
             return (Lanes([s; L]), Lanes([c; L]));
         }
         widened::kernel_lanes(x)
@@ -628,7 +641,8 @@ mod tests {
     }
 
     /// The fused kernel's four lanes against the unfused kernel's (portable code), in f32 and
-    /// in double rounded: the same bits for the angles `next` gives, batch by batch.
+    /// in double rounded, and each angle alone against `widened::one`: the same bits for the
+    /// batches given.
     #[cfg(target_arch = "x86_64")]
     fn fused_and_unfused_agree(batches: impl Iterator<Item = [f32; 4]>) -> usize {
         let bits = |r: [f32; 8]| r.map(f32::to_bits);
@@ -640,6 +654,13 @@ mod tests {
             let (fused, in_double) = unsafe { (fused::quad(a, b, c, d), fused::quad_in_double(a, b, c, d)) };
             assert_eq!(bits(fused), want, "{a:e} {b:e} {c:e} {d:e}");
             assert_eq!(bits(in_double.map(|v| v as f32)), want, "{a:e} {b:e} {c:e} {d:e}");
+            for x in [a, b, c, d] {
+                // SAFETY: as above.
+                #[allow(unsafe_code)]
+                let (s, c) = unsafe { fused::one(x) };
+                let (ws, wc) = widened::one(x);
+                assert_eq!((s.to_bits(), c.to_bits()), (ws.to_bits(), wc.to_bits()), "{x:e} alone");
+            }
             compared += 4;
         }
         compared

@@ -81,7 +81,7 @@ pub(super) fn one(angle: f32) -> (f32, f32) {
 /// Per quadrant n mod 4, (A, B, C, D) of sin(nπ/2 + y) = A sin y − B cos y and
 /// cos(nπ/2 + y) = C cos y − D sin y, the zeros +0: products that are exact, so the same bits
 /// as swapping and negating (cos y > 0.7 and sin y ≠ 0 for every reduced f32 angle).
-const QUADRANT: [[f32; 4]; 4] =
+pub(super) const QUADRANT: [[f32; 4]; 4] =
     [[1.0, 0.0, 1.0, 0.0], [0.0, -1.0, 0.0, 1.0], [-1.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, -1.0]];
 
 /// [`kernel_lanes_choosing`] with the results left in double, for the caller to round to f32
