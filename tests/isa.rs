@@ -1,7 +1,7 @@
-//! The AVX copies of the laws' steps and of the trigonometric kernels (`nmm_runtime::isa`)
-//! against the baseline code: every scenario in `scenarios/`, run both ways in f64 and in f32,
-//! writes the same log, bit for bit. (Its own test binary: it switches AVX off for the whole
-//! process.)
+//! The AVX copies of the laws' steps and of the trigonometric kernels, and the fused f32
+//! kernel (`nmm_runtime::isa`), against the baseline code: every scenario in `scenarios/`, run
+//! with AVX and FMA, without both, and in f32 also with AVX but not FMA, writes the same log,
+//! bit for bit. (Its own test binary: it switches AVX and FMA off for the whole process.)
 
 use nmm::registry::Scalar;
 use nmm::runtime::isa;
@@ -34,6 +34,7 @@ fn the_avx_copies_give_the_bits_of_the_baseline_code() {
         eprintln!("this processor has no AVX: there is only the baseline code to run");
         return;
     }
+    let with_fma = isa::fma();
     for scalar in [Scalar::F64, Scalar::F32] {
         isa::set_avx(true);
         let with = logs(scalar);
@@ -43,6 +44,15 @@ fn the_avx_copies_give_the_bits_of_the_baseline_code() {
         for ((file, a), (_, b)) in with.iter().zip(&without) {
             assert!(a.as_ref().is_ok_and(|rows| rows.len() > 100), "{file} ({scalar:?}): {a:?}");
             assert!(a == b, "{file} ({scalar:?}): the AVX copies and the baseline code differ");
+        }
+        if scalar == Scalar::F32 && with_fma {
+            isa::set_avx(true);
+            isa::set_fma(false);
+            assert!(isa::avx() && !isa::fma());
+            for ((file, a), (_, b)) in logs(scalar).iter().zip(&with) {
+                assert!(a == b, "{file} (f32): the fused kernel and the unfused one differ");
+            }
+            isa::set_fma(true);
         }
     }
     isa::set_avx(true);
