@@ -13,9 +13,10 @@
 //! kernel). A change of the kernel or its coefficients must pass it again.
 
 use core::arch::x86_64::{
-    __m256d, _mm256_add_pd, _mm256_andnot_pd, _mm256_cmp_pd, _mm256_cvtps_pd, _mm256_fmadd_pd, _mm256_fnmadd_pd,
-    _mm256_movemask_pd, _mm256_mul_pd, _mm256_round_pd, _mm256_set1_pd, _mm_cvtsd_f64, _mm_fmadd_sd, _mm_round_sd,
-    _mm_set_sd, _mm_setr_ps, _CMP_LE_OQ, _MM_FROUND_NO_EXC, _MM_FROUND_TO_NEAREST_INT,
+    __m256d, _mm256_add_pd, _mm256_andnot_pd, _mm256_castsi256_pd, _mm256_cmp_pd, _mm256_cvtps_pd, _mm256_fmadd_pd,
+    _mm256_fnmadd_pd, _mm256_mul_pd, _mm256_round_pd, _mm256_set1_epi64x, _mm256_set1_pd, _mm256_testc_pd,
+    _mm_cvtsd_f64, _mm_fmadd_sd, _mm_round_sd, _mm_set_sd, _mm_setr_ps, _CMP_LE_OQ, _CMP_LT_OQ, _MM_FROUND_NO_EXC,
+    _MM_FROUND_TO_NEAREST_INT,
 };
 
 use super::double::{in_quadrant_by_floats, NO_REDUCTION, P1, P1T, TO_INT, TWO_OVER_PI};
@@ -26,29 +27,38 @@ use super::widened::{C1, C2, C3, LIMIT, QUADRANT, S1, S2, S3};
 /// be `inline(always)` with its target features) it was called from them, its results passed
 /// through memory.
 macro_rules! kernel {
-    ($a:expr, $b:expr, $c:expr, $d:expr) => {{
+    ($a:expr, $b:expr, $c:expr, $d:expr, $skip_small:expr) => {{
         let (a, b, c, d) = ($a, $b, $c, $d);
         let splat = _mm256_set1_pd;
         let x = _mm256_cvtps_pd(_mm_setr_ps(a, b, c, d));
         // Every lane inside ±LIMIT (false for NaN), else the unfused kernel, which sends such
         // lanes to the platform's routine.
         let magnitude = _mm256_andnot_pd(splat(-0.0), x);
-        if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(magnitude, splat(f64::from(LIMIT)))) != 0b1111 {
+        if !all(_mm256_cmp_pd::<_CMP_LE_OQ>(magnitude, splat(f64::from(LIMIT)))) {
             unfused(a, b, c, d)
         } else {
-            // 2x/π, as a product would round it; + 0 so that x = -0 gives n = +0, as the
-            // unfused kernel's n = (2x/π + 1.5 · 2^52) - 1.5 · 2^52 (with n = -0, x - n P1
-            // would be +0).
-            let p = _mm256_fmadd_pd(x, splat(TWO_OVER_PI), splat(0.0));
-            // n in the low bits of 1.5 · 2^52 + n, for the quadrant (off the critical path);
-            // n itself rounded directly, the same integer (ties to even either way, |2x/π| <
-            // 2^51).
-            let shifted = _mm256_add_pd(p, splat(TO_INT));
-            let n = _mm256_round_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(p);
-            // x - n P1 is exact, fused or not; n P1T and the difference round once here,
-            // twice in the unfused kernel (y a bit apart at most, which no f32 result shows).
-            let high = _mm256_fnmadd_pd(n, splat(P1), x);
-            let y = _mm256_fnmadd_pd(n, splat(P1T), high);
+            // With `skip_small`, all four inside ±0.78 (round(2x/π) = 0): y = x, n = 0, the
+            // same bits without the reduction's latency. In a control loop, whose angles move
+            // little from one call to the next, the branch goes the same way call after call.
+            let small = $skip_small && all(_mm256_cmp_pd::<_CMP_LT_OQ>(magnitude, splat(NO_REDUCTION)));
+            let (y, shifted) = if small {
+                (x, splat(TO_INT))
+            } else {
+                // 2x/π, as a product would round it; + 0 so that x = -0 gives n = +0, as the
+                // unfused kernel's n = (2x/π + 1.5 · 2^52) - 1.5 · 2^52 (with n = -0, x - n P1
+                // would be +0).
+                let p = _mm256_fmadd_pd(x, splat(TWO_OVER_PI), splat(0.0));
+                // n in the low bits of 1.5 · 2^52 + n, for the quadrant (off the critical path);
+                // n itself rounded directly, the same integer (ties to even either way, |2x/π| <
+                // 2^51).
+                let shifted = _mm256_add_pd(p, splat(TO_INT));
+                let n = _mm256_round_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(p);
+                // x - n P1 is exact, fused or not; n P1T and the difference round once here,
+                // twice in the unfused kernel (y a bit apart at most, which no f32 result shows).
+                let high = _mm256_fnmadd_pd(n, splat(P1), x);
+                let y = _mm256_fnmadd_pd(n, splat(P1T), high);
+                (y, shifted)
+            };
             let z = _mm256_mul_pd(y, y);
             let z2 = _mm256_mul_pd(z, z);
             let sin = _mm256_mul_pd(
@@ -71,7 +81,9 @@ macro_rules! kernel {
 }
 
 /// (sin a, …, sin d, cos a, …, cos d) before their rounding to f32: doubles that round to the
-/// f32 values of [`super::widened_quad_in_double`]'s.
+/// f32 values of [`super::widened_quad_in_double`]'s. For the batches of functions of more than
+/// four angles, which seldom has all four small: it always reduces (with the test for small
+/// angles, justin_7dof's bounded_gradient_terms took 1.13 of `sincosf`'s time instead of 1.08).
 ///
 /// # Safety
 /// The processor must have AVX and FMA, as [`crate::isa::fma`] detects.
@@ -79,11 +91,12 @@ macro_rules! kernel {
 #[inline(never)]
 #[allow(unsafe_code)]
 pub(super) unsafe fn quad_in_double(a: f32, b: f32, c: f32, d: f32) -> [f64; 8] {
-    kernel!(a, b, c, d)
+    kernel!(a, b, c, d, false)
 }
 
 /// [`quad_in_double`] rounded to f32: (sin a, …, sin d, cos a, …, cos d), the bits of
-/// [`super::widened_quad`].
+/// [`super::widened_quad`], for functions of three or four angles, skipping the reduction
+/// where all four are small.
 ///
 /// # Safety
 /// As for [`quad_in_double`].
@@ -91,8 +104,20 @@ pub(super) unsafe fn quad_in_double(a: f32, b: f32, c: f32, d: f32) -> [f64; 8] 
 #[inline(never)]
 #[allow(unsafe_code)]
 pub(super) unsafe fn quad(a: f32, b: f32, c: f32, d: f32) -> [f32; 8] {
-    let r: [f64; 8] = kernel!(a, b, c, d);
+    let r: [f64; 8] = kernel!(a, b, c, d, true);
     r.map(|v| v as f32)
+}
+
+/// Whether every lane of a comparison's result is true: one `vtestpd` of the sign bits (a
+/// test of `movemask` against 0b1111 compiled to six instructions).
+///
+/// # Safety
+/// As for [`quad_in_double`].
+#[target_feature(enable = "avx")]
+#[inline]
+#[allow(unsafe_code)]
+unsafe fn all(comparison: __m256d) -> bool {
+    _mm256_testc_pd(comparison, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))) != 0
 }
 
 /// The four lanes of a register.
