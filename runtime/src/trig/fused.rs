@@ -81,8 +81,8 @@ macro_rules! kernel {
 }
 
 /// (sin a, …, sin d, cos a, …, cos d) before their rounding to f32: doubles that round to the
-/// f32 values of [`super::widened_quad_in_double`]'s. For the batches of functions of more than
-/// four angles, which seldom has all four small: it always reduces (with the test for small
+/// f32 values of [`super::widened_quad_in_double`]'s. For the batches of four in functions of
+/// more angles, which seldom have all four small: it always reduces (with the test for small
 /// angles, justin_7dof's bounded_gradient_terms took 1.13 of `sincosf`'s time instead of 1.08).
 ///
 /// # Safety
