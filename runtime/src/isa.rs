@@ -150,8 +150,8 @@ fn supported() -> (bool, bool) {
     #[allow(unused_unsafe)]
     let CpuidResult { ecx, .. } = unsafe { __cpuid(1) };
     // SAFETY: XGETBV exists where CPUID reports OSXSAVE, tested first.
-    let os = ecx & (1 << 27) != 0 && unsafe { xcr0() } & 0b110 == 0b110;
-    (os && ecx & (1 << 28) != 0, os && ecx & (1 << 28) != 0 && ecx & (1 << 12) != 0)
+    let avx = ecx & (1 << 27) != 0 && unsafe { xcr0() } & 0b110 == 0b110 && ecx & (1 << 28) != 0;
+    (avx, avx && ecx & (1 << 12) != 0)
 }
 
 #[cfg(target_arch = "x86_64")]

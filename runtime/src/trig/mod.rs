@@ -216,15 +216,21 @@ impl<const OWN: bool> Kernel<f32, 4> for Widened<OWN> {
             return four_lanes_in_double(x);
         }
         #[cfg(target_arch = "x86_64")]
-        if crate::isa::detected_level() == crate::isa::Detected::AvxFma {
+        {
+            use crate::isa::Detected;
             let [a, b, c, d] = x.0;
-            // SAFETY: `isa` detected AVX and FMA, all the fused kernel needs.
-            #[allow(unsafe_code)]
-            let [s0, s1, s2, s3, c0, c1, c2, c3] = scalar_loads::<_, OWN, 8>(unsafe { fused::quad(a, b, c, d) });
-            return (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]));
+            // One test of what was detected: the fused kernel, the AVX one, or the dispatching
+            // one (which detects).
+            let r = match crate::isa::detected_level() {
+                // SAFETY: `isa` detected AVX and FMA, all the fused kernel needs.
+                #[allow(unsafe_code)]
+                Detected::AvxFma => unsafe { fused::quad(a, b, c, d) },
+                Detected::Avx => avx::widened_quad(a, b, c, d),
+                Detected::Baseline => widened_quad(a, b, c, d),
+            };
+            let [s0, s1, s2, s3, c0, c1, c2, c3] = scalar_loads::<_, OWN, 8>(r);
+            (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]))
         }
-        #[cfg(target_arch = "x86_64")]
-        return four_lanes::<_, OWN>(x, widened_quad, avx::widened_quad);
         #[cfg(not(target_arch = "x86_64"))]
         four_lanes::<_, OWN>(x, widened_quad)
     }
@@ -657,9 +663,9 @@ mod tests {
             for x in [a, b, c, d] {
                 // SAFETY: as above.
                 #[allow(unsafe_code)]
-                let (s, c) = unsafe { fused::one(x) };
-                let (ws, wc) = widened::one(x);
-                assert_eq!((s.to_bits(), c.to_bits()), (ws.to_bits(), wc.to_bits()), "{x:e} alone");
+                let (sin, cos) = unsafe { fused::one(x) };
+                let (want_sin, want_cos) = widened::one(x);
+                assert_eq!((sin.to_bits(), cos.to_bits()), (want_sin.to_bits(), want_cos.to_bits()), "{x:e} alone");
             }
             compared += 4;
         }
