@@ -81,6 +81,36 @@ impl Pose {
 pub(super) struct Pose {
     pub axes: [[Id; 3]; 3],
     pub origin: [Id; 3],
+    /// The last turn about one of the frame's own axes, while the axes are still its result.
+    turn: Option<Turn>,
+}
+
+/// A turn by `angle` about the frame's own axis `axis`, which took the axes from `before` to
+/// `after`. A turn about the same axis next (a base's heading and an arm's first joint about
+/// the vertical, a joint and the fixed yaw of the tool after it) turns `before` by the sum of
+/// the two angles instead: one sine–cosine pair and no product of two rotations (6 operations
+/// for the Panda's heading and first joint, 17 for its last joint and the hand's −π/4).
+#[derive(Clone, Copy)]
+struct Turn {
+    axis: usize,
+    angle: Id,
+    before: [[Id; 3]; 3],
+    after: [[Id; 3]; 3],
+}
+
+/// A constant angle as the one in (−π, π] with its cos and sin: added to a variable one, a
+/// constant as large as 1e17 (an f64 without fraction) would round the variable away.
+fn principal(g: &mut Graph, angle: Id) -> Id {
+    match g.as_const(angle) {
+        Some(a) if a.abs() > std::f64::consts::PI => g.constant(a.sin().atan2(a.cos())),
+        _ => angle,
+    }
+}
+
+/// Whether `angle` is a constant multiple of π/2, whose rotation costs no operation (its cos
+/// and sin are 0 and ±1), so that adding it to another angle would only cost.
+fn quarter_turn(g: &Graph, angle: Id) -> bool {
+    g.as_const(angle).and_then(quarter_turns).is_some()
 }
 
 /// Largest number of quarter turns an angle may have to be snapped to one: beyond it an f64
@@ -122,8 +152,7 @@ impl Pose {
     /// The base frame in the world: at (x, y, 0) on the ground, turned by the heading.
     pub fn base(g: &mut Graph, frame: &Frame) -> Pose {
         let (zero, one) = (g.zero(), g.one());
-        let world =
-            Pose { axes: [[one, zero, zero], [zero, one, zero], [zero, zero, one]], origin: [frame.x, frame.y, zero] };
+        let world = Pose::new([[one, zero, zero], [zero, one, zero], [zero, zero, one]], [frame.x, frame.y, zero]);
         world.rotate(g, 2, frame.heading)
     }
 
@@ -140,10 +169,20 @@ impl Pose {
         pose
     }
 
+    /// The frame with these axes (columns) and origin.
+    pub fn new(axes: [[Id; 3]; 3], origin: [Id; 3]) -> Pose {
+        Pose { axes, origin, turn: None }
+    }
+
     /// `inner`, a frame given in this frame's axes, in this frame's parent: this ∘ inner.
     pub fn compose(&self, g: &mut Graph, inner: &Pose) -> Pose {
         let axes = inner.axes.map(|column| self.vector(g, column));
-        Pose { axes, origin: self.point(g, inner.origin) }
+        Pose { axes, origin: self.point(g, inner.origin), turn: self.turn }
+    }
+
+    /// This frame moved to its point `p`, its axes as they are.
+    pub fn moved_to(self, g: &mut Graph, p: [Id; 3]) -> Pose {
+        Pose { origin: self.point(g, p), ..self }
     }
 
     /// The point `p` of this frame in its parent.
@@ -164,10 +203,27 @@ impl Pose {
         })
     }
 
-    /// Rotation about the frame's own axis `k` (0 = x, 1 = y, 2 = z).
+    /// Rotation about the frame's own axis `k` (0 = x, 1 = y, 2 = z); right after another
+    /// turn about the same axis, one turn by the sum of the two angles ([`Turn`]).
     pub fn rotate(self, g: &mut Graph, k: usize, angle: Id) -> Pose {
+        if let Some(turn) = self.turn.filter(|t| t.axis == k && t.after == self.axes && !quarter_turn(g, angle)) {
+            let sum = {
+                let (a, b) = (principal(g, turn.angle), principal(g, angle));
+                g.add(a, b)
+            };
+            let (c, s) = cos_sin(g, sum);
+            let mut pose = Pose { axes: turn.before, ..self }.rotate_cs(g, k, c, s);
+            pose.turn = Some(Turn { angle: sum, after: pose.axes, ..turn });
+            return pose;
+        }
         let (c, s) = cos_sin(g, angle);
-        self.rotate_cs(g, k, c, s)
+        let before = self.axes;
+        let mut pose = self.rotate_cs(g, k, c, s);
+        // A turn by a whole number of turns leaves the axes, and the turn before, as they were.
+        if pose.axes != before {
+            pose.turn = (!quarter_turn(g, angle)).then_some(Turn { axis: k, angle, before, after: pose.axes });
+        }
+        pose
     }
 
     fn rotate_cs(mut self, g: &mut Graph, k: usize, c: Id, s: Id) -> Pose {
@@ -188,9 +244,8 @@ impl Pose {
     /// [`Pose::rotate`]; otherwise Rodrigues' R = c I + s \[a\]× + (1 − c) a aᵀ.
     pub fn rotate_about(mut self, g: &mut Graph, axis: [f64; 3], angle: Id) -> Pose {
         if let Some((k, sign)) = coordinate_axis(axis) {
-            let (c, s) = cos_sin(g, angle);
-            let s = if sign < 0.0 { g.neg(s) } else { s };
-            return self.rotate_cs(g, k, c, s);
+            let angle = if sign < 0.0 { g.neg(angle) } else { angle };
+            return self.rotate(g, k, angle);
         }
         let (c, s) = cos_sin(g, angle);
         let one = g.one();
@@ -210,6 +265,7 @@ impl Pose {
             })
         });
         let old = self.axes;
+        self.turn = None;
         for (j, column) in self.axes.iter_mut().enumerate() {
             *column = std::array::from_fn(|e| {
                 let mut acc = g.zero();
@@ -429,5 +485,77 @@ impl Loader<'_> {
         }
         self.sketch.set_spatial_links(&links);
         Ok(EndEffector::spatial(&pose, motions, frame))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::{Node, Sym, SymKind};
+
+    /// The calls of sin and cos in the axes of `pose`, by their angles' nodes.
+    fn angles(g: &Graph, pose: &Pose) -> Vec<Id> {
+        let roots: Vec<Id> = pose.axes.iter().flatten().copied().collect();
+        let mut angles: Vec<Id> = g
+            .cone(&roots)
+            .into_iter()
+            .filter_map(|id| match *g.node(id) {
+                Node::Call(Func::Sin | Func::Cos, a) => Some(a),
+                _ => None,
+            })
+            .collect();
+        angles.sort_by_key(|a| a.index());
+        angles.dedup();
+        angles
+    }
+
+    fn world(g: &mut Graph) -> Pose {
+        let (zero, one) = (g.zero(), g.one());
+        Pose::new([[one, zero, zero], [zero, one, zero], [zero, zero, one]], [zero; 3])
+    }
+
+    #[test]
+    fn two_turns_about_one_axis_are_one_turn_by_the_sum() {
+        let mut g = Graph::new();
+        let (a, b) = (g.declare("a", SymKind::Config(0)), g.declare("b", SymKind::Config(1)));
+        let d = g.constant(0.25);
+        let w = world(&mut g);
+        // A translation between them moves the origin, not the axes: still one turn.
+        let pose = w.rotate(&mut g, 2, a).translate(&mut g, 0, d).rotate(&mut g, 2, b);
+        let sum = g.add(a, b);
+        assert_eq!(angles(&g, &pose), vec![sum]);
+        // A quarter turn about another axis in between keeps them apart.
+        let quarter = g.constant(std::f64::consts::FRAC_PI_2);
+        let w = world(&mut g);
+        let apart = w.rotate(&mut g, 2, a).rotate(&mut g, 0, quarter).rotate(&mut g, 2, b);
+        assert_eq!(angles(&g, &apart), vec![a, b]);
+        // A quarter turn about the same axis costs nothing and is not added to the angle.
+        let w = world(&mut g);
+        let quarter_after = w.rotate(&mut g, 2, a).rotate(&mut g, 2, quarter);
+        assert_eq!(angles(&g, &quarter_after), vec![a]);
+    }
+
+    #[test]
+    fn the_merged_turn_is_the_product_of_the_two() {
+        let mut g = Graph::new();
+        let (a, b) = (g.declare("a", SymKind::Config(0)), g.declare("b", SymKind::Config(1)));
+        let huge = g.constant(1e17);
+        let w = world(&mut g);
+        // About -y the angle is negated; 1e17 is added as the angle in (−π, π] of its cos and sin.
+        let merged = w.rotate(&mut g, 1, a).rotate_about(&mut g, [0.0, -1.0, 0.0], b).rotate(&mut g, 1, huge);
+        assert_eq!(angles(&g, &merged).len(), 1, "one sine–cosine pair");
+        let ry = |t: f64| [[t.cos(), 0.0, t.sin()], [0.0, 1.0, 0.0], [-t.sin(), 0.0, t.cos()]];
+        let product = |x: [[f64; 3]; 3], y: [[f64; 3]; 3]| -> [[f64; 3]; 3] {
+            std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| x[i][k] * y[k][j]).sum()))
+        };
+        let roots: Vec<Id> = merged.axes.iter().flatten().copied().collect();
+        for (va, vb) in [(0.3, -1.2), (2.9, 2.5), (-0.01, 0.7)] {
+            let expected = product(product(ry(va), ry(-vb)), ry(1e17));
+            let values = crate::expr::eval::eval(&g, &roots, &|s: Sym| if s.0 == 0 { va } else { vb });
+            for (n, value) in values.iter().enumerate() {
+                let (j, i) = (n / 3, n % 3);
+                assert!((value - expected[i][j]).abs() < 1e-14, "R[{i}][{j}] = {value}, not {}", expected[i][j]);
+            }
+        }
     }
 }

@@ -120,8 +120,11 @@ impl Loader<'_> {
             // The front wheel drives: the body moves with cos φ of the wheel speed.
             [cp, zero, g.div(sp, l)]
         } else {
+            // tan φ as sin φ / cos φ: the sine and cosine come from the function's one batch
+            // of angles, where tan would be a call of its own (glibc's tanf alone cost more
+            // than the batch; a Cortex-M computes it in software).
             let one = g.one();
-            let tp = g.call(Func::Tan, phi);
+            let tp = g.div(sp, cp);
             [one, zero, g.div(tp, l)]
         };
         let wheels = vec![

@@ -225,15 +225,34 @@ impl Rigid {
         }
     }
 
-    /// `pose` ∘ this, as expressions: one constant matrix product, nothing for the identity.
+    /// `pose` ∘ this, as expressions: one constant matrix product, nothing for the identity;
+    /// a rotation about one of the frame's axes as a turn, which [`Pose::rotate`] adds to a
+    /// joint's turn about the same axis before it.
     fn applied_to(&self, g: &mut Graph, pose: Pose) -> Pose {
         if *self == Rigid::IDENTITY {
             return pose;
         }
         let constant = |g: &mut Graph, v: f64| g.constant(v);
-        let axes = std::array::from_fn(|j| std::array::from_fn(|i| constant(g, self.rotation[i][j])));
         let origin = self.translation.map(|v| constant(g, v));
-        pose.compose(g, &Pose { axes, origin })
+        if self.rotation == Rigid::IDENTITY.rotation {
+            return pose.moved_to(g, origin);
+        }
+        if let Some((k, angle)) = self.coordinate_turn() {
+            let angle = constant(g, angle);
+            return pose.moved_to(g, origin).rotate(g, k, angle);
+        }
+        let axes = std::array::from_fn(|j| std::array::from_fn(|i| constant(g, self.rotation[i][j])));
+        pose.compose(g, &Pose::new(axes, origin))
+    }
+
+    /// (k, γ) where the rotation is one by γ about axis k, exactly: 1 on the diagonal at k and
+    /// 0 elsewhere in row and column k (γ from the other four entries, which are cos γ and
+    /// ±sin γ to the last digit of the products that made them).
+    fn coordinate_turn(&self) -> Option<(usize, f64)> {
+        let r = &self.rotation;
+        let k = (0..3).find(|&k| r[k][k] == 1.0 && (0..3).all(|i| i == k || (r[k][i] == 0.0 && r[i][k] == 0.0)))?;
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        Some((k, r[j][i].atan2(r[i][i])))
     }
 }
 
