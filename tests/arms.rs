@@ -77,6 +77,42 @@ fn the_seven_dof_arm_in_standard_dh_matches_a_numeric_product() {
 }
 
 #[test]
+fn the_ur_arm_with_its_parallel_joints_matches_a_numeric_product() {
+    // car_ur_pose: a UR arm in standard DH (models/car_ur_pose.json), whose joints 2–4 are
+    // parallel (α = 0) and whose first joint turns about the vertical like the base: the
+    // generator turns each such run once by the sum of its angles, the product here joint by
+    // joint. Position and the Z-Y-X Euler angles of the tool.
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let (d, h) = (0.45, 0.5);
+    let table = [
+        (0.089, 0.0, half_pi),
+        (0.0, -0.425, 0.0),
+        (0.0, -0.392, 0.0),
+        (0.109, 0.0, half_pi),
+        (0.095, 0.0, -half_pi),
+        (0.082, 0.0, 0.0),
+    ];
+    let mut rng = Rng::new(13);
+    for _ in 0..200 {
+        let q = rng.vec(10, -3.0, 3.0);
+        let mount = Matrix4::new_translation(&nmm::runtime::nalgebra::Vector3::new(d, 0.0, h));
+        let mut t = base(q[6], q[7], q[8]) * mount;
+        for (k, &(dk, a, alpha)) in table.iter().enumerate() {
+            t *= dh_standard(q[k], dk, a, alpha);
+        }
+        let (yaw, pitch, roll) = (t[(1, 0)].atan2(t[(0, 0)]), (-t[(2, 0)]).asin(), t[(2, 1)].atan2(t[(2, 2)]));
+        let got = task_at("car_ur_pose", &q);
+        close(&got[..3], &[t[(0, 3)], t[(1, 3)], t[(2, 3)]], "car_ur_pose position");
+        // The angles away from pitch ±π/2, where yaw and roll lose their digits.
+        if pitch.abs() < 1.4 {
+            let wrap = |a: f64| (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            let diff: Vec<f64> = got[3..].iter().zip([yaw, pitch, roll]).map(|(g, w)| wrap(g - w)).collect();
+            close(&diff, &[0.0; 3], "car_ur_pose Euler angles");
+        }
+    }
+}
+
+#[test]
 fn the_planar_pose_task_adds_the_heading_of_the_end_effector() {
     let mut rng = Rng::new(13);
     for _ in 0..100 {
