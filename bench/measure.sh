@@ -51,6 +51,11 @@ for step in "${steps[@]}"; do
         # "Against Pinocchio, on the Panda and the UR5".
         begin pinocchio
         bench/pinocchio/run.sh --callgrind 2>&1 | log
+        # Where `f`'s instructions go, function by function.
+        for robot in panda ur5; do
+            echo "-- where.sh $robot" | log
+            bench/pinocchio/where.sh "$robot" 2>&1 | log
+        done
         ;;
     trig)
         # "The batched kernel against Trig::Std": every function of every model, f64 and f32.
