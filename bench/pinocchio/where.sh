@@ -46,13 +46,10 @@ groups = [
     ("f's own code", lambda k: k.endswith(f"models::{model}::f")),
     ("benchmark loop", lambda k: k.endswith("nmm_bench_pinocchio::main")),
 ]
-shown = 0.0
-for label, chosen in groups:
-    v = sum(x for k, x in per_call.items() if chosen(k))
-    shown += v
+part = {label: sum(x for k, x in per_call.items() if chosen(k)) for label, chosen in groups}
+for label, v in part.items():
     print(f"{label}: {v:.0f}")
-rest = sum(per_call.values()) - shown
-print(f"elsewhere: {rest:.0f}")
-loop = sum(x for k, x in per_call.items() if groups[3][1](k))
-print(f"per call in all: {sum(per_call.values()):.0f}, f without the loop: {sum(per_call.values()) - loop:.0f}")
+total = sum(per_call.values())
+print(f"elsewhere: {total - sum(part.values()):.0f}")
+print(f"per call in all: {total:.0f}, f without the loop: {total - part['benchmark loop']:.0f}")
 PY
