@@ -84,6 +84,16 @@ pub struct Objects {
     pub wheel_angles: Vec<Id>,
     /// Each wheel's rolling speed along its orientation, over q and u_p.
     pub wheel_speeds: Vec<Id>,
+    /// Each wheel's rotation rate s_i / r_i, where every built wheel has a radius.
+    pub wheel_rates: Option<Vec<Id>>,
+    /// Each wheel's steering rate β̇_i over q, u_φ (u_p and u̇_p for one that follows the motion).
+    pub steering_rates: Vec<Id>,
+    /// Each castor's swivel rate ψ̇ over q, ψ and u_p.
+    pub castor_rates: Vec<Id>,
+    /// Each castor's rim speed over q, ψ and u_p.
+    pub castor_speeds: Vec<Id>,
+    /// The base's distance from a pole of G_p (1 where the kind does not know it).
+    pub base_singularity: Id,
 }
 
 fn sym_of(g: &Graph, node: Id) -> Sym {
@@ -340,7 +350,17 @@ pub fn derive(robot: &mut Robot) -> Objects {
         }
     };
 
-    let (wheel_angles, wheel_speeds) = robot.wheels.iter().map(|w| wheel_commands(g, w, &u_p)).unzip();
+    let (wheel_angles, wheel_speeds): (Vec<Id>, Vec<Id>) =
+        robot.wheels.iter().map(|w| wheel_commands(g, w, &u_p)).unzip();
+    let per_radius = |g: &mut Graph, speeds: &[Id], radii: Vec<Option<Id>>| -> Option<Vec<Id>> {
+        let radii: Option<Vec<Id>> = radii.into_iter().collect();
+        radii.map(|r| speeds.iter().zip(r).map(|(&s, r)| g.div(s, r)).collect())
+    };
+    let wheel_rates = per_radius(g, &wheel_speeds, robot.wheels.iter().map(|w| w.radius).collect());
+    let steering_rates = robot.wheels.iter().map(|w| w.steering_rate).collect();
+    let castor_rates = robot.castors.iter().map(|c| c.rate).collect();
+    let castor_speeds: Vec<Id> = robot.castors.iter().map(|c| c.speed).collect();
+    let base_singularity = robot.base_singularity.unwrap_or_else(|| g.one());
 
     Objects {
         f,
@@ -362,6 +382,11 @@ pub fn derive(robot: &mut Robot) -> Objects {
         fused_h_bounded,
         wheel_angles,
         wheel_speeds,
+        wheel_rates,
+        steering_rates,
+        castor_rates,
+        castor_speeds,
+        base_singularity,
     }
 }
 
@@ -560,7 +585,9 @@ fn invariants(g: &Graph, pairs: &[(Id, Id)], params: &[f64]) -> Vec<bool> {
             crate::expr::SymKind::Config(i)
             | crate::expr::SymKind::ArmInput(i)
             | crate::expr::SymKind::DriveInput(i)
-            | crate::expr::SymKind::SteerInput(i) => values[i % 64],
+            | crate::expr::SymKind::SteerInput(i)
+            | crate::expr::SymKind::DriveRate(i)
+            | crate::expr::SymKind::Castor(i) => values[i % 64],
         };
         eval_cone(g, &cone, &mut value, &env);
         for (ok, &(a, b)) in same.iter_mut().zip(pairs) {

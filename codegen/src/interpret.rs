@@ -33,6 +33,9 @@ enum Op {
     Config(usize),
     ArmInput(usize),
     DriveInput(usize),
+    SteerInput(usize),
+    DriveRate(usize),
+    Castor(usize),
     Param(usize),
     Add(u32, u32),
     Mul(u32, u32),
@@ -62,6 +65,23 @@ fn pose_offset(value: &Value) -> Option<usize> {
         }
         _ => None,
     }
+}
+
+/// The vectors a tape reads: configuration and inputs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Inputs<'a> {
+    /// q.
+    pub q: &'a [f64],
+    /// u_m.
+    pub u_m: &'a [f64],
+    /// u_p.
+    pub u_p: &'a [f64],
+    /// u_φ.
+    pub u_phi: &'a [f64],
+    /// u̇_p.
+    pub u_p_dot: &'a [f64],
+    /// The castor angles ψ.
+    pub psi: &'a [f64],
 }
 
 /// One generated function as a straight-line program.
@@ -100,8 +120,9 @@ impl Tape {
                     SymKind::ArmInput(i) => Op::ArmInput(i),
                     SymKind::DriveInput(i) => Op::DriveInput(i),
                     SymKind::Param(i) => Op::Param(i),
-                    // No generated function reads the steering velocities.
-                    SymKind::SteerInput(_) => Op::Const(f64::NAN),
+                    SymKind::SteerInput(i) => Op::SteerInput(i),
+                    SymKind::DriveRate(i) => Op::DriveRate(i),
+                    SymKind::Castor(i) => Op::Castor(i),
                 },
                 Node::Add(a, b) => Op::Add(at(a), at(b)),
                 Node::Mul(a, b) => match (inline_reciprocal(b), inline_reciprocal(a)) {
@@ -141,6 +162,13 @@ impl Tape {
         params: &[f64],
         sin_cos: fn(f64) -> (f64, f64),
     ) -> Vec<f64> {
+        self.eval_inputs(&Inputs { q, u_m, u_p, ..Inputs::default() }, params, sin_cos)
+    }
+
+    /// [`Tape::eval_with`] with every input a generated function may read (the wheel
+    /// commands read u_φ, u̇_p and the castor angles ψ); a missing entry reads NaN.
+    pub fn eval_inputs(&self, inputs: &Inputs<'_>, params: &[f64], sin_cos: fn(f64) -> (f64, f64)) -> Vec<f64> {
+        let Inputs { q, u_m, u_p, u_phi, u_p_dot, psi } = *inputs;
         let mut v: Vec<f64> = Vec::with_capacity(self.ops.len());
         let get = |xs: &[f64], i: usize| xs.get(i).copied().unwrap_or(f64::NAN);
         for op in &self.ops {
@@ -150,6 +178,9 @@ impl Tape {
                 Op::Config(i) => get(q, i),
                 Op::ArmInput(i) => get(u_m, i),
                 Op::DriveInput(i) => get(u_p, i),
+                Op::SteerInput(i) => get(u_phi, i),
+                Op::DriveRate(i) => get(u_p_dot, i),
+                Op::Castor(i) => get(psi, i),
                 Op::Param(i) => get(params, i),
                 Op::Add(a, b) => x(a) + x(b),
                 Op::Mul(a, b) => x(a) * x(b),

@@ -131,6 +131,52 @@ fn check_parameter_values(robot: &model::Robot, objects: &derive::Objects) -> Re
     Ok(())
 }
 
+/// A warning when the steering angles' position limits hold a pole of G_p: the generated
+/// `base_singularity` (a function of φ alone) changes sign inside the box, on a grid of 41
+/// points per angle at the model's parameter values.
+pub fn pole_in_steering_limits(file: &str, robot: &model::Robot, objects: &derive::Objects) -> Option<String> {
+    let steering = &robot.limits.steering;
+    let ranges: Vec<(f64, f64)> = steering.iter().map(|v| Some((v.min?, v.max?))).collect::<Option<_>>()?;
+    if ranges.is_empty() || ranges.len() > 2 || robot.base_singularity.is_none() {
+        return None;
+    }
+    let params: Vec<f64> = robot.params.iter().map(|p| p.value).collect();
+    let nm = robot.arm.len() + robot.pose.len();
+    let n: usize = 41;
+    let (mut lo, mut hi): ((f64, Vec<f64>), (f64, Vec<f64>)) = ((f64::INFINITY, vec![]), (f64::NEG_INFINITY, vec![]));
+    let points = n.pow(ranges.len() as u32);
+    for k in 0..points {
+        let phi: Vec<f64> = ranges
+            .iter()
+            .enumerate()
+            .map(|(j, (a, b))| a + (b - a) * ((k / n.pow(j as u32)) % n) as f64 / (n - 1) as f64)
+            .collect();
+        let g = &robot.graph;
+        let v = expr::eval::eval(g, &[objects.base_singularity], &|s| match g.symbol(s).kind {
+            expr::SymKind::Param(i) => params[i],
+            expr::SymKind::Config(i) if i >= nm => phi.get(i - nm).copied().unwrap_or(0.0),
+            _ => 0.0,
+        })[0];
+        if v < lo.0 {
+            lo = (v, phi.clone());
+        }
+        if v > hi.0 {
+            hi = (v, phi);
+        }
+    }
+    (lo.0 < 0.0 && hi.0 > 0.0).then(|| {
+        let names: Vec<&str> = robot.steering.iter().map(|v| v.name.as_str()).collect();
+        format!(
+            "{file}: the position limits of ({}) hold a pole of G_p: base_singularity is {:.3} at ({}) and {:.3} at ({}), so the drive inputs stop determining the motion somewhere between",
+            names.join(", "),
+            lo.0,
+            lo.1.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", "),
+            hi.0,
+            hi.1.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", "),
+        )
+    })
+}
+
 /// Generates the module of the model in `text`, read from `file` (used in messages).
 pub fn generate(file: &str, text: &str) -> Result<Generated> {
     generate_with(file, text, &Options::default())
@@ -162,6 +208,7 @@ pub fn generate_with(file: &str, text: &str, options: &Options) -> Result<Genera
     );
     let ops = module.functions.into_iter().map(|f| (f.name, f.ops)).collect();
     let dims = robot.dims();
-    let warnings = task_size_warnings(file, dims);
+    let mut warnings = task_size_warnings(file, dims);
+    warnings.extend(pole_in_steering_limits(file, &robot, &objects));
     Ok(Generated { name: robot.name, dims, code, ops, warnings, sources: robot.sources })
 }

@@ -33,6 +33,7 @@ pub mod sqrt;
 pub mod trajectory;
 pub mod trig;
 pub mod waypoints;
+pub mod wheels;
 
 pub use dims::{InputStorage, ModelStorage, Shape, TaskStorage};
 pub use kinematics::{matrix, AccelerationTerms, GradientTerms, Kinematics, VelocityTerms};
@@ -41,3 +42,4 @@ pub use limits::{saturate, InputBox, Inputs, Limits, Saturated, Saturation, Task
 pub use pinv::{InversionReport, Regularization};
 pub use trajectory::{trapezoid_phases, Circle, Desired, Fixed, Line, PoseLine, Trajectory};
 pub use waypoints::{WaypointError, Waypoints, MAX_WAYPOINTS};
+pub use wheels::WheelCommands;

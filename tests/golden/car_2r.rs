@@ -39,8 +39,32 @@ pub mod car_2r {
     pub const SKETCH_LINK_POINTS: usize = 3;
     /// Length of [`sketch`]'s output.
     pub const NSKETCH: usize = 16;
-    /// Wheels in [`wheel_angles`] and [`wheel_speeds`] (0 for custom bases).
+    /// Built wheels in [`wheel_angles`], [`wheel_speeds`] and [`steering_rates`] (0 for custom bases).
     pub const NWHEELS: usize = 2;
+    /// Names of the built wheels, in the order of the wheel functions.
+    pub const WHEELS: [&str; NWHEELS] = ["rear", "front"];
+    /// Each wheel's type: `fixed`, `independent`, `coordinated`, `follows_motion` or `swedish`.
+    pub const WHEEL_KINDS: [&str; NWHEELS] = ["fixed", "independent"];
+    /// Each wheel's roller angle γ (rad): a Swedish wheel rolls along β + γ at cos γ of its rim speed; 0 for conventional wheels.
+    pub const WHEEL_GAMMA: [f64; NWHEELS] = [0.0, 0.0];
+    /// Castors (passive off-centred wheels) in [`castor_rates`] and [`castor_speeds`].
+    pub const NCASTORS: usize = 0;
+    /// Names of the castors.
+    pub const CASTORS: [&str; NCASTORS] = [];
+    /// Names of the castors' swivel angles ψ, states outside q (the simulator integrates them).
+    pub const CASTOR_ANGLES: [&str; NCASTORS] = [];
+    /// Each castor's steering axis (x, y) and offset d in the body frame at the model file's values (m).
+    pub const CASTOR_GEOMETRY: [[f64; 3]; NCASTORS] = [];
+    /// δm, the base's degree of mobility (Campion; μ_p for a custom base).
+    pub const DELTA_M: usize = 1;
+    /// δs, the base's degree of steerability (Campion; μ_φ for a custom base).
+    pub const DELTA_S: usize = 1;
+    /// Whether the model gives every wheel's radius, so that [`wheel_commands`] has the rotation rates.
+    pub const HAS_WHEEL_RATES: bool = false;
+    /// A `wheels` base's wheel list and drive inputs as JSON (a preset expanded); empty for the other kinds.
+    pub const WHEEL_LIST: &str = "";
+    /// Every motor's command, at this model's sizes.
+    pub type WheelCommands<T> = ::nmm_runtime::WheelCommands<T, NWHEELS, NCASTORS>;
     /// Names of q in order: arm joints, pose, steering.
     pub const CONFIGURATION: [&str; NQ] = ["theta1", "theta2", "x", "y", "theta", "phi"];
     /// Names of u in order: arm joint velocities, driving, steering velocities.
@@ -688,6 +712,63 @@ pub mod car_2r {
             v * (t1 * t1 + t0 * (l * (t0 / l))),
         ])
     }
+    /// Steering rate β̇ of each wheel, NWHEELS×1 (rad/s): u_φ for an independently steered wheel, the rate that keeps a coordinated wheel's axle through the instantaneous centre of rotation, the rate of a wheel that follows the motion (it reads u_p and u̇_p), 0 for fixed and Swedish wheels.
+    ///
+    /// Operation count after CSE: 0 ops: 0 add, 0 mul, 0 div, 0 neg.
+    #[inline]
+    pub fn steering_rates<T: ::nmm_runtime::nalgebra::RealField + Copy>(
+        _q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        _u_p: &::nmm_runtime::nalgebra::SVector<T, MP>,
+        u_phi: &::nmm_runtime::nalgebra::SVector<T, NPHI>,
+        _u_p_dot: &::nmm_runtime::nalgebra::SVector<T, MP>,
+        _params: &Params<T>,
+    ) -> ::nmm_runtime::nalgebra::SVector<T, NWHEELS> {
+        let [omega] = u_phi.data.0[0];
+        let zero = T::zero();
+        ::nmm_runtime::nalgebra::SVector::from([zero, omega])
+    }
+    /// Swivel rate ψ̇ of each castor w.r.t. the body, NCASTORS×1 (rad/s): ψ̇ = c(A, ψ)·t / d − ω for the body twist t = Σ u_p (castor axis A, offset d), what keeps its contact point rolling without side slip.
+    ///
+    /// Operation count after CSE: 0 ops: 0 add, 0 mul, 0 div, 0 neg.
+    #[inline]
+    pub fn castor_rates<T: ::nmm_runtime::nalgebra::RealField + Copy>(
+        _q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        _psi: &::nmm_runtime::nalgebra::SVector<T, NCASTORS>,
+        _u_p: &::nmm_runtime::nalgebra::SVector<T, MP>,
+        _params: &Params<T>,
+    ) -> ::nmm_runtime::nalgebra::SVector<T, NCASTORS> {
+        ::nmm_runtime::nalgebra::SVector::from([])
+    }
+    /// Rim speed of each castor, NCASTORS×1 (m/s): j(A, ψ)·t, positive when it rolls towards its axis.
+    ///
+    /// Operation count after CSE: 0 ops: 0 add, 0 mul, 0 div, 0 neg.
+    #[inline]
+    pub fn castor_speeds<T: ::nmm_runtime::nalgebra::RealField + Copy>(
+        _q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        _psi: &::nmm_runtime::nalgebra::SVector<T, NCASTORS>,
+        _u_p: &::nmm_runtime::nalgebra::SVector<T, MP>,
+        _params: &Params<T>,
+    ) -> ::nmm_runtime::nalgebra::SVector<T, NCASTORS> {
+        ::nmm_runtime::nalgebra::SVector::from([])
+    }
+    /// The base's distance from a pole of G_p, a scalar in [-1, 1]: Δ / (|k1 × k2| |L|) with Δ = det [K; L] of the defining no-slip rows K and the drive inputs' rows L (δm = 1; Δ / (|k1| |L1| |L2|) for δm = 2, Δ / (|L1| |L2| |L3|) for δm = 3). 0 where the drive inputs stop determining the motion; its sign changes across a pole. 1 for a custom base.
+    ///
+    /// Operation count after CSE: 17 ops: 4 add, 9 mul, 1 div, 0 neg, 1 sin_cos, 2 sqrt.
+    #[inline]
+    pub fn base_singularity<T: ::nmm_runtime::nalgebra::RealField + Copy>(
+        q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        params: &Params<T>,
+    ) -> T {
+        let [_, _, _, _, _, phi] = q.data.0[0];
+        let l = params.l;
+        let [(t0, t1)] = ::nmm_runtime::trig::sin_cos([phi]);
+        let t2 = l * t1;
+        let t3 = l * t0;
+        let t4 = t0 * t0;
+        (t1 * t2 + t0 * t3)
+            / (::nmm_runtime::sqrt::sqrt(t4 + t2 * t2)
+                * ::nmm_runtime::sqrt::sqrt(t4 + t1 * t1 + t3 * t3))
+    }
     /// Fused: f, J_m and J_p G_p in one pass, for law (5).
     ///
     /// Operation count after CSE: 39 ops: 14 add, 18 mul, 1 div, 2 neg, 4 sin_cos.
@@ -945,6 +1026,26 @@ pub mod car_2r {
                 -(t4 * t27 + t3 * t28),
                 t4 * t28 - t3 * t27,
             ]),
+        }
+    }
+    /// Every motor's command at one instant: each wheel's angle, rim speed, rotation rate (where the radii are known) and steering rate, each castor's swivel rate and rim speed, and the base's distance from a pole; u̇_p is read by wheels that follow the motion only, ψ are the castors' angles.
+    #[inline]
+    pub fn wheel_commands<T: ::nmm_runtime::nalgebra::RealField + Copy>(
+        q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        u_p: &::nmm_runtime::nalgebra::SVector<T, MP>,
+        u_phi: &::nmm_runtime::nalgebra::SVector<T, NPHI>,
+        u_p_dot: &::nmm_runtime::nalgebra::SVector<T, MP>,
+        psi: &::nmm_runtime::nalgebra::SVector<T, NCASTORS>,
+        params: &Params<T>,
+    ) -> WheelCommands<T> {
+        WheelCommands {
+            angles: wheel_angles(q, u_p, params),
+            speeds: wheel_speeds(q, u_p, params),
+            rates: None,
+            steering_rates: steering_rates(q, u_p, u_phi, u_p_dot, params),
+            castor_rates: castor_rates(q, psi, u_p, params),
+            castor_speeds: castor_speeds(q, psi, u_p, params),
+            singularity: base_singularity(q, params),
         }
     }
     impl<

@@ -15,7 +15,7 @@
 //! assert!(report.worst.iter().all(|w| w.error < 1e-6));
 //! ```
 
-use crate::registry::{Entry, Model, Objects, Point, Scalar};
+use crate::registry::{Entry, Model, Objects, Point, Scalar, WheelInputs};
 
 /// One family of checks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -37,11 +37,14 @@ pub enum Check {
     SinglePrecision,
     /// Every wheel rolls without slipping along each column of G_p, at its generated speed.
     Rolling,
+    /// Every wheel's steering rate against differences of its angle, every castor's contact
+    /// point rolling without side slip at its generated speed, Campion's equations per wheel.
+    Wheels,
 }
 
 impl Check {
     /// Every check, in the order `nmm check` runs them.
-    pub const ALL: [Check; 8] = [
+    pub const ALL: [Check; 9] = [
         Check::TaskJacobians,
         Check::Jbar,
         Check::DgpDphi,
@@ -50,6 +53,7 @@ impl Check {
         Check::Fused,
         Check::SinglePrecision,
         Check::Rolling,
+        Check::Wheels,
     ];
 
     /// A short name, as `nmm check` prints it.
@@ -63,6 +67,7 @@ impl Check {
             Check::Fused => "fused terms",
             Check::SinglePrecision => "f32 vs f64",
             Check::Rolling => "rolling, wheel speeds",
+            Check::Wheels => "steering rates, castors",
         }
     }
 
@@ -227,6 +232,10 @@ macro_rules! derivative_tests {
         #[test]
         fn rolling() {
             $crate::check::assert_check(entry(), $crate::check::Check::Rolling);
+        }
+        #[test]
+        fn wheels() {
+            $crate::check::assert_check(entry(), $crate::check::Check::Wheels);
         }
     };
 }
@@ -653,6 +662,7 @@ impl Ctx<'_> {
                     }
                 }
                 Check::Rolling => self.rolling(&p)?,
+                Check::Wheels => self.wheels(&p)?,
                 Check::SinglePrecision => {}
             }
         }
@@ -690,11 +700,20 @@ impl Ctx<'_> {
                 ));
             }
             let heading = here.body.map_or(0.0, |b| b[2]);
+            let info = m.wheel_info();
             let mut slip = Vec::new();
             let mut speed_error = Vec::new();
             for (w, [_, _, drawn]) in here.wheels.iter().enumerate() {
                 let psi = if built_in { heading + commands.wheel_angles[w] } else { *drawn };
                 let (vx, vy) = (rates[3 * w], rates[3 * w + 1]);
+                let gamma = info.gamma.get(w).copied().unwrap_or(0.0);
+                if info.kinds.get(w).is_some_and(|k| k == "swedish") {
+                    // A Swedish wheel's centre may move along its axle: its rollers take it.
+                    // Along the rollers' direction β + γ it moves at cos γ of the rim speed.
+                    let u = psi + gamma;
+                    speed_error.push(vx * u.cos() + vy * u.sin() - gamma.cos() * commands.wheel_speeds[w]);
+                    continue;
+                }
                 slip.push(-vx * psi.sin() + vy * psi.cos());
                 if built_in {
                     speed_error.push(vx * psi.cos() + vy * psi.sin() - commands.wheel_speeds[w]);
@@ -704,6 +723,123 @@ impl Ctx<'_> {
             let scaled = |v: &[f64]| v.iter().map(|x| x / speed).collect::<Vec<_>>();
             self.check("rolling", &scaled(&slip), &vec![0.0; slip.len()], p)?;
             self.check("wheel speed", &scaled(&speed_error), &vec![0.0; speed_error.len()], p)?;
+        }
+        Ok(())
+    }
+
+    /// The wheel commands at random u_p, u_φ, u̇_p and castor angles ψ:
+    /// - each wheel's steering rate against the difference of its angle along φ̇ = u_φ (and
+    ///   u_p along u̇_p, which a wheel that follows the motion reads);
+    /// - each castor's contact point B = P + R(θ)(A − d (cos ψ, sin ψ)), moved along q̇ = (0,
+    ///   G_p u_p, u_φ) and ψ̇ = the generated swivel rate: no velocity across its rolling
+    ///   direction, and its generated rim speed along it;
+    /// - Campion's equations verbatim for every built wheel (his β_C = β − α + π/2 and his
+    ///   rolling row −j), on the body twist t = Σ u_p σ read off G_p.
+    ///
+    /// A failure names the wheel: "wheel `front_left` slips: …".
+    fn wheels(&mut self, p: &Point) -> Result<(), String> {
+        let m = self.model;
+        let d = m.dims();
+        let info = m.wheel_info();
+        if info.wheels.is_empty() && info.castors.is_empty() {
+            return Ok(());
+        }
+        // Inputs from the point's own numbers, so that each point has its own.
+        let mut rng = Rng::new(p.q.iter().fold(7u64, |h, x| h.rotate_left(13) ^ x.to_bits()));
+        let u_phi = rng.vec(d.nphi, -1.0, 1.0);
+        let u_p_dot = rng.vec(d.mp, -1.0, 1.0);
+        let psi = rng.vec(info.castors.len(), -std::f64::consts::PI, std::f64::consts::PI);
+        let inputs = WheelInputs { u_phi: u_phi.clone(), u_p_dot: u_p_dot.clone(), psi: psi.clone() };
+        let here = m.wheel_commands(&p.q, &p.u_p, &inputs)?;
+        let name = |w: usize| info.wheels.get(w).map_or("?", |s| s.as_str());
+        let located = |what: &str, e: String| format!("{}: {what}: {e}", m.name());
+        // Steering rates: d/ds β(φ + s u_φ, u_p + s u̇_p).
+        let angles = |s: f64| {
+            let mut q = p.q.clone();
+            for (j, u) in u_phi.iter().enumerate() {
+                q[d.nm + d.np + j] += s * u;
+            }
+            let u_p: Vec<f64> = p.u_p.iter().zip(&u_p_dot).map(|(u, a)| u + s * a).collect();
+            m.wheel_commands(&q, &u_p, &inputs).map_or_else(|_| vec![f64::NAN; info.wheels.len()], |c| c.angles)
+        };
+        let fd = d1(angles, H1);
+        for (w, (&got, &want)) in here.steering_rates.iter().zip(&fd).enumerate() {
+            let err = rel_err(&[got], &[want]);
+            if err.is_nan() || err > self.config.tol {
+                return Err(located(&format!("wheel `{}`", name(w)), format!("steering rate {got:e} against the difference of its angle {want:e} (relative error {err:.2e}) at q = {:?}, u_p = {:?}, u_phi = {u_phi:?}", p.q, p.u_p)));
+            }
+        }
+        self.compare("steering rates", &here.steering_rates, &fd, p, self.config.tol)?;
+        // The body twist t = Σ u_p σ, from G_p at the pose: σ = R(θ)ᵀ g.
+        let gp = m.gp_at(&p.q)?;
+        let theta = if d.np >= 3 { p.q[d.nm + 2] } else { 0.0 };
+        let (c, s) = (theta.cos(), theta.sin());
+        let world: Vec<f64> = (0..d.np.min(3)).map(|i| gp[i].iter().zip(&p.u_p).map(|(g, u)| g * u).sum()).collect();
+        if world.len() == 3 {
+            let t = [c * world[0] + s * world[1], -s * world[0] + c * world[1], world[2]];
+            // Campion: φ̇ r of a conventional wheel at (l, α), β_C = β − α + π/2:
+            // (−sin(α+β_C), cos(α+β_C), l cos β_C)·t = −s (his J1 row, our −j) and
+            // (cos(α+β_C), sin(α+β_C), l sin β_C)·t = 0 (no slip).
+            let sketch = m.sketch(&p.q)?;
+            for (w, kind) in info.kinds.iter().enumerate() {
+                if kind == "swedish" {
+                    continue;
+                }
+                let Some(&[wx, wy, _]) = sketch.wheels.get(w) else { continue };
+                let body = sketch.body.map_or([0.0; 4], |b| b);
+                // The wheel's centre in the body frame.
+                let (dx, dy) = (wx - body[0], wy - body[1]);
+                let (x, y) = (c * dx + s * dy, -s * dx + c * dy);
+                let (l, alpha) = (x.hypot(y), y.atan2(x));
+                let beta_c = here.angles[w] - alpha + std::f64::consts::FRAC_PI_2;
+                let a = alpha + beta_c;
+                let rolling = -a.sin() * t[0] + a.cos() * t[1] + l * beta_c.cos() * t[2];
+                let no_slip = a.cos() * t[0] + a.sin() * t[1] + l * beta_c.sin() * t[2];
+                let scale = 1.0 + t.iter().map(|v| v.abs()).sum::<f64>();
+                let (e1, e2) = ((rolling + here.speeds[w]).abs() / scale, no_slip.abs() / scale);
+                if e1.is_nan() || e2.is_nan() || e1.max(e2) > self.config.tol {
+                    return Err(located(&format!("wheel `{}` slips", name(w)), format!("Campion's rolling equation misses by {e1:.2e} and his no-slip equation by {e2:.2e} (relative) at q = {:?}, u_p = {:?}", p.q, p.u_p)));
+                }
+                self.compare("Campion's equations", &[e1, e2], &[0.0, 0.0], p, self.config.tol)?;
+            }
+        }
+        // Castors: the contact point in the world.
+        let contact = |q: &[f64], psi: &[f64]| -> Vec<f64> {
+            let (x, y, th) = (q[d.nm], q[d.nm + 1], q[d.nm + 2]);
+            let (c, s) = (th.cos(), th.sin());
+            info.castor_geometry
+                .iter()
+                .zip(psi)
+                .flat_map(|(&[ax, ay, off], &ps)| {
+                    let (bx, by) = (ax - off * ps.cos(), ay - off * ps.sin());
+                    [x + c * bx - s * by, y + s * bx + c * by]
+                })
+                .collect()
+        };
+        if !info.castors.is_empty() && d.np >= 3 {
+            let moved = |h: f64| {
+                let q = flow(m, &p.q, &vec![0.0; d.nm], &p.u_p, &u_phi, h).unwrap_or_else(|_| vec![f64::NAN; d.nq]);
+                let psi: Vec<f64> = psi.iter().zip(&here.castor_rates).map(|(a, r)| a + h * r).collect();
+                contact(&q, &psi)
+            };
+            // ψ moves at its rate at the point: the difference's first order is exact, its
+            // error O(h²) from ψ̈; a second-order stencil at a small step.
+            let h = 1e-6;
+            let (plus, minus) = (moved(h), moved(-h));
+            let v: Vec<f64> = plus.iter().zip(&minus).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+            for (k, castor) in info.castors.iter().enumerate() {
+                let heading = p.q[d.nm + 2] + psi[k];
+                let (vx, vy) = (v[2 * k], v[2 * k + 1]);
+                let side = -vx * heading.sin() + vy * heading.cos();
+                let along = vx * heading.cos() + vy * heading.sin();
+                let scale = 1.0 + vx.abs() + vy.abs();
+                let (e1, e2) = (side.abs() / scale, (along - here.castor_speeds[k]).abs() / scale);
+                // The difference is second order at h = 1e-6: its rounding is about 1e-10.
+                if e1.is_nan() || e2.is_nan() || e1.max(e2) > 1e-6 {
+                    return Err(located(&format!("castor `{castor}` slips"), format!("its contact point moves at {side:e} across its rolling direction and {along:e} along it, where its rim speed is {:e} (relative errors {e1:.2e}, {e2:.2e}) at q = {:?}, psi = {psi:?}, u_p = {:?}", here.castor_speeds[k], p.q, p.u_p)));
+                }
+                self.compare("castors", &[e1, e2], &[0.0, 0.0], p, 1e-6)?;
+            }
         }
         Ok(())
     }

@@ -261,6 +261,59 @@ impl Model for Interpreted {
         Ok(h.first().copied().unwrap_or(f64::NAN))
     }
 
+    fn wheel_info(&self) -> crate::registry::WheelInfo {
+        let r = &self.program.robot;
+        crate::registry::WheelInfo {
+            wheels: r.wheels.iter().map(|w| w.name.clone()).collect(),
+            kinds: r.wheels.iter().map(|w| w.kind.name().to_string()).collect(),
+            gamma: r
+                .wheels
+                .iter()
+                .map(|w| if let nmm_codegen::model::WheelKind::Swedish(g) = w.kind { g } else { 0.0 })
+                .collect(),
+            castors: r.castors.iter().map(|c| c.name.clone()).collect(),
+            castor_angles: r.castors.iter().map(|c| c.angle.name.clone()).collect(),
+            castor_geometry: r.castors.iter().map(|c| c.geometry).collect(),
+            delta: r.base_class.unwrap_or((self.dims.mp, self.dims.nphi)),
+            has_rates: self.program.function("wheel_rates").is_some(),
+            wheel_list: r.base_expansion.clone().unwrap_or_default(),
+        }
+    }
+
+    fn wheel_commands(
+        &self,
+        q: &[f64],
+        u_p: &[f64],
+        w: &crate::registry::WheelInputs,
+    ) -> Result<crate::registry::WheelOutputs, String> {
+        let d = self.dims;
+        let ncastors = self.program.robot.castors.len();
+        for (what, v, n) in
+            [("q", q, d.nq), ("u_p", u_p, d.mp), ("u_phi", &w.u_phi[..], d.nphi), ("psi", &w.psi[..], ncastors)]
+        {
+            if v.len() != n {
+                return Err(format!("`{what}` needs {n} numbers, got {}", v.len()));
+            }
+        }
+        if !w.u_p_dot.is_empty() && w.u_p_dot.len() != d.mp {
+            return Err(format!("`u_p_dot` needs {} numbers, got {}", d.mp, w.u_p_dot.len()));
+        }
+        let zero = vec![0.0; d.mp];
+        let u_p_dot = if w.u_p_dot.is_empty() { &zero[..] } else { &w.u_p_dot[..] };
+        let inputs = nmm_codegen::interpret::Inputs { q, u_m: &[], u_p, u_phi: &w.u_phi, u_p_dot, psi: &w.psi };
+        let call =
+            |name: &str| self.program.function(name).map(|t| t.eval_inputs(&inputs, &self.params, kernel_sin_cos));
+        Ok(crate::registry::WheelOutputs {
+            angles: call("wheel_angles").unwrap_or_default(),
+            speeds: call("wheel_speeds").unwrap_or_default(),
+            rates: call("wheel_rates"),
+            steering_rates: call("steering_rates").unwrap_or_default(),
+            castor_rates: call("castor_rates").unwrap_or_default(),
+            castor_speeds: call("castor_speeds").unwrap_or_default(),
+            singularity: call("base_singularity").and_then(|v| v.first().copied()).unwrap_or(f64::NAN),
+        })
+    }
+
     fn sketch(&self, q: &[f64]) -> Result<Sketch, String> {
         if q.len() != self.dims.nq {
             return Err(format!("`q` needs {} numbers, got {}", self.dims.nq, q.len()));
@@ -411,7 +464,9 @@ fn gradient_terms(v: &[f64], d: Dims) -> GradientTerms<f64, Dyn, Dyn, Dyn, Dyn, 
 }
 
 fn simulate_dispatch(m: &Interpreted, s: &Scenario, sink: &mut dyn Sink) -> Result<(), String> {
-    crate::sim::simulate(&Dynamic::new(m), s, &m.configuration(), &m.inputs(), &m.task(), sink)
+    let commands = |q: &[f64], u_p: &[f64], w: &crate::registry::WheelInputs| m.wheel_commands(q, u_p, w);
+    let wheels = crate::sim::Wheels { info: m.wheel_info(), commands: &commands };
+    crate::sim::simulate(&Dynamic::new(m), s, &m.configuration(), &m.inputs(), &m.task(), &wheels, sink)
 }
 
 fn stepper_dispatch(m: &Interpreted, spec: &ControlSpec) -> Result<Box<dyn Stepper>, String> {

@@ -286,6 +286,16 @@ pub trait Model {
     }
     /// Drawing geometry at q, in f64.
     fn sketch(&self, q: &[f64]) -> Result<Sketch, String>;
+    /// The base's wheels (empty for a custom base, the default).
+    fn wheel_info(&self) -> WheelInfo {
+        WheelInfo::default()
+    }
+    /// Every motor's command at (q, u_p) with the steering rates u_φ, u̇_p and the castor
+    /// angles, in f64; the default has no wheels.
+    fn wheel_commands(&self, q: &[f64], u_p: &[f64], inputs: &WheelInputs) -> Result<WheelOutputs, String> {
+        let _ = (q, u_p, inputs);
+        Ok(WheelOutputs::default())
+    }
     /// t = f(q) alone, in f64 (what finite differences of the task need; the default
     /// evaluates every object).
     fn task_at(&self, q: &[f64]) -> Result<Vec<f64>, String> {
@@ -371,6 +381,62 @@ pub struct Objects {
     pub fused: Vec<(&'static str, &'static str, Vec<f64>)>,
 }
 
+/// What a model says about its base's wheels: names, types and Campion's type.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct WheelInfo {
+    /// The built wheels, in the order of the wheel functions.
+    pub wheels: Vec<String>,
+    /// Each wheel's type: `fixed`, `independent`, `coordinated`, `follows_motion`, `swedish`.
+    pub kinds: Vec<String>,
+    /// Each wheel's roller angle γ (0 for conventional wheels).
+    pub gamma: Vec<f64>,
+    /// The castors.
+    pub castors: Vec<String>,
+    /// The names of the castors' swivel angles.
+    pub castor_angles: Vec<String>,
+    /// Each castor's axis (x, y) and offset d in the body frame.
+    pub castor_geometry: Vec<[f64; 3]>,
+    /// δm and δs.
+    pub delta: (usize, usize),
+    /// Whether the rotation rates are known (every wheel has a radius).
+    pub has_rates: bool,
+    /// A `wheels` base's wheel list as JSON (a preset expanded); empty otherwise.
+    pub wheel_list: String,
+}
+
+/// Every motor's command at one instant, in f64 (see the generated `wheel_commands`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct WheelOutputs {
+    /// Each wheel's angle w.r.t. the body.
+    pub angles: Vec<f64>,
+    /// Each wheel's rim speed.
+    pub speeds: Vec<f64>,
+    /// Each wheel's rotation rate, where the radii are known.
+    pub rates: Option<Vec<f64>>,
+    /// Each wheel's steering rate.
+    pub steering_rates: Vec<f64>,
+    /// Each castor's swivel rate.
+    pub castor_rates: Vec<f64>,
+    /// Each castor's rim speed.
+    pub castor_speeds: Vec<f64>,
+    /// The base's distance from a pole of G_p.
+    pub singularity: f64,
+}
+
+/// The inputs of the wheel commands besides q and u_p.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct WheelInputs {
+    /// u_φ.
+    pub u_phi: Vec<f64>,
+    /// u̇_p (read by wheels that follow the motion).
+    pub u_p_dot: Vec<f64>,
+    /// The castors' angles ψ.
+    pub psi: Vec<f64>,
+}
+
+/// Computes the wheel commands at (q, u_p) and the other inputs, in f64.
+pub type WheelCaller = fn(&[f64], &[f64], &WheelInputs) -> Result<WheelOutputs, String>;
+
 /// Drawing geometry at a configuration (see the generated `sketch`), in f64.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sketch {
@@ -445,6 +511,10 @@ pub struct Entry {
     pub evaluate: Caller,
     /// Drawing geometry at q, in f64.
     pub sketch: fn(&[f64]) -> Result<Sketch, String>,
+    /// The base's wheels.
+    pub wheel_info: fn() -> WheelInfo,
+    /// Every motor's command, in f64.
+    pub wheel_commands: WheelCaller,
     /// t = f(q), G_p(q) (rows), H(q) and H̃(q) alone, in f64.
     pub parts: Parts,
     /// Runs a scenario on the model in f64.
@@ -545,6 +615,12 @@ impl Model for Entry {
     }
     fn sketch(&self, q: &[f64]) -> Result<Sketch, String> {
         (self.sketch)(q)
+    }
+    fn wheel_info(&self) -> WheelInfo {
+        (self.wheel_info)()
+    }
+    fn wheel_commands(&self, q: &[f64], u_p: &[f64], inputs: &WheelInputs) -> Result<WheelOutputs, String> {
+        (self.wheel_commands)(q, u_p, inputs)
     }
     fn task_at(&self, q: &[f64]) -> Result<Vec<f64>, String> {
         (self.parts.task)(q)
@@ -733,6 +809,46 @@ macro_rules! registry_entry {
         fn params() -> Vec<(&'static str, f64)> {
             $m::PARAMS.to_vec()
         }
+        fn wheel_info() -> $crate::registry::WheelInfo {
+            let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect();
+            $crate::registry::WheelInfo {
+                wheels: names(&$m::WHEELS),
+                kinds: names(&$m::WHEEL_KINDS),
+                gamma: $m::WHEEL_GAMMA.to_vec(),
+                castors: names(&$m::CASTORS),
+                castor_angles: names(&$m::CASTOR_ANGLES),
+                castor_geometry: $m::CASTOR_GEOMETRY.to_vec(),
+                delta: ($m::DELTA_M, $m::DELTA_S),
+                has_rates: $m::HAS_WHEEL_RATES,
+                wheel_list: $m::WHEEL_LIST.to_string(),
+            }
+        }
+        fn wheel_commands(
+            q: &[f64],
+            u_p: &[f64],
+            w: &$crate::registry::WheelInputs,
+        ) -> Result<$crate::registry::WheelOutputs, String> {
+            use $crate::registry::{entries, vector};
+            let q = vector::<f64, { $m::NQ }>(q, "q")?;
+            let u_p = vector::<f64, { $m::MP }>(u_p, "u_p")?;
+            let u_phi = vector::<f64, { $m::NPHI }>(&w.u_phi, "u_phi")?;
+            let u_p_dot = if w.u_p_dot.is_empty() {
+                Default::default()
+            } else {
+                vector::<f64, { $m::MP }>(&w.u_p_dot, "u_p_dot")?
+            };
+            let psi = vector::<f64, { $m::NCASTORS }>(&w.psi, "psi")?;
+            let c = $m::wheel_commands(&q, &u_p, &u_phi, &u_p_dot, &psi, &$m::Params::default());
+            Ok($crate::registry::WheelOutputs {
+                angles: entries(&c.angles),
+                speeds: entries(&c.speeds),
+                rates: c.rates.map(|r| entries(&r)),
+                steering_rates: entries(&c.steering_rates),
+                castor_rates: entries(&c.castor_rates),
+                castor_speeds: entries(&c.castor_speeds),
+                singularity: c.singularity,
+            })
+        }
         fn task(q: &[f64]) -> Result<Vec<f64>, String> {
             let q = $crate::registry::vector::<f64, { $m::NQ }>(q, "q")?;
             Ok($crate::registry::entries(&$m::f(&q, &$m::Params::default())))
@@ -761,15 +877,35 @@ macro_rules! registry_entry {
             rotation: $m::ROTATION,
             params,
             sketch,
+            wheel_info,
+            wheel_commands,
             parts: $crate::registry::Parts { task, gp, h },
             eval_f64: eval::<f64>,
             eval_f32: eval::<f32>,
             evaluate,
             simulate_f64: |s, sink| {
-                $crate::sim::simulate(&$m::Model::<f64>::default(), s, &$m::CONFIGURATION, &$m::INPUTS, &$m::TASK, sink)
+                let w = $crate::sim::Wheels { info: wheel_info(), commands: &wheel_commands };
+                $crate::sim::simulate(
+                    &$m::Model::<f64>::default(),
+                    s,
+                    &$m::CONFIGURATION,
+                    &$m::INPUTS,
+                    &$m::TASK,
+                    &w,
+                    sink,
+                )
             },
             simulate_f32: |s, sink| {
-                $crate::sim::simulate(&$m::Model::<f32>::default(), s, &$m::CONFIGURATION, &$m::INPUTS, &$m::TASK, sink)
+                let w = $crate::sim::Wheels { info: wheel_info(), commands: &wheel_commands };
+                $crate::sim::simulate(
+                    &$m::Model::<f32>::default(),
+                    s,
+                    &$m::CONFIGURATION,
+                    &$m::INPUTS,
+                    &$m::TASK,
+                    &w,
+                    sink,
+                )
             },
             stepper: |spec| $crate::sim::stepper($m::Model::<f64>::default(), spec, &$m::CONFIGURATION, &$m::INPUTS),
         }

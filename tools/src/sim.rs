@@ -11,7 +11,59 @@ use nmm_runtime::{
     Pseudoinverse, Regularization, Shape, StepSize, Trajectory, Waypoints,
 };
 
+use crate::registry::{WheelInfo, WheelInputs, WheelOutputs};
 use crate::scenario::{ControlSpec, FilterSpec, LawSpec, LimitsSpec, Scenario, TrajectorySpec};
+
+/// What computes every motor's command, in f64, at (q, u_p) and the other inputs.
+pub type WheelCommandsFn<'a> = &'a dyn Fn(&[f64], &[f64], &WheelInputs) -> Result<WheelOutputs, String>;
+
+/// A model's wheel commands for the log: its wheels, and what computes their commands (in
+/// f64) at (q, u_p) and the other inputs.
+pub struct Wheels<'a> {
+    /// The base's wheels and castors.
+    pub info: WheelInfo,
+    /// Every motor's command.
+    pub commands: WheelCommandsFn<'a>,
+}
+
+impl Wheels<'_> {
+    /// The log's wheel columns: `<wheel>_angle`, `<wheel>_steering_rate`, `<wheel>_speed`,
+    /// `<wheel>_rate` (where the radii are known) per wheel, then per castor its angle,
+    /// `<castor>_swivel_rate` and `<castor>_speed`.
+    pub fn columns(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for w in &self.info.wheels {
+            out.extend([format!("{w}_angle"), format!("{w}_steering_rate"), format!("{w}_speed")]);
+            if self.info.has_rates {
+                out.push(format!("{w}_rate"));
+            }
+        }
+        for (c, a) in self.info.castors.iter().zip(&self.info.castor_angles) {
+            out.extend([a.clone(), format!("{c}_swivel_rate"), format!("{c}_speed")]);
+        }
+        out
+    }
+
+    /// Appends the commands at one step to `row`, in the order of [`Wheels::columns`]; NaN
+    /// where they cannot be computed. Returns the castors' swivel rates.
+    fn log(&self, row: &mut Vec<f64>, q: &[f64], u_p: &[f64], inputs: &WheelInputs) -> Vec<f64> {
+        let n = self.columns().len();
+        let Ok(c) = (self.commands)(q, u_p, inputs) else {
+            row.extend(std::iter::repeat_n(f64::NAN, n));
+            return vec![f64::NAN; self.info.castors.len()];
+        };
+        for i in 0..self.info.wheels.len() {
+            row.extend([c.angles[i], c.steering_rates[i], c.speeds[i]]);
+            if self.info.has_rates {
+                row.push(c.rates.as_ref().map_or(f64::NAN, |r| r[i]));
+            }
+        }
+        for k in 0..self.info.castors.len() {
+            row.extend([inputs.psi[k], c.castor_rates[k], c.castor_speeds[k]]);
+        }
+        c.castor_rates
+    }
+}
 
 /// Where a simulation's rows go.
 pub trait Sink {
@@ -68,12 +120,18 @@ fn f64_of<T: RealField + Copy>(x: T) -> f64 {
 /// A step whose law fails (a non-finite input or command) applies zero velocities, as a robot
 /// would be stopped; its row logs those zeros as the inputs, the true task and error at that
 /// configuration, NaN for what the failed inversion did not produce, and 1 in `failed`.
+///
+/// The wheels' commands are logged last (see [`Wheels::columns`]), in f64; the castors' angles
+/// start at 0 (aligned with the body axis) and are integrated beside q, and u̇_p (read by wheels
+/// that follow the motion) is the backward difference of the commanded u_p.
+#[allow(clippy::too_many_arguments)]
 pub fn simulate<T, M, NQ: Dim, NT: Dim, NM: Dim, NP: Dim, NPHI: Dim, MP: Dim>(
     model: &M,
     scenario: &Scenario,
     configuration: &[&str],
     inputs: &[&str],
     task: &[&str],
+    wheels: &Wheels<'_>,
     sink: &mut dyn Sink,
 ) -> Result<(), String>
 where
@@ -139,7 +197,10 @@ where
     if pose.is_some() {
         columns.extend(["e_position", "e_orientation"].map(String::from));
     }
+    columns.extend(wheels.columns());
     sink.columns(&columns)?;
+    let mut psi = vec![0.0; wheels.info.castors.len()];
+    let mut last_u_p: Option<Vec<f64>> = None;
     let mut row = Vec::with_capacity(columns.len());
 
     let steps = (scenario.duration / scenario.step).round() as usize;
@@ -174,7 +235,24 @@ where
             let (position, orientation) = pose.errors(&row);
             row.extend([position, orientation]);
         }
+        let swivel = if wheels.info.wheels.is_empty() && psi.is_empty() {
+            Vec::new()
+        } else {
+            let qf: Vec<f64> = q.iter().map(|&x| f64_of(x)).collect();
+            let u_p: Vec<f64> = cmd.u_p.iter().map(|&x| f64_of(x)).collect();
+            let u_p_dot = match &last_u_p {
+                Some(prev) => u_p.iter().zip(prev).map(|(a, b)| (a - b) / scenario.step).collect(),
+                None => vec![0.0; u_p.len()],
+            };
+            let w = WheelInputs { u_phi: cmd.u_phi.iter().map(|&x| f64_of(x)).collect(), u_p_dot, psi: psi.clone() };
+            let swivel = wheels.log(&mut row, &qf, &u_p, &w);
+            last_u_p = Some(u_p);
+            swivel
+        };
         sink.row(&row)?;
+        for (a, r) in psi.iter_mut().zip(&swivel) {
+            *a += scenario.step * r;
+        }
         if k == steps {
             break;
         }

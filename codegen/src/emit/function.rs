@@ -61,6 +61,12 @@ pub enum Arg {
     ArmInputs,
     /// u_p, the driving velocities.
     DriveInputs,
+    /// u_φ, the steering velocities.
+    SteeringInputs,
+    /// u̇_p, the driving accelerations.
+    DriveRates,
+    /// ψ, the castor angles.
+    Castors,
 }
 
 /// A function to generate.
@@ -139,9 +145,9 @@ fn destructure(
     Some(quote! { let [#(#names),*] = #arg.data.0[0]; })
 }
 
-/// Emits `f` over the graph `g`; `lens` are the lengths of q, u_m and u_p; generated code
-/// reaches the runtime crate through the path `runtime`.
-pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String], trig: Trig, runtime: &str) -> Emitted {
+/// Emits `f` over the graph `g`; `lens` are the lengths of q, u_m, u_p, u_φ and ψ; generated
+/// code reaches the runtime crate through the path `runtime`.
+pub fn emit(g: &Graph, f: &Function, lens: [usize; 5], params: &[String], trig: Trig, runtime: &str) -> Emitted {
     let mut roots = Vec::new();
     f.value.entries(&mut roots);
     let mut p = Printer::new(g, schedule(g, &roots), trig, runtime);
@@ -162,6 +168,15 @@ pub fn emit(g: &Graph, f: &Function, lens: [usize; 3], params: &[String], trig: 
             }
             Arg::DriveInputs => {
                 ("u_p", lens[2], quote!(MP), |k| if let SymKind::DriveInput(i) = k { Some(i) } else { None })
+            }
+            Arg::SteeringInputs => {
+                ("u_phi", lens[3], quote!(NPHI), |k| if let SymKind::SteerInput(i) = k { Some(i) } else { None })
+            }
+            Arg::DriveRates => {
+                ("u_p_dot", lens[2], quote!(MP), |k| if let SymKind::DriveRate(i) = k { Some(i) } else { None })
+            }
+            Arg::Castors => {
+                ("psi", lens[4], quote!(NCASTORS), |k| if let SymKind::Castor(i) = k { Some(i) } else { None })
             }
         };
         let var = ident(name);

@@ -20,6 +20,7 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
     let grad = |range: std::ops::Range<usize>| Value::Vector(o.fused_h.1[range].to_vec());
     let grad_bounded = |range: std::ops::Range<usize>| Value::Vector(o.fused_h_bounded.1[range].to_vec());
     let (q, um, up) = (Arg::Q, Arg::ArmInputs, Arg::DriveInputs);
+    let (uphi, updot, psi) = (Arg::SteeringInputs, Arg::DriveRates, Arg::Castors);
     let task_value = || match &o.pose {
         Some(pose) => Value::Pose(pose.clone()),
         None => Value::Vector(o.f.clone()),
@@ -45,7 +46,7 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
     let mut acceleration_fields = velocity_fields();
     acceleration_fields.extend([("a_phi", Value::Matrix(o.a_phi.clone())), ("b", Value::Vector(o.b.clone()))]);
     let f = |name, doc: String, args, ret, value| Function { name, doc, args, ret, value };
-    vec![
+    let mut out = vec![
         f(
             "f",
             match &robot.orientation {
@@ -161,6 +162,34 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
             Value::Vector(o.wheel_speeds.clone()),
         ),
         f(
+            "steering_rates",
+            "Steering rate β̇ of each wheel, NWHEELS×1 (rad/s): u_φ for an independently steered wheel, the rate that keeps a coordinated wheel's axle through the instantaneous centre of rotation, the rate of a wheel that follows the motion (it reads u_p and u̇_p), 0 for fixed and Swedish wheels.".to_string(),
+            vec![q, up, uphi, updot],
+            quote!(::nmm_runtime::nalgebra::SVector<T, NWHEELS>),
+            Value::Vector(o.steering_rates.clone()),
+        ),
+        f(
+            "castor_rates",
+            "Swivel rate ψ̇ of each castor w.r.t. the body, NCASTORS×1 (rad/s): ψ̇ = c(A, ψ)·t / d − ω for the body twist t = Σ u_p (castor axis A, offset d), what keeps its contact point rolling without side slip.".to_string(),
+            vec![q, psi, up],
+            quote!(::nmm_runtime::nalgebra::SVector<T, NCASTORS>),
+            Value::Vector(o.castor_rates.clone()),
+        ),
+        f(
+            "castor_speeds",
+            "Rim speed of each castor, NCASTORS×1 (m/s): j(A, ψ)·t, positive when it rolls towards its axis.".to_string(),
+            vec![q, psi, up],
+            quote!(::nmm_runtime::nalgebra::SVector<T, NCASTORS>),
+            Value::Vector(o.castor_speeds.clone()),
+        ),
+        f(
+            "base_singularity",
+            "The base's distance from a pole of G_p, a scalar in [-1, 1]: Δ / (|k1 × k2| |L|) with Δ = det [K; L] of the defining no-slip rows K and the drive inputs' rows L (δm = 1; Δ / (|k1| |L1| |L2|) for δm = 2, Δ / (|L1| |L2| |L3|) for δm = 3). 0 where the drive inputs stop determining the motion; its sign changes across a pole. 1 for a custom base.".to_string(),
+            vec![q],
+            quote!(T),
+            Value::Scalar(o.base_singularity),
+        ),
+        f(
             "velocity_terms",
             "Fused: f, J_m and J_p G_p in one pass, for law (5).".to_string(),
             vec![q],
@@ -188,7 +217,25 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
             quote!(AccelerationTerms<T>),
             Value::Struct("AccelerationTerms", acceleration_fields),
         ),
-    ]
+    ];
+    let at = out.iter().position(|f| f.name == "wheel_speeds").map_or(out.len(), |i| i + 1);
+    out.splice(at..at, rate_functions(o));
+    out
+}
+
+/// The optional wheel function: `wheel_rates` where the model gives every wheel's radius.
+fn rate_functions(o: &Objects) -> Vec<Function> {
+    let mut out = Vec::new();
+    if let Some(rates) = &o.wheel_rates {
+        out.push(Function {
+            name: "wheel_rates",
+            doc: "Rotation rate of each wheel, NWHEELS×1 (rad/s): its rim speed over its radius, what each drive motor turns at (before its gear ratio).".to_string(),
+            args: vec![Arg::Q, Arg::DriveInputs],
+            ret: quote!(::nmm_runtime::nalgebra::SVector<T, NWHEELS>),
+            value: Value::Vector(rates.clone()),
+        });
+    }
+    out
 }
 
 /// `f64` literal code for a limit, ±∞ where it is absent.
@@ -283,10 +330,9 @@ fn str_array(items: impl Iterator<Item = String>) -> TokenStream {
 pub fn module(robot: &Robot, objects: &Objects, trig: Trig, runtime: &str) -> ModuleCode {
     let d = robot.dims();
     let param_names: Vec<String> = robot.params.iter().map(|p| p.name.clone()).collect();
-    let emitted: Vec<Emitted> = functions(robot, objects)
-        .iter()
-        .map(|f| emit(&robot.graph, f, [d.nq, d.nm, d.mp], &param_names, trig, runtime))
-        .collect();
+    let lens = [d.nq, d.nm, d.mp, d.nphi, robot.castors.len()];
+    let emitted: Vec<Emitted> =
+        functions(robot, objects).iter().map(|f| emit(&robot.graph, f, lens, &param_names, trig, runtime)).collect();
     let bodies = emitted.iter().map(|e| &e.tokens);
 
     let name = ident(&robot.name);
@@ -294,6 +340,24 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig, runtime: &str) -> Mo
     let [nq, nm, np, nphi, mp, nt, nbar, nu] = [d.nq, d.nm, d.np, d.nphi, d.mp, d.nt, d.nbar(), d.nu()].map(usize_lit);
     let sketch_body = robot.sketch.body.is_some();
     let nwheels = usize_lit(robot.wheels.len());
+    let wheel_names = str_array(robot.wheels.iter().map(|w| w.name.clone()));
+    let wheel_kinds = str_array(robot.wheels.iter().map(|w| w.kind.name().to_string()));
+    let gammas = robot.wheels.iter().map(|w| {
+        let g = if let crate::model::WheelKind::Swedish(g) = w.kind { g } else { 0.0 };
+        proc_macro2::Literal::f64_unsuffixed(g)
+    });
+    let ncastors = usize_lit(robot.castors.len());
+    let castor_names = str_array(robot.castors.iter().map(|c| c.name.clone()));
+    let castor_angles = str_array(robot.castors.iter().map(|c| c.angle.name.clone()));
+    let castor_geometry = robot.castors.iter().map(|c| {
+        let [x, y, d] = c.geometry.map(proc_macro2::Literal::f64_unsuffixed);
+        quote!([#x, #y, #d])
+    });
+    let (delta_m, delta_s) = robot.base_class.unwrap_or((d.mp, d.nphi));
+    let [delta_m, delta_s] = [delta_m, delta_s].map(usize_lit);
+    let has_rates = objects.wheel_rates.is_some();
+    let wheel_list = robot.base_expansion.clone().unwrap_or_default();
+    let rates_value = if has_rates { quote!(Some(wheel_rates(q, u_p, params))) } else { quote!(None) };
     let [sketch_wheels, sketch_links, nsketch] =
         [robot.sketch.wheels.len(), robot.sketch.links.len(), robot.sketch.flatten().len()].map(usize_lit);
     let config = str_array(robot.configuration().map(|v| v.name.clone()));
@@ -393,8 +457,32 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig, runtime: &str) -> Mo
             pub const SKETCH_LINK_POINTS: usize = #sketch_links;
             /// Length of [`sketch`]'s output.
             pub const NSKETCH: usize = #nsketch;
-            /// Wheels in [`wheel_angles`] and [`wheel_speeds`] (0 for custom bases).
+            /// Built wheels in [`wheel_angles`], [`wheel_speeds`] and [`steering_rates`] (0 for custom bases).
             pub const NWHEELS: usize = #nwheels;
+            /// Names of the built wheels, in the order of the wheel functions.
+            pub const WHEELS: [&str; NWHEELS] = #wheel_names;
+            /// Each wheel's type: `fixed`, `independent`, `coordinated`, `follows_motion` or `swedish`.
+            pub const WHEEL_KINDS: [&str; NWHEELS] = #wheel_kinds;
+            /// Each wheel's roller angle γ (rad): a Swedish wheel rolls along β + γ at cos γ of its rim speed; 0 for conventional wheels.
+            pub const WHEEL_GAMMA: [f64; NWHEELS] = [#(#gammas),*];
+            /// Castors (passive off-centred wheels) in [`castor_rates`] and [`castor_speeds`].
+            pub const NCASTORS: usize = #ncastors;
+            /// Names of the castors.
+            pub const CASTORS: [&str; NCASTORS] = #castor_names;
+            /// Names of the castors' swivel angles ψ, states outside q (the simulator integrates them).
+            pub const CASTOR_ANGLES: [&str; NCASTORS] = #castor_angles;
+            /// Each castor's steering axis (x, y) and offset d in the body frame at the model file's values (m).
+            pub const CASTOR_GEOMETRY: [[f64; 3]; NCASTORS] = [#(#castor_geometry),*];
+            /// δm, the base's degree of mobility (Campion; μ_p for a custom base).
+            pub const DELTA_M: usize = #delta_m;
+            /// δs, the base's degree of steerability (Campion; μ_φ for a custom base).
+            pub const DELTA_S: usize = #delta_s;
+            /// Whether the model gives every wheel's radius, so that [`wheel_commands`] has the rotation rates.
+            pub const HAS_WHEEL_RATES: bool = #has_rates;
+            /// A `wheels` base's wheel list and drive inputs as JSON (a preset expanded); empty for the other kinds.
+            pub const WHEEL_LIST: &str = #wheel_list;
+            /// Every motor's command, at this model's sizes.
+            pub type WheelCommands<T> = #rt::WheelCommands<T, NWHEELS, NCASTORS>;
             /// Names of q in order: arm joints, pose, steering.
             pub const CONFIGURATION: [&str; NQ] = #config;
             /// Names of u in order: arm joint velocities, driving, steering velocities.
@@ -457,6 +545,27 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig, runtime: &str) -> Mo
             }
 
             #(#bodies)*
+
+            /// Every motor's command at one instant: each wheel's angle, rim speed, rotation rate (where the radii are known) and steering rate, each castor's swivel rate and rim speed, and the base's distance from a pole; u̇_p is read by wheels that follow the motion only, ψ are the castors' angles.
+            #[inline]
+            pub fn wheel_commands<T: #na::RealField + Copy>(
+                q: &#na::SVector<T, NQ>,
+                u_p: &#na::SVector<T, MP>,
+                u_phi: &#na::SVector<T, NPHI>,
+                u_p_dot: &#na::SVector<T, MP>,
+                psi: &#na::SVector<T, NCASTORS>,
+                params: &Params<T>,
+            ) -> WheelCommands<T> {
+                WheelCommands {
+                    angles: wheel_angles(q, u_p, params),
+                    speeds: wheel_speeds(q, u_p, params),
+                    rates: #rates_value,
+                    steering_rates: steering_rates(q, u_p, u_phi, u_p_dot, params),
+                    castor_rates: castor_rates(q, psi, u_p, params),
+                    castor_speeds: castor_speeds(q, psi, u_p, params),
+                    singularity: base_singularity(q, params),
+                }
+            }
 
             impl<T: #na::RealField + Copy> #rt::Kinematics<T, #na::Const<NQ>, #na::Const<NT>, #na::Const<NM>, #na::Const<NP>, #na::Const<NPHI>, #na::Const<MP>> for Model<T> {
                 const NAME: &'static str = NAME;

@@ -33,6 +33,10 @@ pub enum SymKind {
     DriveInput(usize),
     /// Steering velocity `u_phi[i]`.
     SteerInput(usize),
+    /// Driving acceleration `u_p_dot[i]` (u̇_p).
+    DriveRate(usize),
+    /// Castor angle `psi[i]`.
+    Castor(usize),
     /// Model parameter `params.<name>`.
     Param(usize),
 }

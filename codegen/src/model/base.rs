@@ -7,20 +7,40 @@
 
 use super::json::Cursor;
 use super::load::{names_list, Frame, Loader, BASE_STATE, PARAMS};
-use super::robot::{Wheel, WheelAngle};
+use super::robot::{Wheel, WheelAngle, WheelKind};
+use super::wheels::{singularity, sym_c, sym_j};
 use crate::error::Result;
 use crate::expr::{Func, Graph, Id};
 
 /// A wheel in the body frame: centre (x, y) and orientation w.r.t. the body axis.
-struct BodyWheel {
-    x: Id,
-    y: Id,
+pub(super) struct BodyWheel {
+    pub x: Id,
+    pub y: Id,
     /// Orientation as a function of the configuration, or, for a wheel whose orientation
     /// follows the commanded motion, per driving input the twist it must roll along.
-    angle: Angle,
+    pub angle: Angle,
+    /// Its name in `WHEELS`.
+    pub name: String,
+    /// Its type.
+    pub kind: WheelKind,
+    /// A Swedish wheel's γ: it rolls at (cos(β+γ) v_x + sin(β+γ) v_y) / cos γ.
+    pub rollers: Option<f64>,
+    /// Its radius, if the model gives one.
+    pub radius: Option<Id>,
+    /// Its steering rate over q and u_φ, where the kind gives a cheaper form than the
+    /// derivative of its angle.
+    pub rate: Option<Id>,
 }
 
-enum Angle {
+impl BodyWheel {
+    /// A wheel of one of the paper's kinds, named, of no known radius.
+    fn plain(name: &str, kind: WheelKind, x: Id, y: Id, angle: Angle) -> BodyWheel {
+        BodyWheel { x, y, angle, name: name.to_string(), kind, rollers: None, radius: None, rate: None }
+    }
+}
+
+#[derive(Clone, Copy)]
+pub(super) enum Angle {
     /// Orientation over q (fixed, a steering angle, or a function of the steering angles).
     Of(Id),
     /// Orientation atan2(v_y, v_x) over q of the centre's velocity (v_x, v_y) under one unit
@@ -31,16 +51,20 @@ enum Angle {
 }
 
 /// Body velocity (forward, lateral, yaw rate) of one unit of a driving input, body frame.
-type Twist = [Id; 3];
+pub(super) type Twist = [Id; 3];
 
 /// A base in body terms.
-struct BodyModel {
-    twists: Vec<Twist>,
-    wheels: Vec<BodyWheel>,
+pub(super) struct BodyModel {
+    pub twists: Vec<Twist>,
+    pub wheels: Vec<BodyWheel>,
+    /// Campion's type (δm, δs), where the kind knows it.
+    pub class: Option<(usize, usize)>,
+    /// The distance from a pole of G_p (see [`super::wheels::singularity`]).
+    pub singularity: Option<Id>,
 }
 
 /// The known base kinds, for messages.
-const KINDS: &str = "car_like, cycab_like, justin_like, differential_drive, custom";
+const KINDS: &str = "wheels, car_like, cycab_like, justin_like, differential_drive, custom";
 
 fn default_names(names: &[&str]) -> Vec<String> {
     names.iter().map(|n| n.to_string()).collect()
@@ -56,6 +80,14 @@ impl Loader<'_> {
             "cycab_like" => self.cycab_like(c)?,
             "justin_like" => self.justin_like(c)?,
             "differential_drive" => self.differential_drive(c)?,
+            "wheels" => {
+                let base = self.wheel_base(c)?;
+                self.castors = base.castors;
+                self.base_expansion = Some(base.expansion);
+                let (frame, columns) = self.place(base.body);
+                self.drive_units = base.drive_units;
+                return Ok((kind, Some(frame), columns));
+            }
             "custom" => return self.custom_base(c).map(|(f, g)| (kind, f, g)),
             other => {
                 let hint = super::json::closest(other, &KINDS.split(", ").collect::<Vec<_>>())
@@ -128,11 +160,14 @@ impl Loader<'_> {
             [one, zero, g.div(tp, l)]
         };
         let wheels = vec![
-            BodyWheel { x: zero, y: zero, angle: Angle::Of(zero) },
-            BodyWheel { x: l, y: zero, angle: Angle::Of(phi) },
+            BodyWheel::plain("rear", WheelKind::Fixed, zero, zero, Angle::Of(zero)),
+            BodyWheel::plain("front", WheelKind::Independent, l, zero, Angle::Of(phi)),
         ];
         self.sketch_length = Some(l);
-        Ok(BodyModel { twists: vec![twist], wheels })
+        let k = [sym_c(g, zero, zero, zero), sym_c(g, l, zero, phi)];
+        let reference = if front { sym_j(g, l, zero, phi) } else { sym_j(g, zero, zero, zero) };
+        let singularity = Some(singularity(g, &k, &[reference]));
+        Ok(BodyModel { twists: vec![twist], wheels, class: Some((1, 1)), singularity })
     }
 
     /// Cycab-like base (type 2): steering wheels at `front_axle` ahead of and `rear_axle`
@@ -154,13 +189,16 @@ impl Loader<'_> {
         let minus_b = g.neg(b);
         let (phi_f, phi_r) = (self.steering[0].node, self.steering[1].node);
         let wheels = vec![
-            BodyWheel { x: a, y: zero, angle: Angle::Of(phi_f) },
-            BodyWheel { x: minus_b, y: zero, angle: Angle::Of(phi_r) },
+            BodyWheel::plain("front", WheelKind::Independent, a, zero, Angle::Of(phi_f)),
+            BodyWheel::plain("rear", WheelKind::Independent, minus_b, zero, Angle::Of(phi_r)),
         ];
         let (driven, other) = if front { (0, 1) } else { (1, 0) };
         let twist = two_wheel_twist(g, &wheels, driven, other);
         self.sketch_length = Some(g.add(a, b));
-        Ok(BodyModel { twists: vec![twist], wheels })
+        let k = [sym_c(g, a, zero, phi_f), sym_c(g, minus_b, zero, phi_r)];
+        let reference = if front { sym_j(g, a, zero, phi_f) } else { sym_j(g, minus_b, zero, phi_r) };
+        let singularity = Some(singularity(g, &k, &[reference]));
+        Ok(BodyModel { twists: vec![twist], wheels, class: Some((1, 2)), singularity })
     }
 
     /// Justin-like base (type 3): three or more steering wheels anywhere on the body. With
@@ -214,8 +252,14 @@ impl Loader<'_> {
             .iter()
             .enumerate()
             .map(|(i, &(x, y))| {
-                let angle = if i < steered { Angle::Of(self.steering[i].node) } else { Angle::FollowsMotion };
-                BodyWheel { x, y, angle }
+                let (angle, kind) = if i < steered {
+                    (Angle::Of(self.steering[i].node), WheelKind::Independent)
+                } else if steered == 2 {
+                    (Angle::FollowsMotion, WheelKind::Coordinated)
+                } else {
+                    (Angle::FollowsMotion, WheelKind::FollowsMotion)
+                };
+                BodyWheel::plain(&format!("wheel_{}", i + 1), kind, x, y, angle)
             })
             .collect();
         // Drawn as long as twice the distance of the farthest wheel along the body axis:
@@ -248,7 +292,21 @@ impl Loader<'_> {
             let minus_x1 = g.neg(x1);
             vec![[cp, sp, zero], [y1, minus_x1, one]]
         };
-        Ok(BodyModel { twists, wheels })
+        let (w1, w2) = (&wheels[0], &wheels[1]);
+        let (p1, p2) = (self.steering[0].node, self.steering.get(1).map(|v| v.node));
+        let (k, l) = match p2 {
+            Some(p2) => (vec![sym_c(g, w1.x, w1.y, p1), sym_c(g, w2.x, w2.y, p2)], vec![sym_j(g, w1.x, w1.y, p1)]),
+            None => {
+                let (z, o) = (g.zero(), g.one());
+                (vec![sym_c(g, w1.x, w1.y, p1)], vec![sym_j(g, w1.x, w1.y, p1), [z, z, o]])
+            }
+        };
+        let singularity = Some(singularity(g, &k, &l));
+        if steered == 1 {
+            self.declare_drive_rates(c)?;
+        }
+        let class = if steered == 2 { (1, 2) } else { (2, 1) };
+        Ok(BodyModel { twists, wheels, class: Some(class), singularity })
     }
 
     /// Differential drive: two fixed wheels on one axle, `track` apart, centred on the
@@ -263,11 +321,13 @@ impl Loader<'_> {
         let y = g.mul(half, track);
         let minus_y = g.neg(y);
         let wheels = vec![
-            BodyWheel { x: zero, y, angle: Angle::Of(zero) },
-            BodyWheel { x: zero, y: minus_y, angle: Angle::Of(zero) },
+            BodyWheel::plain("left", WheelKind::Fixed, zero, y, Angle::Of(zero)),
+            BodyWheel::plain("right", WheelKind::Fixed, zero, minus_y, Angle::Of(zero)),
         ];
         self.sketch_length = Some(track);
-        Ok(BodyModel { twists: vec![[one, zero, zero], [zero, zero, one]], wheels })
+        let k = [sym_c(g, zero, y, zero)];
+        let singularity = Some(singularity(g, &k, &[[one, zero, zero], [zero, zero, one]]));
+        Ok(BodyModel { twists: vec![[one, zero, zero], [zero, zero, one]], wheels, class: Some((2, 0)), singularity })
     }
 
     /// The body model in the world plane: G_p's columns R(θ) (v_x, v_y) and ω, the drawn
@@ -296,6 +356,17 @@ impl Loader<'_> {
                 vec![wx, wy, w]
             })
             .collect();
+        let phi: Vec<(crate::expr::Sym, Id)> = self
+            .steering
+            .iter()
+            .zip(&self.steer_inputs)
+            .filter_map(|(p, u)| match g.node(p.node) {
+                crate::expr::Node::Sym(s) => Some((*s, u.node)),
+                _ => None,
+            })
+            .collect();
+        let u_p: Vec<Id> = self.drive_inputs.iter().map(|v| v.node).collect();
+        let u_p_dot: Vec<Id> = self.drive_rates.iter().map(|v| v.node).collect();
         for wheel in &body.wheels {
             let (dx, dy) = rotate(g, wheel.x, wheel.y);
             let centre = [g.add(x, dx), g.add(y, dy)];
@@ -309,15 +380,50 @@ impl Loader<'_> {
             // Rolling speed along the wheel: its heading times the centre's body velocity.
             let velocities: Vec<(Id, Id)> =
                 body.twists.iter().map(|t| wheel_velocity(g, t, wheel.x, wheel.y)).collect();
-            let (angle, speed) = match wheel.angle {
-                Angle::Of(a) => (WheelAngle::Fixed(a), rolling_speeds(g, a, None, &velocities)),
-                Angle::Along(a, v) => (WheelAngle::Fixed(a), rolling_speeds(g, a, Some(v), &velocities)),
-                Angle::FollowsMotion => (WheelAngle::Follows(velocities.clone()), Vec::new()),
+            let (angle, speed) = match (wheel.angle, wheel.rollers) {
+                (Angle::Of(a), Some(gamma)) => {
+                    // A Swedish wheel rolls along its rollers' direction β + γ, at cos γ of its rim speed.
+                    let gm = g.constant(gamma);
+                    let b = g.add(a, gm);
+                    let inv = g.constant(1.0 / gamma.cos());
+                    let speeds = rolling_speeds(g, b, None, &velocities).into_iter().map(|s| g.mul(inv, s)).collect();
+                    (WheelAngle::Fixed(a), speeds)
+                }
+                (Angle::Of(a), None) => (WheelAngle::Fixed(a), rolling_speeds(g, a, None, &velocities)),
+                (Angle::Along(a, v), _) => (WheelAngle::Fixed(a), rolling_speeds(g, a, Some(v), &velocities)),
+                (Angle::FollowsMotion, _) => (WheelAngle::Follows(velocities.clone()), Vec::new()),
             };
-            self.wheels.push(Wheel { angle, speed });
+            let rate = match (wheel.rate, &angle) {
+                (Some(r), _) => r,
+                (None, WheelAngle::Fixed(a)) => crate::expr::diff::directional(g, &[*a], &phi)[0],
+                (None, WheelAngle::Follows(v)) => follow_rate(g, v, &u_p, &u_p_dot, &phi),
+            };
+            self.wheels.push(Wheel {
+                name: wheel.name.clone(),
+                kind: wheel.kind,
+                angle,
+                speed,
+                radius: wheel.radius,
+                steering_rate: rate,
+            });
         }
+        self.base_class = body.class;
         self.sketch.body = Some(([x, y, theta], self.sketch_length.unwrap_or_else(|| g.zero())));
+        self.set_singularity(body.singularity);
         (Frame { x, y, heading: theta }, columns)
+    }
+
+    /// The base's distance from a pole, signed to be positive at zero steering (the nominal
+    /// configuration).
+    fn set_singularity(&mut self, s: Option<Id>) {
+        let Some(s) = s else { return };
+        let values = self.param_values();
+        let graph = &self.graph;
+        let at_rest = crate::expr::eval::eval(graph, &[s], &|v| match graph.symbol(v).kind {
+            crate::expr::SymKind::Param(i) => values[i],
+            _ => 0.0,
+        })[0];
+        self.base_singularity = Some(if at_rest < 0.0 { self.graph.neg(s) } else { s });
     }
 
     pub(super) fn custom_base(&mut self, c: Cursor<'_>) -> Result<(Option<Frame>, Vec<Vec<Id>>)> {
@@ -392,6 +498,28 @@ fn rolling_speeds(g: &mut Graph, angle: Id, along: Option<(Id, Id)>, velocities:
             g.add(p, q)
         })
         .collect()
+}
+
+/// The steering rate of a wheel that points along its centre's velocity (X, Y) = Σ_i u_p,i
+/// (X_i, Y_i)(φ): β̇ = (X Ẏ − Y Ẋ) / (X² + Y²), Ẋ = Σ_i (u̇_p,i X_i + u_p,i ∂X_i/∂φ u_φ).
+fn follow_rate(g: &mut Graph, v: &[(Id, Id)], u_p: &[Id], u_p_dot: &[Id], phi: &[(crate::expr::Sym, Id)]) -> Id {
+    let (mut x, mut y, mut xd, mut yd) = (g.zero(), g.zero(), g.zero(), g.zero());
+    for (i, &(vx, vy)) in v.iter().enumerate() {
+        let d = crate::expr::diff::directional(g, &[vx, vy], phi);
+        let terms = [(vx, u_p[i]), (vy, u_p[i]), (vx, u_p_dot[i]), (vy, u_p_dot[i]), (d[0], u_p[i]), (d[1], u_p[i])];
+        let [a, b, c, e, f, h] = terms.map(|(p, q)| g.mul(p, q));
+        x = g.add(x, a);
+        y = g.add(y, b);
+        let sx = g.add(c, f);
+        let sy = g.add(e, h);
+        xd = g.add(xd, sx);
+        yd = g.add(yd, sy);
+    }
+    let (p, q) = (g.mul(x, yd), g.mul(y, xd));
+    let num = g.sub(p, q);
+    let (xx, yy) = (g.powi(x, 2), g.powi(y, 2));
+    let den = g.add(xx, yy);
+    g.div(num, den)
 }
 
 /// Body-frame velocity of the point (px, py) under a unit twist.

@@ -32,11 +32,12 @@ pub const MAX_TASK: usize = 12;
 
 /// Names the generated code uses itself, or Rust keywords.
 const RESERVED: &[&str] = &[
-    "q", "u_m", "u_p", "u_phi", "params", "zero", "T", "as", "break", "const", "continue", "crate", "else", "enum",
-    "extern", "false", "fn", "for", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref",
-    "return", "self", "Self", "static", "struct", "super", "trait", "true", "type", "unsafe", "use", "where", "while",
-    "async", "await", "dyn", "abstract", "become", "box", "do", "final", "macro", "override", "priv", "typeof",
-    "unsized", "virtual", "yield", "try", "gen", "pi", "sin", "cos", "tan", "sqrt", "exp", "ln", "abs", "atan2",
+    "q", "u_m", "u_p", "u_phi", "u_p_dot", "psi", "params", "zero", "T", "as", "break", "const", "continue", "crate",
+    "else", "enum", "extern", "false", "fn", "for", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut",
+    "pub", "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "type", "unsafe", "use",
+    "where", "while", "async", "await", "dyn", "abstract", "become", "box", "do", "final", "macro", "override", "priv",
+    "typeof", "unsized", "virtual", "yield", "try", "gen", "pi", "sin", "cos", "tan", "sqrt", "exp", "ln", "abs",
+    "atan2",
 ];
 
 /// The body frame of the base in the world plane, as expressions: position and heading.
@@ -61,6 +62,12 @@ pub(crate) struct Loader<'a> {
     /// Body length to draw, set by built-in bases.
     pub sketch_length: Option<Id>,
     pub wheels: Vec<Wheel>,
+    pub castors: Vec<super::robot::Castor>,
+    pub castor_angles: Vec<Var>,
+    pub drive_rates: Vec<Var>,
+    pub base_class: Option<(usize, usize)>,
+    pub base_singularity: Option<Id>,
+    pub base_expansion: Option<String>,
     /// The chain of a `urdf` arm, between reading its joints and building its geometry.
     pub urdf: Option<super::urdf::Chain>,
     /// The limits a URDF gives the arm joints (empty for other arms).
@@ -99,6 +106,12 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         sketch: Sketch::default(),
         sketch_length: None,
         wheels: Vec::new(),
+        castors: Vec::new(),
+        castor_angles: Vec::new(),
+        drive_rates: Vec::new(),
+        base_class: None,
+        base_singularity: None,
+        base_expansion: None,
         urdf: None,
         urdf_limits: Vec::new(),
         sources: Vec::new(),
@@ -180,6 +193,11 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
         position_columns: l.position_columns,
         sketch: l.sketch,
         wheels: l.wheels,
+        castors: l.castors,
+        drive_rates: l.drive_rates,
+        base_class: l.base_class,
+        base_singularity: l.base_singularity,
+        base_expansion: l.base_expansion,
         limits,
         sources: l.sources,
         config_units,
@@ -240,7 +258,18 @@ fn log_columns(root: &Cursor<'_>, l: &Loader<'_>, task: &[Output]) -> Result<()>
             (format!("e_{}", o.name), "task", "task error"),
         ]
     });
-    for (name, field, what) in vars.chain(tasks) {
+    // The simulator logs every wheel's and castor's commands (nmm_tools::sim::Wheels::columns).
+    let wheel_columns = l.wheels.iter().flat_map(|w| {
+        ["angle", "steering_rate", "speed", "rate"].map(|k| (format!("{}_{k}", w.name), "base", "wheel command"))
+    });
+    let castor_columns = l.castors.iter().flat_map(|c| {
+        [
+            (c.angle.name.clone(), "base", "castor angle"),
+            (format!("{}_swivel_rate", c.name), "base", "castor command"),
+            (format!("{}_speed", c.name), "base", "castor command"),
+        ]
+    });
+    for (name, field, what) in vars.chain(tasks).chain(wheel_columns).chain(castor_columns) {
         if let Some(other) = seen.get(&name) {
             return Err(
                 root.error_at(field, format!("`{name}` ({what}) names the same log.csv column as {other}: rename it"))
@@ -461,6 +490,16 @@ impl Loader<'_> {
             let index = nm + pose.len() + self.steering.len();
             let v = self.declare(c, name, SymKind::Config(index), Role::Steering)?;
             self.steering.push(v);
+        }
+        Ok(())
+    }
+
+    /// Declares u̇_p (`<input>_dot`), read by the steering rate of a wheel that follows the motion.
+    pub(super) fn declare_drive_rates(&mut self, c: Cursor<'_>) -> Result<()> {
+        let names: Vec<String> = self.drive_inputs.iter().map(|v| format!("{}_dot", v.name)).collect();
+        for (i, name) in names.iter().enumerate() {
+            let v = self.declare(c, name, SymKind::DriveRate(i), Role::Input)?;
+            self.drive_rates.push(v);
         }
         Ok(())
     }

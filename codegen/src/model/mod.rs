@@ -9,6 +9,7 @@ pub mod robot;
 mod task;
 pub mod urdf;
 mod urdf_arm;
+mod wheels;
 
 pub use load::load;
-pub use robot::{Dims, Output, Param, Robot, Sketch, Var, Wheel, WheelAngle};
+pub use robot::{Castor, Dims, Output, Param, Robot, Sketch, Var, Wheel, WheelAngle, WheelKind};

@@ -90,13 +90,67 @@ pub enum WheelAngle {
     Follows(Vec<(Id, Id)>),
 }
 
+/// A built wheel's type, as the checks and `WHEEL_KINDS` name it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WheelKind {
+    /// A fixed conventional wheel.
+    Fixed,
+    /// A centred steerable wheel whose angle is a steering state φ_j.
+    Independent,
+    /// A centred steerable wheel turned so that its axle passes through the ICR.
+    Coordinated,
+    /// A centred steerable wheel turned along its centre's commanded velocity.
+    FollowsMotion,
+    /// A Swedish (mecanum, omni) wheel with its rollers at γ (rad) to the wheel plane.
+    Swedish(f64),
+}
+
+impl WheelKind {
+    /// The name `WHEEL_KINDS` gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            WheelKind::Fixed => "fixed",
+            WheelKind::Independent => "independent",
+            WheelKind::Coordinated => "coordinated",
+            WheelKind::FollowsMotion => "follows_motion",
+            WheelKind::Swedish(_) => "swedish",
+        }
+    }
+}
+
 /// One wheel of a built-in base, for the wheel commands.
 #[derive(Clone, Debug)]
 pub struct Wheel {
+    /// Its name.
+    pub name: String,
+    /// Its type.
+    pub kind: WheelKind,
     /// How its orientation is found.
     pub angle: WheelAngle,
     /// For a `Fixed` wheel, its rolling speed per unit of each driving input.
     pub speed: Vec<Id>,
+    /// Its radius, if the model gives one.
+    pub radius: Option<Id>,
+    /// Its steering rate β̇ over q, u_φ (and u_p, u̇_p for a wheel that follows the motion);
+    /// 0 for fixed and Swedish wheels.
+    pub steering_rate: Id,
+}
+
+/// A passive off-centred wheel (castor): its swivel angle ψ is a state outside q.
+#[derive(Clone, Debug)]
+pub struct Castor {
+    /// Its name.
+    pub name: String,
+    /// Its swivel angle ψ w.r.t. the body axis (a symbol of kind `Castor`).
+    pub angle: Var,
+    /// ψ̇ over q, ψ and u_p.
+    pub rate: Id,
+    /// Its rim speed over q, ψ and u_p (m/s).
+    pub speed: Id,
+    /// Its radius, if the model gives one.
+    pub radius: Option<Id>,
+    /// Its steering axis (x, y) and offset d in the body frame at the model's values.
+    pub geometry: [f64; 3],
 }
 
 /// A robot as the paper models it: q = (q_m, p, φ), q̇_m = u_m, ṗ = G_p(q_b) u_p, φ̇ = u_φ,
@@ -146,6 +200,16 @@ pub struct Robot {
     pub sketch: Sketch,
     /// The wheels of a built-in base (empty for custom bases).
     pub wheels: Vec<Wheel>,
+    /// The castors of a `wheels` base.
+    pub castors: Vec<Castor>,
+    /// u̇_p's symbols, declared where a wheel's steering rate reads them.
+    pub drive_rates: Vec<Var>,
+    /// Campion's type (δm, δs) of a built-in base.
+    pub base_class: Option<(usize, usize)>,
+    /// The base's distance from a pole of G_p (0 at one), for a `wheels` base.
+    pub base_singularity: Option<Id>,
+    /// A `wheels` base's wheel list and drive inputs as JSON (a preset expanded).
+    pub base_expansion: Option<String>,
     /// Ranges and bounds of the inputs (`limits` in the model file).
     pub limits: super::limits::Limits,
     /// Files read besides the model file (a `urdf` arm's URDF), for rebuilds.

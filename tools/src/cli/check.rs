@@ -11,7 +11,13 @@ pub fn check(target: &super::Target, points: usize) -> Result<Outcome, String> {
     let m = loaded.get();
     let config = Config { points, ..Config::default() };
     let mut out = format!("{} ({}): {points} random configurations per check\n", m.name(), m.file());
+    let info = m.wheel_info();
+    let wheelless = info.wheels.is_empty() && info.castors.is_empty();
     for c in Check::ALL {
+        // Nothing about wheels for a base that has none (a custom base).
+        if wheelless && c == Check::Wheels {
+            continue;
+        }
         match run(m, c, &config) {
             Ok(report) => {
                 if let Some(why) = report.skipped {

@@ -4,7 +4,7 @@
 
 use std::io::{BufRead, Read};
 
-use crate::registry::{Model, Objects, Point, Scalar};
+use crate::registry::{Model, Objects, Point, Scalar, WheelInfo, WheelInputs, WheelOutputs};
 use serde_json::{json, Value};
 
 use super::{model, print};
@@ -23,16 +23,46 @@ fn numbers(v: &Value, key: &str, len: usize) -> Result<Vec<f64>, String> {
     }
 }
 
-fn point(e: &dyn Model, line: &str) -> Result<Point, String> {
+/// The fields an input line may have.
+const FIELDS: [&str; 6] = ["q", "u_m", "u_p", "u_phi", "u_p_dot", "psi"];
+
+fn point(e: &dyn Model, line: &str) -> Result<(Point, WheelInputs), String> {
     let v: Value = serde_json::from_str(line).map_err(|err| format!("invalid JSON: {err}"))?;
     if !v.is_object() {
         return Err("expected an object {\"q\": [...], \"u_m\": [...], \"u_p\": [...]}".to_string());
     }
-    if let Some(key) = v.as_object().and_then(|o| o.keys().find(|k| !["q", "u_m", "u_p"].contains(&k.as_str()))) {
-        return Err(format!("unknown field `{key}` (expected q, u_m, u_p)"));
+    if let Some(key) = v.as_object().and_then(|o| o.keys().find(|k| !FIELDS.contains(&k.as_str()))) {
+        return Err(format!("unknown field `{key}` (expected {})", FIELDS.join(", ")));
     }
     let d = e.dims();
-    Ok(Point { q: numbers(&v, "q", d.nq)?, u_m: numbers(&v, "u_m", d.nm)?, u_p: numbers(&v, "u_p", d.mp)? })
+    let castors = e.wheel_info().castors.len();
+    let p = Point { q: numbers(&v, "q", d.nq)?, u_m: numbers(&v, "u_m", d.nm)?, u_p: numbers(&v, "u_p", d.mp)? };
+    let w = WheelInputs {
+        u_phi: numbers(&v, "u_phi", d.nphi)?,
+        u_p_dot: numbers(&v, "u_p_dot", d.mp)?,
+        psi: numbers(&v, "psi", castors)?,
+    };
+    Ok((p, w))
+}
+
+/// The objects and the wheel commands as one JSON object (see [`to_json`]).
+fn with_wheels(o: &Objects, info: &WheelInfo, w: &WheelOutputs) -> Value {
+    let mut v = to_json(o);
+    if let Some(map) = v.as_object_mut() {
+        let entries = [
+            ("wheels", json!(info.wheels)),
+            ("wheel_rates", json!(w.rates)),
+            ("steering_rates", json!(w.steering_rates)),
+            ("castors", json!(info.castors)),
+            ("castor_rates", json!(w.castor_rates)),
+            ("castor_speeds", json!(w.castor_speeds)),
+            ("base_singularity", json!(w.singularity)),
+        ];
+        for (k, x) in entries {
+            map.insert(k.to_string(), x);
+        }
+    }
+    v
 }
 
 /// The objects as one JSON object; non-finite numbers (e.g. ∇H where H = 0) become null.
@@ -75,10 +105,17 @@ pub fn eval(name: &super::Target) -> Result<(), String> {
             match std::str::from_utf8(&bytes) {
                 Err(err) => json!({ "line": i + 1, "error": format!("not UTF-8: {err}") }),
                 Ok(line) if line.trim().is_empty() => continue,
-                Ok(line) => match point(e, line).and_then(|p| e.eval(&p, Scalar::F64)) {
-                    Ok(o) => to_json(&o),
-                    Err(msg) => json!({ "line": i + 1, "error": msg }),
-                },
+                Ok(line) => {
+                    let answer = point(e, line).and_then(|(p, w)| {
+                        let o = e.eval(&p, Scalar::F64)?;
+                        let wheels = e.wheel_commands(&p.q, &p.u_p, &w)?;
+                        Ok(with_wheels(&o, &e.wheel_info(), &wheels))
+                    });
+                    match answer {
+                        Ok(v) => v,
+                        Err(msg) => json!({ "line": i + 1, "error": msg }),
+                    }
+                }
             }
         };
         print(&format!("{answer}\n"))?;

@@ -98,6 +98,13 @@ enum Command {
         #[arg(value_name = "MODEL|FILE.json")]
         model: PathBuf,
     },
+    /// The base's wheels: Campion's type (δm, δs), each built wheel and castor, and a
+    /// `wheels` base's wheel list as the loader expanded it (a preset's wheels).
+    Wheels {
+        /// A built-in model's name or a model file (evaluated by the interpreter).
+        #[arg(value_name = "MODEL|FILE.json")]
+        model: PathBuf,
+    },
     /// How the generator grows with the arm, and every model's codegen time.
     Scaling {
         /// The largest arm generated: planar arms of 2 to min(N, 16) links, spatial chains
@@ -179,6 +186,7 @@ fn run(cli: Cli) -> Result<Outcome, String> {
         Some(Command::Check { model, points }) => check::check(&target(&model), points as usize),
         Some(Command::Codegen { model }) => info::codegen(&target(&model)).map(|()| Outcome::Success),
         Some(Command::Ops { model }) => info::ops(&target(&model)).map(|()| Outcome::Success),
+        Some(Command::Wheels { model }) => info::wheels(&target(&model)).map(|()| Outcome::Success),
         Some(Command::Scaling { up_to, runs }) => {
             scaling::scaling(up_to as usize, runs.map(|r| r as usize)).map(|()| Outcome::Success)
         }
