@@ -14,14 +14,24 @@
 const PAPER_MODELS: &[&str] = &["car_2r", "car_2r_custom", "car_2r_pose", "car_2r_rear"];
 
 /// The model files that nmm-catalog generates and compiles: the other bases (CyCab, the
-/// differential drive, the Justin-like base) and the longer and spatial arms on the car.
+/// differential drive, the Justin-like base, the wheel lists: swerve, castors, mecanum) and
+/// the longer and spatial arms on the car.
 #[allow(dead_code)]
-const CATALOG_MODELS: &[&str] = &["car_12r", "car_3r_spatial", "cycab_3r", "diffdrive_2r", "justin_steer1_2r"];
+const CATALOG_MODELS: &[&str] = &[
+    "car_12r",
+    "car_3r_spatial",
+    "cycab_3r",
+    "diffdrive_2r",
+    "diffdrive_castors_2r",
+    "justin_steer1_2r",
+    "mecanum_2r",
+    "swerve_2r",
+];
 
 /// The model files that nmm-robots generates and compiles: the real robots' arms, whose
 /// generated functions are the largest.
 #[allow(dead_code)]
-const ROBOT_MODELS: &[&str] = &["car_ur_pose", "justin_7dof", "panda_car", "tiago_diffdrive", "ur5_justin"];
+const ROBOT_MODELS: &[&str] = &["ackermann_ur5", "car_ur_pose", "justin_7dof", "panda_car", "tiago_diffdrive", "ur5_justin"];
 
 /// Every list above: nmm's build script generates the files none of them names.
 #[allow(dead_code)]

@@ -80,6 +80,19 @@ class Model:
         """Each wheel's orientation w.r.t. the body: (wheels,)."""
     def wheel_speeds(self, q: ArrayLike, u_p: ArrayLike) -> Array:
         """Each wheel's rolling speed: (wheels,)."""
+    def wheel_info(self) -> Dict[str, Any]:
+        """The base's wheels: wheels, kinds, gamma, castors, castor_angles, castor_geometry,
+        delta_m, delta_s, has_rates, wheel_list."""
+    def wheel_commands(
+        self,
+        q: ArrayLike,
+        u_p: ArrayLike,
+        u_phi: Optional[ArrayLike] = None,
+        u_p_dot: Optional[ArrayLike] = None,
+        psi: Optional[ArrayLike] = None,
+    ) -> Dict[str, Any]:
+        """Every motor's command: angles, speeds, rates (None without radii), steering_rates,
+        castor_rates, castor_speeds, singularity; stacked for a batch."""
     def velocity_terms(self, q: ArrayLike) -> Dict[str, Any]:
         """Law (5)'s terms in one pass: f, jm, jpgp."""
     def gradient_terms(self, q: ArrayLike) -> Dict[str, Any]:

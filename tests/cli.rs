@@ -29,7 +29,7 @@ fn models_lists_every_model_with_its_dimensions_and_order() {
     for e in nmm::models::REGISTRY.iter() {
         assert!(s.contains(e.name) && s.contains(&e.configuration.join(", ")), "{s}");
     }
-    assert!(s.contains("car_2r              6    2    1    1    2"), "{s}");
+    assert!(s.contains("car_2r                  6    2    1    1    2"), "{s}");
 }
 
 #[test]

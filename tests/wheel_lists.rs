@@ -337,3 +337,30 @@ fn a_run_logs_every_wheel_and_integrates_the_castors() {
     let (speed, r) = (col("left_speed"), col("left_rate"));
     assert!(log.rows.iter().all(|row| (row[speed] - 0.1 * row[r]).abs() < 1e-12));
 }
+
+/// The largest |entry| of a column of a run of `scenario` through the interpreter.
+fn run_max(scenario: &str, columns: &[&str]) -> Vec<f64> {
+    let s = nmm::load::scenario_file(std::path::Path::new(scenario)).unwrap_or_else(|e| panic!("{e}"));
+    let mut log = nmm::sim::Log::default();
+    s.model.get().simulate(&s.scenario, Scalar::F64, &mut log).unwrap();
+    columns
+        .iter()
+        .map(|c| {
+            let i = log.columns.iter().position(|x| x == c).unwrap_or_else(|| panic!("no column {c}"));
+            log.rows.iter().map(|r| r[i].abs()).fold(0.0, f64::max)
+        })
+        .collect()
+}
+
+#[test]
+fn a_wheel_limit_holds_the_inner_front_wheel_where_a_steering_limit_does_not() {
+    // Law (8) pulls the steering to the end of its range (docs/limits.md): with φ ≤ 0.6 alone
+    // the inner front wheel turns to 0.77 rad; with the wheels' own ±0.6 it stays inside.
+    let wheels = ["phi", "front_left_angle", "front_right_angle"];
+    let phi_only = run_max("tests/wheels/ackermann_2r_law8.json", &wheels);
+    assert!(phi_only[0] > 0.6 - 1e-9 && phi_only[1] > 0.75, "{phi_only:?}");
+    let limited = run_max("tests/wheels/ackermann_2r_wheel_limits_law8.json", &wheels);
+    assert!(limited[1] <= 0.6 + 1e-9 && limited[2] <= 0.6 + 1e-9, "{limited:?}");
+    assert!(limited[1] > 0.6 - 1e-3, "the limit is reached: {limited:?}");
+    assert!(limited[0] < 0.49, "{limited:?}");
+}

@@ -479,6 +479,91 @@ impl PyModel {
     fn wheel_speeds(&self, py: Python<'_>, q: Arg<'_, '_>, u_p: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
         self.call(py, Function::WheelSpeeds, q, None, Some(u_p))
     }
+    /// The base's wheels: {"wheels", "kinds", "gamma", "castors", "castor_angles",
+    /// "castor_geometry", "delta_m", "delta_s", "has_rates", "wheel_list"}.
+    fn wheel_info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let w = self.model().wheel_info();
+        let dict = PyDict::new(py);
+        dict.set_item("wheels", w.wheels)?;
+        dict.set_item("kinds", w.kinds)?;
+        dict.set_item("gamma", w.gamma)?;
+        dict.set_item("castors", w.castors)?;
+        dict.set_item("castor_angles", w.castor_angles)?;
+        dict.set_item("castor_geometry", w.castor_geometry.iter().map(|g| g.to_vec()).collect::<Vec<_>>())?;
+        dict.set_item("delta_m", w.delta.0)?;
+        dict.set_item("delta_s", w.delta.1)?;
+        dict.set_item("has_rates", w.has_rates)?;
+        dict.set_item("wheel_list", w.wheel_list)?;
+        Ok(dict)
+    }
+    /// Every motor's command: {"angles", "speeds", "rates" (None without the radii),
+    /// "steering_rates", "castor_rates", "castor_speeds", "singularity"}, each stacked for a
+    /// batch; u_phi, u_p_dot (read by wheels that follow the motion) and psi (the castors'
+    /// angles) default to zeros.
+    #[pyo3(signature = (q, u_p, u_phi = None, u_p_dot = None, psi = None))]
+    fn wheel_commands(
+        &self,
+        py: Python<'_>,
+        q: Arg<'_, '_>,
+        u_p: Arg<'_, '_>,
+        u_phi: Option<Arg<'_, '_>>,
+        u_p_dot: Option<Arg<'_, '_>>,
+        psi: Option<Arg<'_, '_>>,
+    ) -> PyResult<Py<PyAny>> {
+        let model = self.model();
+        let d = model.dims();
+        let info = model.wheel_info();
+        let (nw, nc) = (info.wheels.len(), info.castors.len());
+        let opt = |name: &str, a: Option<Arg<'_, '_>>, width: usize| match a {
+            Some(a) => Rows::from_py(name, a, width),
+            None => Ok(Rows::zeros(width)),
+        };
+        let q = Rows::from_py("q", q, d.nq)?;
+        let u_p = Rows::from_py("u_p", u_p, d.mp)?;
+        let (u_phi, u_p_dot, psi) =
+            (opt("u_phi", u_phi, d.nphi)?, opt("u_p_dot", u_p_dot, d.mp)?, opt("psi", psi, nc)?);
+        let (n, batched) =
+            points(&[("q", &q), ("u_p", &u_p), ("u_phi", &u_phi), ("u_p_dot", &u_p_dot), ("psi", &psi)])?;
+        let columns = py.detach(|| -> Result<Vec<Vec<f64>>, String> {
+            let mut out = vec![Vec::new(); 7];
+            for i in 0..n {
+                let w = nmm::registry::WheelInputs {
+                    u_phi: u_phi.row(i).to_vec(),
+                    u_p_dot: u_p_dot.row(i).to_vec(),
+                    psi: psi.row(i).to_vec(),
+                };
+                let c = model.wheel_commands(q.row(i), u_p.row(i), &w)?;
+                out[0].extend(c.angles);
+                out[1].extend(c.speeds);
+                out[2].extend(c.rates.unwrap_or_default());
+                out[3].extend(c.steering_rates);
+                out[4].extend(c.castor_rates);
+                out[5].extend(c.castor_speeds);
+                out[6].push(c.singularity);
+            }
+            Ok(out)
+        });
+        let mut columns = columns.map_err(value_error)?.into_iter();
+        let dict = PyDict::new(py);
+        let shapes: [(&str, Vec<usize>); 7] = [
+            ("angles", vec![nw]),
+            ("speeds", vec![nw]),
+            ("rates", vec![nw]),
+            ("steering_rates", vec![nw]),
+            ("castor_rates", vec![nc]),
+            ("castor_speeds", vec![nc]),
+            ("singularity", vec![]),
+        ];
+        for (field, shape) in shapes {
+            let data = columns.next().unwrap_or_default();
+            if field == "rates" && !info.has_rates {
+                dict.set_item(field, py.None())?;
+                continue;
+            }
+            dict.set_item(field, output(py, data, n, batched, &shape)?)?;
+        }
+        Ok(dict.into_any().unbind())
+    }
     /// Law (5)'s terms in one pass: {"f", "jm", "jpgp"}.
     fn velocity_terms(&self, py: Python<'_>, q: Arg<'_, '_>) -> PyResult<Py<PyAny>> {
         self.fused(py, "velocity_terms", q, None, None)

@@ -334,3 +334,28 @@ def test_arms_of_any_size_run_and_step(n, tmp_path):
         q = np.array([run.log[c][k] for c in m.configuration])
         c = law.step(q, point, zero, zero, dt=0.001)
         np.testing.assert_allclose(c.u, [run.log[name][k] for name in m.inputs], rtol=1e-9, atol=1e-12)
+
+
+def test_wheel_commands_batched_equal_one_by_one_and_name_every_wheel():
+    m = nmm.Model.builtin("ackermann_ur5")
+    info = m.wheel_info()
+    assert info["wheels"] == ["rear_left", "rear_right", "front_left", "front_right"]
+    assert (info["delta_m"], info["delta_s"]) == (1, 1) and info["has_rates"]
+    rng = np.random.default_rng(3)
+    q = rng.uniform(-0.5, 0.5, (5, m.nq))
+    u_p = rng.uniform(-1, 1, (5, 1))
+    u_phi = rng.uniform(-1, 1, (5, 1))
+    batch = m.wheel_commands(q, u_p, u_phi=u_phi)
+    assert batch["angles"].shape == (5, 4) and batch["singularity"].shape == (5,)
+    for i in range(5):
+        one = m.wheel_commands(q[i], u_p[i], u_phi=u_phi[i])
+        for key in ["angles", "speeds", "rates", "steering_rates"]:
+            assert np.array_equal(one[key], batch[key][i]), key
+    # The rear wheels' rotation rate is their rim speed over the 0.1 m radius.
+    assert np.allclose(batch["rates"][:, :2], batch["speeds"][:, :2] / 0.1, rtol=0, atol=1e-12)
+    # A base without radii has no rates; castors need their angles.
+    assert nmm.Model.builtin("car_2r").wheel_commands(np.zeros(6), [1.0])["rates"] is None
+    c = nmm.Model.builtin("diffdrive_castors_2r").wheel_commands(np.zeros(5), [1.0, 0.0], psi=[0.0, 1.5])
+    assert c["castor_rates"].shape == (2,) and c["castor_rates"][1] < 0
+    with pytest.raises(ValueError, match="psi"):
+        nmm.Model.builtin("diffdrive_castors_2r").wheel_commands(np.zeros(5), [1.0, 0.0], psi=[0.0])

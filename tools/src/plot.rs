@@ -395,6 +395,43 @@ fn inputs(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), 
     root.present().map_err(err)
 }
 
+/// `wheels.png`, for a base with wheels: every built wheel's angle, steering rate, rim speed and
+/// rotation rate, and every castor's angle and swivel rate (the log's wheel columns), one panel
+/// per quantity, with the physical wheels' steering limits as the model's limits hold them.
+fn wheels(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
+    let info = entry.wheel_info();
+    let each = |suffix: &str| info.wheels.iter().map(|w| format!("{w}_{suffix}")).collect::<Vec<_>>();
+    let mut panels: Vec<(&str, &str, Vec<String>)> = vec![
+        ("wheel angles", "[rad]", each("angle")),
+        ("wheel steering rates", "[rad/s]", each("steering_rate")),
+        ("wheel rim speeds", "[m/s]", each("speed")),
+    ];
+    if info.has_rates {
+        panels.push(("wheel rotation rates", "[rad/s]", each("rate")));
+    }
+    if !info.castors.is_empty() {
+        panels.push(("castor angles", "[rad]", info.castor_angles.clone()));
+        let rates = info.castors.iter().map(|c| format!("{c}_swivel_rate")).collect();
+        panels.push(("castor swivel rates", "[rad/s]", rates));
+    }
+    // Only the wheels that move: a fixed wheel's angle and steering rate are 0 throughout.
+    for (_, _, names) in &mut panels {
+        names.retain(|n| log.column(n).is_some_and(|c| c.iter().any(|x| *x != 0.0)));
+    }
+    panels.retain(|(_, _, names)| !names.is_empty());
+    if panels.is_empty() {
+        return Ok(());
+    }
+    let root = BitMapBackend::new(path, (900, 300 * panels.len() as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let t = log.column("t").unwrap_or_default();
+    let (ev, lost) = (events(log), tracking_lost(log, entry));
+    for (area, (what, unit, names)) in root.split_evenly((panels.len(), 1)).iter().zip(&panels) {
+        time_panel(area, &format!("{title}: {what}"), unit, &t, &columns(log, names), &ev, lost)?;
+    }
+    root.present().map_err(err)
+}
+
 /// A polyline in the world plane.
 pub(crate) type Polyline = Vec<(f64, f64)>;
 
@@ -604,13 +641,13 @@ fn side(path: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), St
     root.present().map_err(err)
 }
 
-/// Writes `errors.png`, `inputs.png` and `motion.png` of a run into `dir`, and `side.png`
-/// for a spatial arm.
+/// Writes `errors.png`, `inputs.png` and `motion.png` of a run into `dir`, `side.png` for a
+/// spatial arm and `wheels.png` for a base with wheels.
 pub fn figures(dir: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<(), String> {
     register_font()?;
     // The plotting library opens the files itself: whatever is there (a link to elsewhere
     // included) is removed first, so that it writes new files in `dir`.
-    for name in ["errors.png", "inputs.png", "motion.png", "side.png"] {
+    for name in ["errors.png", "inputs.png", "motion.png", "side.png", "wheels.png"] {
         crate::output::clear(&dir.join(name))?;
     }
     // The plotting library asserts on what it cannot draw; such a run still has its log and
@@ -622,6 +659,10 @@ pub fn figures(dir: &Path, log: &Log, entry: &dyn Model, title: &str) -> Result<
         let spatial = entry.sketch(&vec![0.0; entry.dims().nq]).is_ok_and(|s| !s.heights.is_empty());
         if spatial {
             side(&dir.join("side.png"), log, entry, title)?;
+        }
+        let info = entry.wheel_info();
+        if !(info.wheels.is_empty() && info.castors.is_empty()) {
+            wheels(&dir.join("wheels.png"), log, entry, title)?;
         }
         Ok(())
     };

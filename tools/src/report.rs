@@ -147,6 +147,20 @@ fn groups(log: &Log, entry: &dyn Model) -> Vec<(String, String, Vec<String>)> {
     add("arm inputs u_m", &inputs[..nm], &input_units[..nm], &same);
     add("driving inputs u_p", &inputs[nm..nd], &input_units[nm..nd], &same);
     add("steering rates u_φ", &inputs[nd..], &input_units[nd..], &same);
+    // Every motor's command (the log's wheel columns).
+    let info = entry.wheel_info();
+    let wheels: Vec<&str> = info.wheels.iter().map(String::as_str).collect();
+    let suffixed = |suffix: &'static str| move |n: &str| vec![format!("{n}_{suffix}")];
+    let unit = |u: &'static str, n: usize| vec![u; n];
+    let nw = wheels.len();
+    add("wheel angles", &wheels, &unit("rad", nw), &suffixed("angle"));
+    add("wheel steering rates", &wheels, &unit("rad/s", nw), &suffixed("steering_rate"));
+    add("wheel rim speeds", &wheels, &unit("m/s", nw), &suffixed("speed"));
+    add("wheel rotation rates", &wheels, &unit("rad/s", nw), &suffixed("rate"));
+    let angles: Vec<&str> = info.castor_angles.iter().map(String::as_str).collect();
+    add("castor angles", &angles, &unit("rad", angles.len()), &same);
+    let castors: Vec<&str> = info.castors.iter().map(String::as_str).collect();
+    add("castor swivel rates", &castors, &unit("rad/s", castors.len()), &suffixed("swivel_rate"));
     add("manipulability", &["H", "sigma_min"], &["", ""], &same);
     add("√det AAᵀ (law (10))", &["sqrt_det_aat"], &[""], &same);
     add("task scale s (limits)", &["scale"], &[""], &same);

@@ -27,6 +27,10 @@ pub enum Value {
     /// A geometric pose: position (3) and rotation matrix by rows (9), returned as the
     /// position and the rotation vector (`nmm_runtime::so3::pose`).
     Pose(Vec<Id>),
+    /// `Some(value)` of an optional field.
+    Some(Box<Value>),
+    /// `None` of an optional field.
+    None,
 }
 
 impl Value {
@@ -36,6 +40,7 @@ impl Value {
             Value::Pose(_) => true,
             Value::Array(items) => items.iter().any(Value::has_pose),
             Value::Struct(_, fields) => fields.iter().any(|(_, v)| v.has_pose()),
+            Value::Some(v) => v.has_pose(),
             _ => false,
         }
     }
@@ -48,6 +53,8 @@ impl Value {
             Value::Matrix(m) => out.extend(&m.data),
             Value::Array(items) => items.iter().for_each(|v| v.entries(out)),
             Value::Struct(_, fields) => fields.iter().for_each(|(_, v)| v.entries(out)),
+            Value::Some(v) => v.entries(out),
+            Value::None => {}
         }
     }
 }
@@ -119,6 +126,8 @@ fn print_value(p: &mut Printer<'_>, v: &Value) -> Expr {
             let fields = fields.iter().map(|(field, v)| (*field, print_value(p, v))).collect();
             Expr::Struct(p.runtime_path(name), fields)
         }
+        Value::Some(v) => Expr::Call("Some".to_string(), vec![print_value(p, v)]),
+        Value::None => Expr::Word("None".to_string()),
     }
 }
 

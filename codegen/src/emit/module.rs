@@ -220,7 +220,35 @@ pub fn functions(robot: &Robot, o: &Objects) -> Vec<Function> {
     ];
     let at = out.iter().position(|f| f.name == "wheel_speeds").map_or(out.len(), |i| i + 1);
     out.splice(at..at, rate_functions(o));
+    let at = out.iter().position(|f| f.name == "base_singularity").map_or(out.len(), |i| i + 1);
+    out.insert(at, wheel_commands(o));
     out
+}
+
+/// Every motor's command in one pass (`nmm_runtime::WheelCommands`).
+fn wheel_commands(o: &Objects) -> Function {
+    let rates = match &o.wheel_rates {
+        Some(r) => Value::Some(Box::new(Value::Vector(r.clone()))),
+        None => Value::None,
+    };
+    Function {
+        name: "wheel_commands",
+        doc: "Fused: every motor's command at one instant in one pass: each wheel's angle, rim speed, rotation rate (where the model gives the radii) and steering rate, each castor's swivel rate and rim speed, and the base's distance from a pole. u̇_p is read by wheels that follow the motion only; ψ are the castors' angles.".to_string(),
+        args: vec![Arg::Q, Arg::DriveInputs, Arg::SteeringInputs, Arg::DriveRates, Arg::Castors],
+        ret: quote!(WheelCommands<T>),
+        value: Value::Struct(
+            "WheelCommands",
+            vec![
+                ("angles", Value::Vector(o.wheel_angles.clone())),
+                ("speeds", Value::Vector(o.wheel_speeds.clone())),
+                ("rates", rates),
+                ("steering_rates", Value::Vector(o.steering_rates.clone())),
+                ("castor_rates", Value::Vector(o.castor_rates.clone())),
+                ("castor_speeds", Value::Vector(o.castor_speeds.clone())),
+                ("singularity", Value::Scalar(o.base_singularity)),
+            ],
+        ),
+    }
 }
 
 /// The optional wheel function: `wheel_rates` where the model gives every wheel's radius.
@@ -310,6 +338,12 @@ fn limits_doc(robot: &Robot) -> Vec<String> {
     for (v, lim) in robot.steering.iter().zip(&l.steering) {
         out.push(format!(" | {} | {} | {} | — |", v.name, range(lim), fmt(lim.velocity)));
     }
+    if !l.wheels.is_empty() {
+        out.push(String::new());
+        out.push(" The wheels' limits, as the bounds above hold them:".to_string());
+        out.push(String::new());
+        out.extend(l.wheels.iter().map(|w| format!(" - {w}")));
+    }
     out
 }
 
@@ -357,7 +391,6 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig, runtime: &str) -> Mo
     let [delta_m, delta_s] = [delta_m, delta_s].map(usize_lit);
     let has_rates = objects.wheel_rates.is_some();
     let wheel_list = robot.base_expansion.clone().unwrap_or_default();
-    let rates_value = if has_rates { quote!(Some(wheel_rates(q, u_p, params))) } else { quote!(None) };
     let [sketch_wheels, sketch_links, nsketch] =
         [robot.sketch.wheels.len(), robot.sketch.links.len(), robot.sketch.flatten().len()].map(usize_lit);
     let config = str_array(robot.configuration().map(|v| v.name.clone()));
@@ -546,26 +579,6 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig, runtime: &str) -> Mo
 
             #(#bodies)*
 
-            /// Every motor's command at one instant: each wheel's angle, rim speed, rotation rate (where the radii are known) and steering rate, each castor's swivel rate and rim speed, and the base's distance from a pole; u̇_p is read by wheels that follow the motion only, ψ are the castors' angles.
-            #[inline]
-            pub fn wheel_commands<T: #na::RealField + Copy>(
-                q: &#na::SVector<T, NQ>,
-                u_p: &#na::SVector<T, MP>,
-                u_phi: &#na::SVector<T, NPHI>,
-                u_p_dot: &#na::SVector<T, MP>,
-                psi: &#na::SVector<T, NCASTORS>,
-                params: &Params<T>,
-            ) -> WheelCommands<T> {
-                WheelCommands {
-                    angles: wheel_angles(q, u_p, params),
-                    speeds: wheel_speeds(q, u_p, params),
-                    rates: #rates_value,
-                    steering_rates: steering_rates(q, u_p, u_phi, u_p_dot, params),
-                    castor_rates: castor_rates(q, psi, u_p, params),
-                    castor_speeds: castor_speeds(q, psi, u_p, params),
-                    singularity: base_singularity(q, params),
-                }
-            }
 
             impl<T: #na::RealField + Copy> #rt::Kinematics<T, #na::Const<NQ>, #na::Const<NT>, #na::Const<NM>, #na::Const<NP>, #na::Const<NPHI>, #na::Const<MP>> for Model<T> {
                 const NAME: &'static str = NAME;

@@ -38,6 +38,9 @@ pub struct Limits {
     pub drive: Vec<VarLimits>,
     /// One per steering angle.
     pub steering: Vec<VarLimits>,
+    /// The physical wheels' limits (`limits.<wheel>`) and the bounds on the inputs they were
+    /// turned into, one line each, for the generated documentation.
+    pub wheels: Vec<String>,
 }
 
 impl Limits {
@@ -67,6 +70,7 @@ impl Loader<'_> {
             arm,
             drive: vec![VarLimits::default(); self.drive_inputs.len()],
             steering: vec![VarLimits::default(); self.steering.len()],
+            wheels: Vec::new(),
         }
     }
 
@@ -77,8 +81,18 @@ impl Loader<'_> {
         let arm: Vec<String> = self.arm.iter().map(|v| v.name.clone()).collect();
         let drive: Vec<String> = self.drive_inputs.iter().map(|v| v.name.clone()).collect();
         let steering: Vec<String> = self.steering.iter().map(|v| v.name.clone()).collect();
+        let wheels: Vec<String> = self.wheels.iter().map(|w| w.name.clone()).collect();
+        let mut wheel_limits = Vec::new();
         c.members(|name, v| {
             let find = |list: &[String]| list.iter().position(|n| n == name);
+            if let Some(k) = find(&wheels) {
+                v.only(&["position", "velocity", "rate"])?;
+                let position = v.optional("position", range)?;
+                let velocity = v.optional("velocity", positive)?;
+                let rate = v.optional("rate", positive)?;
+                wheel_limits.push((k, v.path(), position, velocity, rate));
+                return Ok(());
+            }
             let (slot, allowed): (&mut VarLimits, &[&str]) = if let Some(i) = find(&arm) {
                 (&mut out.arm[i], &["position", "velocity", "acceleration"])
             } else if let Some(i) = find(&steering) {
@@ -86,22 +100,16 @@ impl Loader<'_> {
             } else if let Some(i) = find(&drive) {
                 (&mut out.drive[i], &["velocity", "acceleration"])
             } else {
-                let known: Vec<&str> = arm.iter().chain(&steering).chain(&drive).map(String::as_str).collect();
+                let known: Vec<&str> =
+                    arm.iter().chain(&steering).chain(&drive).chain(&wheels).map(String::as_str).collect();
                 return Err(v.error(format!(
-                    "`{}` is not an arm joint, steering angle or driving input (known: {})",
+                    "`{}` is not an arm joint, steering angle, driving input or wheel (known: {})",
                     super::load::quoted(name),
                     known.join(", ")
                 )));
             };
             v.only(allowed)?;
-            if let Some((lo, hi)) = v.optional("position", |p| {
-                let pair = p.each(|x| x.number())?;
-                match pair[..] {
-                    [lo, hi] if lo < hi => Ok((lo, hi)),
-                    [lo, hi] => Err(p.error(format!("the range is empty: min {lo} is not below max {hi}"))),
-                    _ => Err(p.error(format!("expected [min, max], found {} numbers", pair.len()))),
-                }
-            })? {
+            if let Some((lo, hi)) = v.optional("position", range)? {
                 (slot.min, slot.max) = (Some(lo), Some(hi));
             }
             if let Some(velocity) = v.optional("velocity", positive)? {
@@ -112,6 +120,25 @@ impl Loader<'_> {
             }
             Ok(())
         })?;
+        // Positions first: they narrow the steering box the other bounds are taken over.
+        for first in [true, false] {
+            for (k, path, position, velocity, rate) in &wheel_limits {
+                let at =
+                    |m: String| crate::error::Error { file: self.file.to_string(), path: path.clone(), message: m };
+                let (position, velocity, rate) = if first { (*position, None, None) } else { (None, *velocity, *rate) };
+                self.wheel_limit(&mut out, *k, position, velocity, rate).map_err(at)?;
+            }
+        }
         Ok(out)
+    }
+}
+
+/// `[min, max]` with min < max.
+fn range(p: Cursor<'_>) -> Result<(f64, f64)> {
+    let pair = p.each(|x| x.number())?;
+    match pair[..] {
+        [lo, hi] if lo < hi => Ok((lo, hi)),
+        [lo, hi] => Err(p.error(format!("the range is empty: min {lo} is not below max {hi}"))),
+        _ => Err(p.error(format!("expected [min, max], found {} numbers", pair.len()))),
     }
 }

@@ -9,6 +9,7 @@ pub mod robot;
 mod task;
 pub mod urdf;
 mod urdf_arm;
+mod wheel_limits;
 mod wheels;
 
 pub use load::load;
