@@ -12,8 +12,8 @@ fn scenario(file: &str) -> Scenario {
     parse(file, &std::fs::read_to_string(file).unwrap()).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// One variable's limits in a model file: name, range, speed bound.
-type FileLimit = (String, Option<(f64, f64)>, Option<f64>);
+/// One variable's (or wheel's) limits in a model file: name, range, speed bound, rolling rate.
+type FileLimit = (String, Option<(f64, f64)>, Option<f64>, Option<f64>);
 
 /// The limits block of a model file, read independently of the generator.
 fn file_limits(model_file: &str) -> Vec<FileLimit> {
@@ -23,7 +23,8 @@ fn file_limits(model_file: &str) -> Vec<FileLimit> {
         .iter()
         .map(|(name, l)| {
             let range = l.get("position").map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap()));
-            (name.clone(), range, l.get("velocity").and_then(|v| v.as_f64()))
+            let rate = l.get("rate").and_then(|v| v.as_f64());
+            (name.clone(), range, l.get("velocity").and_then(|v| v.as_f64()), rate)
         })
         .collect()
 }
@@ -42,7 +43,27 @@ fn no_shipped_scenario_with_limits_exceeds_a_bound_or_leaves_a_range() {
         let log = nmm::sim::run(e, &s, Scalar::F64).unwrap();
         let col = |n: &str| log.columns.iter().position(|c| c == n);
         let d = e.dims;
-        for (name, range, speed) in file_limits(e.file) {
+        let wheels = e.wheel_info().wheels;
+        for (name, range, speed, rate) in file_limits(e.file) {
+            if wheels.contains(&name) {
+                // A physical wheel's limits, on its own logged commands.
+                let bounds =
+                    [("angle", range), ("steering_rate", speed.map(|v| (-v, v))), ("rate", rate.map(|r| (-r, r)))];
+                for (what, bound) in bounds {
+                    let Some((lo, hi)) = bound else { continue };
+                    let c = col(&format!("{name}_{what}")).unwrap_or_else(|| panic!("{}: no {name}_{what}", s.name));
+                    for row in &log.rows {
+                        let x = row[c];
+                        assert!(
+                            x >= lo - 1e-9 && x <= hi + 1e-9,
+                            "{}: {name}_{what} = {x} outside [{lo}, {hi}] at t = {}",
+                            s.name,
+                            row[0]
+                        );
+                    }
+                }
+                continue;
+            }
             // A speed bound applies to the variable's input: its own column for a driving input,
             // `<joint>_dot`-style inputs for joints and steering angles (the same index in u).
             let q_index = e.configuration.iter().position(|c| *c == name);

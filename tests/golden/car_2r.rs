@@ -769,6 +769,44 @@ pub mod car_2r {
             / (::nmm_runtime::sqrt::sqrt(t4 + t2 * t2)
                 * ::nmm_runtime::sqrt::sqrt(t4 + t1 * t1 + t3 * t3))
     }
+    /// Fused: every motor's command at one instant in one pass: each wheel's angle, rim speed, rotation rate (where the model gives the radii) and steering rate, each castor's swivel rate and rim speed, and the base's distance from a pole. u̇_p is read by wheels that follow the motion only; ψ are the castors' angles.
+    ///
+    /// Operation count after CSE: 23 ops: 5 add, 13 mul, 2 div, 0 neg, 1 sin_cos, 2 sqrt.
+    #[cfg_attr(all(target_arch = "x86_64", not(target_feature = "avx")), inline(always))]
+    #[cfg_attr(not(all(target_arch = "x86_64", not(target_feature = "avx"))), inline)]
+    pub fn wheel_commands<T: ::nmm_runtime::nalgebra::RealField + Copy>(
+        q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
+        u_p: &::nmm_runtime::nalgebra::SVector<T, MP>,
+        u_phi: &::nmm_runtime::nalgebra::SVector<T, NPHI>,
+        _u_p_dot: &::nmm_runtime::nalgebra::SVector<T, MP>,
+        _psi: &::nmm_runtime::nalgebra::SVector<T, NCASTORS>,
+        params: &Params<T>,
+    ) -> WheelCommands<T> {
+        let [_, _, _, _, _, phi] = q.data.0[0];
+        let [v] = u_p.data.0[0];
+        let [omega] = u_phi.data.0[0];
+        let l = params.l;
+        let zero = T::zero();
+        let [(t0, t1)] = ::nmm_runtime::trig::sin_cos([phi]);
+        let t2 = l * t1;
+        let t3 = l * t0;
+        let t4 = t0 * t0;
+        let t5 = t1 * t1;
+        ::nmm_runtime::WheelCommands {
+            angles: ::nmm_runtime::nalgebra::SVector::from([zero, phi]),
+            speeds: ::nmm_runtime::nalgebra::SVector::from([
+                v * t1,
+                v * (t5 + t0 * (l * (t0 / l))),
+            ]),
+            rates: None,
+            steering_rates: ::nmm_runtime::nalgebra::SVector::from([zero, omega]),
+            castor_rates: ::nmm_runtime::nalgebra::SVector::from([]),
+            castor_speeds: ::nmm_runtime::nalgebra::SVector::from([]),
+            singularity: (t1 * t2 + t0 * t3)
+                / (::nmm_runtime::sqrt::sqrt(t4 + t2 * t2)
+                    * ::nmm_runtime::sqrt::sqrt(t4 + t5 + t3 * t3)),
+        }
+    }
     /// Fused: f, J_m and J_p G_p in one pass, for law (5).
     ///
     /// Operation count after CSE: 39 ops: 14 add, 18 mul, 1 div, 2 neg, 4 sin_cos.
@@ -1026,26 +1064,6 @@ pub mod car_2r {
                 -(t4 * t27 + t3 * t28),
                 t4 * t28 - t3 * t27,
             ]),
-        }
-    }
-    /// Every motor's command at one instant: each wheel's angle, rim speed, rotation rate (where the radii are known) and steering rate, each castor's swivel rate and rim speed, and the base's distance from a pole; u̇_p is read by wheels that follow the motion only, ψ are the castors' angles.
-    #[inline]
-    pub fn wheel_commands<T: ::nmm_runtime::nalgebra::RealField + Copy>(
-        q: &::nmm_runtime::nalgebra::SVector<T, NQ>,
-        u_p: &::nmm_runtime::nalgebra::SVector<T, MP>,
-        u_phi: &::nmm_runtime::nalgebra::SVector<T, NPHI>,
-        u_p_dot: &::nmm_runtime::nalgebra::SVector<T, MP>,
-        psi: &::nmm_runtime::nalgebra::SVector<T, NCASTORS>,
-        params: &Params<T>,
-    ) -> WheelCommands<T> {
-        WheelCommands {
-            angles: wheel_angles(q, u_p, params),
-            speeds: wheel_speeds(q, u_p, params),
-            rates: None,
-            steering_rates: steering_rates(q, u_p, u_phi, u_p_dot, params),
-            castor_rates: castor_rates(q, psi, u_p, params),
-            castor_speeds: castor_speeds(q, psi, u_p, params),
-            singularity: base_singularity(q, params),
         }
     }
     impl<
