@@ -385,3 +385,17 @@ fn the_built_in_models_and_the_case_study_work_from_any_folder() {
     }
     assert!(dir.join("out/index.html").is_file());
 }
+
+#[test]
+fn eval_refuses_a_key_given_twice() {
+    // As in model and scenario files: the last one would win silently.
+    let input = "{\"q\":[0,0,0,0,0,0],\"q\":[1,1,1,1,1,1]}\n{\"q\":[0,0,0,0,0,0],\"u_phi\":[0.5]}\n";
+    let out = nmm(&["eval", "car_2r"], input);
+    assert!(out.status.success());
+    let lines: Vec<serde_json::Value> = text(&out.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let error = lines[0]["error"].as_str().unwrap();
+    assert!(error.starts_with("invalid JSON at line 1 column") && error.ends_with("duplicate key `q`"), "{error}");
+    // The next line is answered, with the wheels' commands.
+    assert_eq!(lines[1]["wheels"], serde_json::json!(["rear", "front"]));
+    assert_eq!(lines[1]["steering_rates"][1], 0.5);
+}

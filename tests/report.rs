@@ -309,3 +309,16 @@ fn no_script_from_the_data_runs_in_a_browser() {
     assert!(dom.contains("&lt;img src=x onerror="), "the scenario's name is not shown as text");
     assert!(dom.contains("\"errors\":[]"), "the page reported errors");
 }
+
+#[test]
+fn index_html_prints_the_failed_step_count_as_a_count() {
+    let dir = std::env::temp_dir().join(format!("nmm-index-count-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let summary = serde_json::json!({ "model": "car_2r", "law": "(10)", "rms_error": 0.25, "failed_steps": 0 });
+    nmm::report::index(&dir, &[("a_run".to_string(), summary)]).unwrap();
+    let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(index.contains("<td>0.2500</td>") && index.contains("<td>0</td>"), "{index}");
+    assert!(!index.contains("0.0000"), "{index}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

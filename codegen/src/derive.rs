@@ -356,7 +356,12 @@ pub fn derive(robot: &mut Robot) -> Objects {
         let radii: Option<Vec<Id>> = radii.into_iter().collect();
         radii.map(|r| speeds.iter().zip(r).map(|(&s, r)| g.div(s, r)).collect())
     };
-    let wheel_rates = per_radius(g, &wheel_speeds, robot.wheels.iter().map(|w| w.radius).collect());
+    // A base without wheels (custom) has no rotation rates to give.
+    let wheel_rates = if robot.wheels.is_empty() {
+        None
+    } else {
+        per_radius(g, &wheel_speeds, robot.wheels.iter().map(|w| w.radius).collect())
+    };
     let steering_rates = robot.wheels.iter().map(|w| w.steering_rate).collect();
     let castor_rates = robot.castors.iter().map(|c| c.rate).collect();
     let castor_speeds: Vec<Id> = robot.castors.iter().map(|c| c.speed).collect();

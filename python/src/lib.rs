@@ -210,10 +210,11 @@ impl PyModel {
         let model = self.model();
         let mut buf = Vec::new();
         if n <= 1 {
-            let (um, up) = (u_m.row(0), u_p.row(0));
-            // An empty batch still has a shape: that of the function at q = 0.
-            let zero = vec![0.0; d.nq];
-            let q0 = if n == 0 { &zero[..] } else { q.row(0) };
+            // An empty batch still has a shape: that of the function at q = 0 (and zero inputs:
+            // a batched input with no rows has no row 0).
+            let zeros = [vec![0.0; d.nq], vec![0.0; u_m.width], vec![0.0; u_p.width]];
+            let (q0, um, up) =
+                if n == 0 { (&zeros[0][..], &zeros[1][..], &zeros[2][..]) } else { (q.row(0), u_m.row(0), u_p.row(0)) };
             model.evaluate(f, q0, um, up, &mut buf).map_err(value_error)?;
             let shape = f.shape(d, buf.len());
             if n == 0 {
@@ -592,6 +593,10 @@ impl PyModel {
     /// CheckError with the check's located message.
     #[pyo3(signature = (points = 500))]
     fn check<'py>(&self, py: Python<'py>, points: usize) -> PyResult<Bound<'py, PyList>> {
+        // As `nmm check --points`: a check of no configuration would pass having checked nothing.
+        if !(1..=100_000).contains(&points) {
+            return Err(PyValueError::new_err(format!("`points` must be between 1 and 100000, got {points}")));
+        }
         let config = nmm::check::Config { points, ..nmm::check::Config::default() };
         let model = self.model();
         let reports = py.detach(|| {

@@ -359,3 +359,23 @@ def test_wheel_commands_batched_equal_one_by_one_and_name_every_wheel():
     assert c["castor_rates"].shape == (2,) and c["castor_rates"][1] < 0
     with pytest.raises(ValueError, match="psi"):
         nmm.Model.builtin("diffdrive_castors_2r").wheel_commands(np.zeros(5), [1.0, 0.0], psi=[0.0])
+
+
+def test_empty_batches_return_empty_arrays_of_the_right_shape():
+    m = nmm.Model.builtin("car_2r")
+    q0 = np.zeros((0, 6))
+    for name, args, shape in [
+        ("a", (q0, np.zeros((0, 1))), (0, 2, 4)),
+        ("b", (q0, np.zeros((0, 2)), np.zeros((0, 1))), (0, 2)),
+        ("wheel_angles", (q0, np.zeros((0, 1))), (0, 2)),
+        ("wheel_speeds", (q0, np.zeros((0, 1))), (0, 2)),
+        ("a", (np.zeros(6), np.zeros((0, 1))), (0, 2, 4)),
+    ]:
+        out = getattr(m, name)(*args)
+        assert out.shape == shape, (name, out.shape)
+    assert m.wheel_commands(q0, np.zeros((0, 1)))["angles"].shape == (0, 2)
+
+
+def test_check_refuses_zero_points():
+    with pytest.raises(ValueError, match="between 1 and 100000"):
+        nmm.Model.builtin("car_2r").check(points=0)

@@ -390,6 +390,8 @@ pub fn write(dir: &Path, log: &Log, entry: &dyn Model, run: &Run) -> Result<(), 
 pub fn index(dir: &Path, runs: &[(String, serde_json::Value)]) -> Result<(), String> {
     let mut rows = String::new();
     let cell = |s: &serde_json::Value, key: &str| match s.get(key) {
+        // A count is a count: `failed_steps` is 0, not 0.0000.
+        Some(serde_json::Value::Number(n)) if n.is_u64() => n.to_string(),
         Some(serde_json::Value::Number(n)) => n.as_f64().map_or("–".to_string(), |v| format!("{v:.4}")),
         Some(serde_json::Value::String(v)) => html_escape(v),
         _ => "–".to_string(),

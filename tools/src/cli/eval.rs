@@ -27,7 +27,8 @@ fn numbers(v: &Value, key: &str, len: usize) -> Result<Vec<f64>, String> {
 const FIELDS: [&str; 6] = ["q", "u_m", "u_p", "u_phi", "u_p_dot", "psi"];
 
 fn point(e: &dyn Model, line: &str) -> Result<(Point, WheelInputs), String> {
-    let v: Value = serde_json::from_str(line).map_err(|err| format!("invalid JSON: {err}"))?;
+    // A key given twice is refused, as in model and scenario files (serde_json keeps the last).
+    let v: Value = nmm_codegen::model::json::parse_document("", line).map_err(|err| err.message)?;
     if !v.is_object() {
         return Err("expected an object {\"q\": [...], \"u_m\": [...], \"u_p\": [...]}".to_string());
     }

@@ -59,6 +59,24 @@ struct Csv {
     line: String,
 }
 
+/// Appends `x` in a short form that reads back to the same f64: Rust's positional form, or,
+/// where that is longer than 8 characters, its exponent form if shorter (2.5e-301 instead of
+/// 302 characters of zeros); at most 24 characters.
+pub fn shortest(out: &mut String, x: f64) {
+    let start = out.len();
+    let _ = write!(out, "{x}");
+    let positional = out.len() - start;
+    // The longest exponent form of an f64 is 24 characters (-2.2250738585072014e-308).
+    if positional > 8 {
+        let mut e = String::with_capacity(24);
+        let _ = write!(e, "{x:e}");
+        if e.len() < positional {
+            out.truncate(start);
+            out.push_str(&e);
+        }
+    }
+}
+
 impl Csv {
     fn create(path: PathBuf, every: u64) -> Result<Csv, String> {
         let file = crate::output::create(&path)?;
@@ -75,8 +93,11 @@ impl Csv {
 
     fn write(&mut self, row: &[f64]) -> Result<(), String> {
         self.line.clear();
-        for (i, x) in row.iter().enumerate() {
-            let _ = write!(self.line, "{}{x}", if i == 0 { "" } else { "," });
+        for (i, &x) in row.iter().enumerate() {
+            if i > 0 {
+                self.line.push(',');
+            }
+            shortest(&mut self.line, x);
         }
         self.line.push('\n');
         self.out.write_all(self.line.as_bytes()).map_err(|e| format!("cannot write {}: {e}", self.path.display()))
@@ -257,5 +278,39 @@ pub fn run(files: &[PathBuf], options: &RunOptions, output: Output) -> Result<Ou
         Ok(Outcome::Success)
     } else {
         Ok(Outcome::Failed(unexpected.join("; ")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shortest;
+
+    #[test]
+    fn log_csv_numbers_are_the_shortest_round_trip_form() {
+        let text = |x: f64| {
+            let mut s = String::new();
+            shortest(&mut s, x);
+            s
+        };
+        assert_eq!(text(2.5e-301), "2.5e-301");
+        assert_eq!(text(1e200), "1e200");
+        assert_eq!(text(1.0), "1");
+        assert_eq!(text(-0.25), "-0.25");
+        assert_eq!(text(0.001), "0.001");
+        assert_eq!(text(1.5e-7), "1.5e-7");
+        assert_eq!(text(f64::NAN), "NaN");
+        // Every form reads back to the same bits, and none is longer than 24 characters.
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        for _ in 0..100_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let x = f64::from_bits(state);
+            if x.is_finite() {
+                let s = text(x);
+                assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{s}");
+                assert!(s.len() <= 24, "{s}");
+            }
+        }
     }
 }
