@@ -129,9 +129,11 @@ fn with_euler_angles_the_same_crossing_loses_the_tool() {
     let s = run(file, &model);
     let e = s.pose_errors.unwrap();
     eprintln!("{file}: {e:?}, lost at {:?}", s.tracking_lost);
-    // At pitch π/2 the Euler rates are unbounded: tracking is lost and the tool turns over.
+    // At pitch π/2 the Euler rates are unbounded: tracking is lost. Yaw and roll jump by π
+    // there; with angle errors taken the short way the tool no longer turns over to undo it
+    // (it did by π when the error was t_d − t as written).
     assert!(s.tracking_lost.is_some_and(|t| (11.0..13.0).contains(&t)), "{:?}", s.tracking_lost);
-    assert!(e.max_orientation > 3.0, "{e:?}");
+    assert!(e.max_orientation > 0.1 && e.max_orientation < 0.35, "{e:?}");
 }
 
 #[test]

@@ -117,6 +117,10 @@ where
     /// vector of the end effector's orientation (and of ṫ that hold ω); `None` for tasks
     /// whose coordinates are all differences of numbers (the Euler-angle pose included).
     const ROTATION: Option<usize> = None;
+    /// The task coordinates that are angles read off atan2 (a planar pose's heading, Euler
+    /// yaw, pitch and roll), one bit each (bit i for coordinate i): their errors are taken
+    /// the short way, in (−π, π]. 0 (the default) for tasks of lengths only.
+    const ANGLES: u64 = 0;
     /// The model's sizes ([`Shape::FIXED`] for a generated model).
     fn shape(&self) -> Shape<NQ, NT, NM, NP, NPHI, MP>;
     /// t = f(q_m, p).
@@ -139,11 +143,28 @@ where
         u_p: &OVector<T, MP>,
     ) -> AccelerationTerms<T, NT, NM, NPHI, MP>;
 
-    /// The task error e = t_d ⊖ t the laws drive to zero: t_d − t, and for a geometric pose
-    /// the orientation error log(R_d Rᵀ) in the rotation rows ([`crate::so3::task_error`]).
+    /// The task error e = t_d ⊖ t the laws drive to zero: t_d − t, for a geometric pose
+    /// the orientation error log(R_d Rᵀ) in the rotation rows ([`crate::so3::task_error`]),
+    /// and for an angle coordinate ([`Kinematics::ANGLES`]) t_d − t the short way, in (−π, π]:
+    /// a goal 0.2 rad away across ±π is 0.2 rad away, not 2π − 0.2.
     #[inline(always)]
     fn task_error(&self, desired: &OVector<T, NT>, t: &OVector<T, NT>) -> OVector<T, NT> {
-        crate::so3::task_error(desired, t, self.rotation())
+        let mut e = crate::so3::task_error(desired, t, self.rotation());
+        let angles = self.angles();
+        if angles != 0 {
+            for (i, x) in e.iter_mut().enumerate().take(64) {
+                if angles >> i & 1 == 1 {
+                    *x = crate::so3::wrap_angle(*x);
+                }
+            }
+        }
+        e
+    }
+
+    /// [`Kinematics::ANGLES`], for models that know it only at run time (an interpreter).
+    #[inline(always)]
+    fn angles(&self) -> u64 {
+        Self::ANGLES
     }
 
     /// [`Kinematics::ROTATION`], for models that know it only at run time (an interpreter).

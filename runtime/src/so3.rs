@@ -194,6 +194,18 @@ where
     e
 }
 
+/// An angle difference the short way: x − 2π round(x / 2π), in [−π, π] (NaN stays NaN).
+/// Exact for |x| ≤ π, where it returns x.
+#[inline]
+pub fn wrap_angle<T: RealField + Copy>(x: T) -> T {
+    let pi = T::pi();
+    if x.abs() <= pi {
+        return x;
+    }
+    let tau = pi + pi;
+    x - tau * (x / tau).round()
+}
+
 /// The world-frame rotation exp(\[s\]×) R_ref moving with s(t): its rotation vector, ω and ω̇
 /// from s, ṡ and s̈. ω = J_l(s) ṡ with the left Jacobian J_l(s) = I + a(θ) \[s\]× + b(θ) \[s\]×²,
 /// a = (1 − cos θ)/θ², b = (θ − sin θ)/θ³, and ω̇ = J_l s̈ + J̇_l ṡ.

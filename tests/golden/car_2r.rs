@@ -80,6 +80,8 @@ pub mod car_2r {
     /// For a geometric pose task, the first of the three rows holding the rotation
     /// vector in t (and ω in ṫ); `None` otherwise.
     pub const ROTATION: Option<usize> = None;
+    /// The task coordinates that are angles read off atan2 (bit i for coordinate i): their errors are taken the short way, in (−π, π].
+    pub const ANGLES: u64 = 0;
     /// The model's sizes as nalgebra dimensions, for the runtime's generic types.
     pub type Shape = ::nmm_runtime::Shape<
         ::nmm_runtime::nalgebra::Const<NQ>,
@@ -1081,6 +1083,7 @@ pub mod car_2r {
         const CONFIGURATION: &'static [&'static str] = &CONFIGURATION;
         const TASK: &'static [&'static str] = &TASK;
         const ROTATION: Option<usize> = ROTATION;
+        const ANGLES: u64 = ANGLES;
         fn shape(&self) -> Shape {
             Shape::FIXED
         }

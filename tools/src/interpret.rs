@@ -383,6 +383,9 @@ impl Kinematics<f64, Dyn, Dyn, Dyn, Dyn, Dyn, Dyn> for Dynamic {
     fn rotation(&self) -> Option<usize> {
         self.model.rotation()
     }
+    fn angles(&self) -> u64 {
+        self.model.program.robot.angle_mask()
+    }
     fn gp(&self, q: &DVector<f64>) -> DMatrix<f64> {
         matrix(&self.model.call("gp", q.as_slice(), &[], &[]), self.dims.np, self.dims.mp)
     }

@@ -501,6 +501,8 @@ pub struct Entry {
     pub task: &'static [&'static str],
     /// For a geometric pose task, the first rotation row.
     pub rotation: Option<usize>,
+    /// The task coordinates that are angles, one bit each (`Kinematics::ANGLES`).
+    pub angles: u64,
     /// Default parameter values, by name.
     pub params: fn() -> Vec<(&'static str, f64)>,
     /// Every generated function at a point, in f64.
@@ -875,6 +877,7 @@ macro_rules! registry_entry {
             task_units: &$m::TASK_UNITS,
             task: &$m::TASK,
             rotation: $m::ROTATION,
+            angles: $m::ANGLES,
             params,
             sketch,
             wheel_info,

@@ -406,6 +406,7 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig, runtime: &str) -> Mo
         }
         None => quote!(None),
     };
+    let angles = proc_macro2::Literal::u64_unsuffixed(robot.angle_mask());
     let nparams = usize_lit(robot.params.len());
     let param_pairs: Vec<TokenStream> = robot
         .params
@@ -531,6 +532,8 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig, runtime: &str) -> Mo
             /// For a geometric pose task, the first of the three rows holding the rotation
             /// vector in t (and ω in ṫ); `None` otherwise.
             pub const ROTATION: Option<usize> = #rotation;
+            /// The task coordinates that are angles read off atan2 (bit i for coordinate i): their errors are taken the short way, in (−π, π].
+            pub const ANGLES: u64 = #angles;
             /// The model's sizes as nalgebra dimensions, for the runtime's generic types.
             pub type Shape = #rt::Shape<#na::Const<NQ>, #na::Const<NT>, #na::Const<NM>, #na::Const<NP>, #na::Const<NPHI>, #na::Const<MP>>;
             /// What law (5) needs, at this model's sizes.
@@ -585,6 +588,7 @@ pub fn module(robot: &Robot, objects: &Objects, trig: Trig, runtime: &str) -> Mo
                 const CONFIGURATION: &'static [&'static str] = &CONFIGURATION;
                 const TASK: &'static [&'static str] = &TASK;
                 const ROTATION: Option<usize> = ROTATION;
+                const ANGLES: u64 = ANGLES;
                 fn shape(&self) -> Shape {
                     Shape::FIXED
                 }

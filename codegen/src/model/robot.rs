@@ -224,6 +224,18 @@ pub struct Robot {
 }
 
 impl Robot {
+    /// The task coordinates that are angles read off atan2 (a planar pose's heading, Euler
+    /// angles; not a geometric pose's rotation rows), one bit each: the laws take their errors
+    /// the short way (`nmm_runtime::Kinematics::ANGLES`).
+    pub fn angle_mask(&self) -> u64 {
+        let rotation = self.orientation.as_ref().map(|o| o.row..o.row + 3);
+        self.task_units
+            .iter()
+            .enumerate()
+            .filter(|(i, u)| **u == "rad" && *i < 64 && !rotation.as_ref().is_some_and(|r| r.contains(i)))
+            .fold(0, |m, (i, _)| m | 1 << i)
+    }
+
     /// The configuration q in the model's order: arm joints, then pose, then steering.
     pub fn configuration(&self) -> impl Iterator<Item = &Var> {
         self.arm.iter().chain(&self.pose).chain(&self.steering)
