@@ -126,19 +126,22 @@ class Law:
     @staticmethod
     def pseudoinverse(model: Model, gain: Union[float, Sequence[float]], filter: Optional[Dict[str, Any]] = None,
                       limits: Union[None, str, Dict[str, Any]] = None) -> "Law":
-        """Law (5)."""
+        """Law (5). filter=None is {"kind": "filtering", "epsilon": 0.2, "lambda_max": 0.2};
+        limits=None is no limits ("none")."""
     @staticmethod
     def gradient(model: Model, gain: Union[float, Sequence[float]], alpha: float,
                  line_search: Optional[Dict[str, Any]] = None, bounded: bool = False,
                  filter: Optional[Dict[str, Any]] = None,
                  limits: Union[None, str, Dict[str, Any]] = None) -> "Law":
-        """Law (8)."""
+        """Law (8). filter=None is {"kind": "filtering", "epsilon": 0.2, "lambda_max": 0.2};
+        limits=None is no limits ("none")."""
     @staticmethod
     def dynamic(model: Model, kp: Union[float, Sequence[float]], kd: Union[float, Sequence[float]],
                 dm: Union[None, float, Sequence[float]] = None, dp: Union[None, float, Sequence[float]] = None,
                 filter: Optional[Dict[str, Any]] = None,
                 limits: Union[None, str, Dict[str, Any]] = None) -> "Law":
-        """Law (10)+(11)."""
+        """Law (10)+(11). dm=None and dp=None are 1 (D_m = I, D_p = I); filter=None is
+        {"kind": "filtering", "epsilon": 0.2, "lambda_max": 0.2}; limits=None is no limits."""
     def step(self, q: ArrayLike, t: ArrayLike, t_dot: Optional[ArrayLike] = None,
              t_ddot: Optional[ArrayLike] = None, dt: float = 0.001) -> Command:
         """One control period at the measured q towards t_d."""

@@ -650,7 +650,9 @@ struct PyCommand {
 #[pymethods]
 impl PyCommand {
     fn __repr__(&self) -> String {
-        format!("nmm.Command(u={}, failed={})", self.u, self.failed)
+        // Python's spelling of the flag, as the attribute reads back.
+        let failed = if self.failed { "True" } else { "False" };
+        format!("nmm.Command(u={}, failed={failed})", self.u)
     }
 }
 
@@ -713,7 +715,8 @@ impl PyLaw {
         PyLaw::with(py, model, &spec)
     }
 
-    /// Law (5) with gain F (a number or σ_t numbers).
+    /// Law (5) with gain F (a number or σ_t numbers). `filter=None` is filtering with
+    /// ε = λ_max = 0.2; `limits=None` is no limits.
     #[staticmethod]
     #[pyo3(signature = (model, gain, filter = None, limits = None))]
     fn pseudoinverse<'py>(
@@ -730,6 +733,7 @@ impl PyLaw {
     }
 
     /// Law (8) with gain F and step size α; `line_search` is a dict as in a scenario file.
+    /// `filter=None` is filtering with ε = λ_max = 0.2; `limits=None` is no limits.
     #[staticmethod]
     #[pyo3(signature = (model, gain, alpha, line_search = None, bounded = false, filter = None, limits = None))]
     #[allow(clippy::too_many_arguments)]
@@ -757,6 +761,8 @@ impl PyLaw {
     }
 
     /// Law (10)+(11) with F_P, F_D, D_m, D_p (numbers, or one per task coordinate / input).
+    /// `dm=None` and `dp=None` are 1; `filter=None` is filtering with ε = λ_max = 0.2;
+    /// `limits=None` is no limits.
     #[staticmethod]
     #[pyo3(signature = (model, kp, kd, dm = None, dp = None, filter = None, limits = None))]
     #[allow(clippy::too_many_arguments)]

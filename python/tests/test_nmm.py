@@ -379,3 +379,9 @@ def test_empty_batches_return_empty_arrays_of_the_right_shape():
 def test_check_refuses_zero_points():
     with pytest.raises(ValueError, match="between 1 and 100000"):
         nmm.Model.builtin("car_2r").check(points=0)
+
+
+def test_command_repr_reads_as_python():
+    m = nmm.Model.builtin("car_2r")
+    cmd = nmm.Law.dynamic(m, kp=1.0, kd=2.0).step(np.zeros(6), t=[1.0, -1.0], t_dot=[0.0, 0.0], dt=1e-3)
+    assert repr(cmd).endswith("failed=False)"), repr(cmd)

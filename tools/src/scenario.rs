@@ -254,6 +254,11 @@ fn run_name(name: &str) -> std::result::Result<(), String> {
         && name.len() <= MAX_NAME
         && !name.starts_with('.')
         && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+    if name == "index.html" {
+        // `--out` holds the runs' index under that name: the run would be written, then the
+        // index could not be.
+        return Err("`index.html` names the index of the runs' folder: name the scenario otherwise".to_string());
+    }
     if plain {
         Ok(())
     } else {
