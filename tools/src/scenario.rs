@@ -248,6 +248,17 @@ pub fn is_model_file(model: &str) -> bool {
     model.ends_with(".json") || model.contains('/') || model.contains(std::path::MAIN_SEPARATOR)
 }
 
+/// The line search's horizon, s: from a microsecond to a thousand seconds.
+pub const MIN_HORIZON: f64 = 1e-6;
+/// See [`MIN_HORIZON`].
+pub const MAX_HORIZON: f64 = 1e3;
+/// The largest angle a pose's `rpy` or `rotation_vector` may give, rad.
+pub const MAX_ANGLE: f64 = 1e6;
+/// The latest waypoint time, s (11.6 days).
+pub const MAX_WAYPOINT_TIME: f64 = 1e6;
+/// The shortest gap between waypoints, s (and at least 1e-6 of the later time).
+pub const MIN_WAYPOINT_GAP: f64 = 1e-3;
+
 /// A scenario name must be a plain file name: it becomes the folder a run writes into.
 fn run_name(name: &str) -> std::result::Result<(), String> {
     let plain = !name.is_empty()
@@ -344,7 +355,16 @@ fn law(c: Cursor<'_>, d: Dims) -> Result<LawSpec> {
             let line_search = c.optional("line_search", |l| {
                 l.only(&["shrink", "tries", "horizon", "sufficient"])?;
                 let shrink = l.field("shrink", |v| fraction(v, "shrink"))?;
-                let horizon = l.field("horizon", positive)?;
+                let horizon = l.field("horizon", |h| {
+                    // Outside these the prediction is the step itself or meaningless: the run
+                    // would be that of a constant α with no word said.
+                    let v = positive(h)?;
+                    if (MIN_HORIZON..=MAX_HORIZON).contains(&v) {
+                        Ok(v)
+                    } else {
+                        Err(h.error(format!("must be between {MIN_HORIZON:e} s and {MAX_HORIZON:e} s, is {v:e}")))
+                    }
+                })?;
                 let sufficient = l.optional("sufficient", |v| fraction(v, "sufficient"))?.unwrap_or(0.5);
                 let tries = l.field("tries", |t| {
                     let n = t.number()?;
@@ -430,6 +450,9 @@ fn task_point(c: Cursor<'_>, nt: usize, rotation: Option<usize>) -> Result<Vec<f
     let r: Vector3<f64> = match given[0] {
         "rpy" => c.field("rpy", |v| {
             let a = numbers(v, 3)?;
+            if let Some(x) = a.iter().find(|x| x.abs() > MAX_ANGLE) {
+                return Err(v.error(format!("an angle of {x:e} rad: at most {MAX_ANGLE:e} in magnitude")));
+            }
             let axis = |i: usize, angle: f64| {
                 nmm_runtime::so3::exp(&(Vector3::from_fn(|j, _| if i == j { 1.0 } else { 0.0 }) * angle))
             };
@@ -460,7 +483,17 @@ fn task_point(c: Cursor<'_>, nt: usize, rotation: Option<usize>) -> Result<Vec<f
             }
             Ok(nmm_runtime::so3::log(&m))
         })?,
-        _ => c.field("rotation_vector", |v| numbers(v, 3).map(|r| Vector3::new(r[0], r[1], r[2])))?,
+        _ => c.field("rotation_vector", |v| {
+            let r = numbers(v, 3)?;
+            let r = Vector3::new(r[0], r[1], r[2]);
+            // Scaled, so that the norm of (1e200, 0, 0) is 1e200, not ∞.
+            let big = r.amax();
+            let norm = if big > 0.0 { big * (r / big).norm() } else { 0.0 };
+            if norm > MAX_ANGLE {
+                return Err(v.error(format!("a rotation vector of norm {norm:e} rad: at most {MAX_ANGLE:e}")));
+            }
+            Ok(r)
+        })?,
     };
     let mut point = position;
     point.extend(r.iter());
@@ -532,6 +565,25 @@ fn trajectory(c: Cursor<'_>, nt: usize, rotation: Option<usize>) -> Result<Traje
                 return c.field("points", |p| {
                     Err(p.error("waypoint times must start at 0 or later and strictly increase"))
                 });
+            }
+            // Bounds that keep the spline finite, its speeds physical and its times distinct
+            // in f32 (whose spacing at 1e6 s is 0.0625 s).
+            if let Some(i) = times.iter().position(|t| *t > MAX_WAYPOINT_TIME) {
+                return c.field("points", |p| {
+                    Err(p.error(format!("waypoint {i}'s time {:e} s is beyond {MAX_WAYPOINT_TIME:e} s", times[i])))
+                });
+            }
+            for (i, w) in times.windows(2).enumerate() {
+                let least = MIN_WAYPOINT_GAP.max(1e-6 * w[1]);
+                if w[1] - w[0] < least {
+                    return c.field("points", |p| {
+                        Err(p.error(format!(
+                            "waypoints {i} and {} are {:e} s apart: at least {least:e} s (1 ms, and 1e-6 of the time)",
+                            i + 1,
+                            w[1] - w[0]
+                        )))
+                    });
+                }
             }
             Ok(TrajectorySpec::Waypoints { times, points, rest })
         }
