@@ -18,6 +18,7 @@ const PAPER_MODELS: &[&str] = &["car_2r", "car_2r_custom", "car_2r_pose", "car_2
 /// the longer and spatial arms on the car.
 #[allow(dead_code)]
 const CATALOG_MODELS: &[&str] = &[
+    "ackermann_2r",
     "car_12r",
     "car_3r_spatial",
     "cycab_3r",

@@ -2,7 +2,8 @@
 # The firmware on emulated chips, checked against the PC. Exits non-zero on any failure.
 #
 # 1. Cortex-M4F (QEMU mps2-an386, single-precision FPU): car_2r in f32 under laws (5), (8)
-#    and (10)+(11), each unlimited and within the model file's limits, 30,001 steps each.
+#    and (10)+(11), each unlimited and within the model file's limits, and ackermann_2r under
+#    law (10) within its wheels' limits with every motor's command, 30,001 steps each.
 # 2. Cortex-M7 (QEMU mps2-an500, double-precision FPU): justin_7dof in f64, law (10) within
 #    its limits.
 # 3. A mutated M4F build whose FPU square root is one ulp high: the comparison must fail.
@@ -52,9 +53,10 @@ if bad or not measured:
 PY
 }
 
-m4f_steps=(car_2r_law5 car_2r_law5_limited car_2r_law8 car_2r_law8_limited car_2r_law10 car_2r_law10_limited)
+m4f_steps=(car_2r_law5 car_2r_law5_limited car_2r_law8 car_2r_law8_limited car_2r_law10 car_2r_law10_limited
+    ackermann_2r_law10_limited)
 
-echo "== Cortex-M4F (mps2-an386): car_2r, f32, laws (5), (8), (10), unlimited and limited"
+echo "== Cortex-M4F (mps2-an386): car_2r, f32, laws (5), (8), (10), unlimited and limited; ackermann_2r, law (10), wheel limits"
 cargo build --quiet --release --features qemu --bin emulated
 m4f=target/thumbv7em-none-eabihf/release/emulated
 run m4f mps2-an386 cortex-m4 "$m4f"

@@ -5,7 +5,7 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
-use nmm::models::{car_2r, justin_7dof};
+use nmm::models::{ackermann_2r, car_2r, justin_7dof};
 use nmm::runtime::closed_loop::{Applied, ClosedLoop, Controller, LimitMode};
 use nmm::runtime::nalgebra::{convert, Const, RealField, SVector, U1, U2, U3, U7};
 use nmm::runtime::{
@@ -46,14 +46,17 @@ pub struct Case {
 }
 
 /// The Cortex-M4F cases: the paper's case study (car_2r, its line, 30 s at 1 kHz, f32)
-/// under each law, unlimited and within the model's limits.
-pub const M4F: [Case; 6] = [
+/// under each law, unlimited and within the model's limits, and a four-wheel Ackermann car
+/// (ackermann_2r) on the same line under law (10) within its wheels' limits, whose control
+/// step also computes every motor's command.
+pub const M4F: [Case; 7] = [
     case("car_2r_law5", "car_2r", PaperLaw::Pseudoinverse, false, 1_540, 510),
     case("car_2r_law5_limited", "car_2r", PaperLaw::Pseudoinverse, true, 4_664, 3_740),
     case("car_2r_law8", "car_2r", PaperLaw::Gradient, false, 1_584, 915),
     case("car_2r_law8_limited", "car_2r", PaperLaw::Gradient, true, 3_256, 3_968),
     case("car_2r_law10", "car_2r", PaperLaw::Dynamic, false, 1_496, 589),
     case("car_2r_law10_limited", "car_2r", PaperLaw::Dynamic, true, 3_696, 3_784),
+    case("ackermann_2r_law10_limited", "ackermann_2r", PaperLaw::Dynamic, true, 5_588, 3_758),
 ];
 
 /// The Cortex-M7 case: justin_7dof (7 joints, two steered wheels, a spatial line), law (10)
@@ -76,6 +79,8 @@ pub type Car2r<T> = car_2r::Model<T>;
 /// The paper's car_2r under law `L`: q = (θ₁, θ₂, x, y, θ, φ).
 pub type CarLoop<L, T> =
     ClosedLoop<L, T, Const<{ car_2r::NQ }>, Const<{ car_2r::NT }>, Const<{ car_2r::NM }>, U1, Const<{ car_2r::NPHI }>>;
+/// ackermann_2r as its model file has it: q = (θ₁, θ₂, x, y, θ, φ), like car_2r's.
+pub type Ackermann<T> = ackermann_2r::Model<T>;
 /// justin_7dof as its model file has it.
 pub type Justin<T> = justin_7dof::Model<T>;
 /// justin_7dof under law `L`.
@@ -139,13 +144,28 @@ pub fn paper<L: Controller<T, U2, U2, U1>, T: RealField + Copy>(
 ) -> (Car2r<T>, CarLoop<L, T>, Line<T, U2>) {
     let model = Car2r::<T>::default();
     let robot = ClosedLoop::new(law, mode(limited), &model, convert(PERIOD), SVector::zeros());
-    let line = Line {
+    (model, robot, paper_line())
+}
+
+/// The paper's line from (1, −1) to (−2, 4.2): 11 s accelerating, 4 s coasting, 11 s braking.
+pub fn paper_line<T: RealField + Copy>() -> Line<T, U2> {
+    Line {
         start: SVector::from([T::one(), -T::one()]),
         end: SVector::from([convert(-2.0), convert(4.2)]),
         accel_time: convert(11.0),
         coast_time: convert(4.0),
-    };
-    (model, robot, line)
+    }
+}
+
+/// ackermann_2r at q = 0 under `law` within its wheels' limits if `limited`, on the paper's
+/// line.
+pub fn ackermann<L: Controller<T, U2, U2, U1>, T: RealField + Copy>(
+    law: L,
+    limited: bool,
+) -> (Ackermann<T>, CarLoop<L, T>, Line<T, U2>) {
+    let model = Ackermann::<T>::default();
+    let robot = ClosedLoop::new(law, mode(limited), &model, convert(PERIOD), SVector::zeros());
+    (model, robot, paper_line())
 }
 
 /// justin_7dof from its scenario's start, arm bent, under `law`, and its spatial line (2.5 m
@@ -239,7 +259,8 @@ where
 }
 
 /// What one step's record holds, in order: the configuration q, the applied inputs
-/// (u_m, u_p, u_φ), the task error e, and 1 if the step failed (else 0).
+/// (u_m, u_p, u_φ), the task error e, 1 if the step failed (else 0), then every motor's
+/// command ([`Motors`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
     /// Configuration q before the step.
@@ -250,9 +271,71 @@ pub enum Quantity {
     Error,
     /// Whether the step failed.
     Failed,
+    /// A motor's command: each wheel's angle, rim speed, rotation rate (where the model
+    /// gives the radii) and steering rate, in the model's `WHEELS` order.
+    Motor,
 }
 
+/// Every motor's command of a model at a step (the generated `wheel_commands` at the
+/// configuration the step saw and the inputs it applied), for the step's record.
+pub trait Motors<T: RealField + Copy, const NQ: usize, const NT: usize, const NM: usize, const NPHI: usize> {
+    /// Calls `put` with each wheel's angle, rim speed, rotation rate (if known) and steering
+    /// rate, wheel by wheel.
+    fn motors(
+        &self,
+        q: &SVector<T, NQ>,
+        applied: &Applied<T, Const<NT>, Const<NM>, U1, Const<NPHI>>,
+        put: &mut dyn FnMut(Quantity, T),
+    );
+}
+
+macro_rules! motors {
+    ($m:ident) => {
+        impl<T: RealField + Copy> Motors<T, { $m::NQ }, { $m::NT }, { $m::NM }, { $m::NPHI }> for $m::Model<T> {
+            fn motors(
+                &self,
+                q: &SVector<T, { $m::NQ }>,
+                applied: &Applied<T, Const<{ $m::NT }>, Const<{ $m::NM }>, U1, Const<{ $m::NPHI }>>,
+                put: &mut dyn FnMut(Quantity, T),
+            ) {
+                let c = &applied.command;
+                // Law (10)'s u̇_p is not part of the record; no wheel of these bases reads it.
+                let w = $m::wheel_commands(q, &c.u_p, &c.u_phi, &SVector::zeros(), &SVector::zeros(), &self.params);
+                for i in 0..$m::NWHEELS {
+                    put(Quantity::Motor, w.angles[i]);
+                    put(Quantity::Motor, w.speeds[i]);
+                    if let Some(r) = &w.rates {
+                        put(Quantity::Motor, r[i]);
+                    }
+                    put(Quantity::Motor, w.steering_rates[i]);
+                }
+            }
+        }
+    };
+}
+motors!(car_2r);
+motors!(justin_7dof);
+motors!(ackermann_2r);
+
 /// Calls `put` with every value of a step's record, in the record's order.
+pub fn record<
+    T: RealField + Copy,
+    M: Motors<T, NQ, NT, NM, NPHI>,
+    const NQ: usize,
+    const NT: usize,
+    const NM: usize,
+    const NPHI: usize,
+>(
+    model: &M,
+    q: &SVector<T, NQ>,
+    applied: &Applied<T, Const<NT>, Const<NM>, U1, Const<NPHI>>,
+    mut put: impl FnMut(Quantity, T),
+) {
+    for_each_value(q, applied, &mut put);
+    model.motors(q, applied, &mut put);
+}
+
+/// Calls `put` with the record's values before the motors' commands, in order.
 pub fn for_each_value<
     T: RealField + Copy,
     const NQ: usize,

@@ -65,7 +65,8 @@ fn compare<L, T, M, Tr, const NQ: usize, const NT: usize, const NM: usize, const
 where
     L: Controller<T, Const<NT>, Const<NM>, U1>,
     T: Bits,
-    M: Kinematics<T, Const<NQ>, Const<NT>, Const<NM>, Const<NP>, Const<NPHI>, U1>,
+    M: Kinematics<T, Const<NQ>, Const<NT>, Const<NM>, Const<NP>, Const<NPHI>, U1>
+        + firmware::Motors<T, NQ, NT, NM, NPHI>,
     Tr: Trajectory<T, Const<NT>>,
 {
     let mut worst: BTreeMap<&'static str, Worst> = BTreeMap::new();
@@ -75,7 +76,7 @@ where
                    m: &M,
                    d: &Desired<T, Const<NT>>| r.control(m, d);
     let record = |q: &SVector<T, NQ>, a: &Applied<T, Const<NT>, Const<NM>, U1, Const<NPHI>>| {
-        firmware::for_each_value(q, a, |quantity, here| {
+        firmware::record(model, q, a, |quantity, here| {
             let Some(bytes) = chip.get(at..at + T::BYTES) else {
                 short = true;
                 return;
@@ -111,6 +112,7 @@ fn name(q: Quantity) -> &'static str {
         Quantity::Input => "u",
         Quantity::Error => "e",
         Quantity::Failed => "failed",
+        Quantity::Motor => "motors",
     }
 }
 
@@ -130,6 +132,9 @@ fn check(case: &Case, dir: &std::path::Path, out: &str) -> Result<(), String> {
     let chip = std::fs::read(&trace).map_err(|e| format!("{}: {e}", trace.display()))?;
     let worst = if case.model == "car_2r" {
         firmware::with_car_case!(case, f32, |model, robot, line| compare(&model, &mut robot, &line, &chip))?
+    } else if case.model == "ackermann_2r" {
+        let (model, mut robot, line) = firmware::ackermann::<_, f32>(firmware::dynamic(), case.limited);
+        compare(&model, &mut robot, &line, &chip)?
     } else {
         let (model, mut robot, line) = firmware::justin::<_, f64>(firmware::dynamic(), case.limited);
         compare(&model, &mut robot, &line, &chip)?

@@ -49,7 +49,9 @@ macro_rules! control_step {
 #[cfg(not(feature = "m7"))]
 mod steps {
     use super::*;
-    use firmware::Car2r;
+    use firmware::{Ackermann, Car2r};
+    use nmm::models::ackermann_2r;
+    use nmm::runtime::nalgebra::SVector;
     use nmm::runtime::{Dynamic, Gradient, Pseudoinverse};
     type P = Pseudoinverse<f32, Const<2>>;
     type G = Gradient<f32, Const<2>>;
@@ -60,6 +62,24 @@ mod steps {
     control_step!(car_2r_law8_limited, Car2r<f32>, G, f32, 6, 2, 2, 1, LimitMode::Law);
     control_step!(car_2r_law10, Car2r<f32>, D, f32, 6, 2, 2, 1, LimitMode::None);
     control_step!(car_2r_law10_limited, Car2r<f32>, D, f32, 6, 2, 2, 1, LimitMode::Law);
+
+    /// The Ackermann car's control step and every motor's command from it: what a motor
+    /// driver is sent each period.
+    #[inline(never)]
+    #[no_mangle]
+    fn ackermann_2r_law10_limited(
+        robot: &mut ClosedLoop<D, f32, Const<6>, Const<2>, Const<2>, U1, Const<1>>,
+        model: &Ackermann<f32>,
+        desired: &Desired<f32, Const<2>>,
+    ) -> Applied<f32, Const<2>, Const<2>, U1, Const<1>> {
+        robot.mode = LimitMode::Law;
+        let applied = robot.control(model, desired);
+        let c = &applied.command;
+        let zeros = SVector::zeros();
+        let motors = ackermann_2r::wheel_commands(&robot.q, &c.u_p, &c.u_phi, &zeros, &SVector::zeros(), &model.params);
+        core::hint::black_box(motors);
+        applied
+    }
 
     /// Runs every Cortex-M4F case; false if one failed.
     pub fn all(clock: &Clock) -> bool {
@@ -72,6 +92,10 @@ mod steps {
                 ("car_2r_law8_limited", true) => paper(case, clock, firmware::gradient(), car_2r_law8_limited),
                 ("car_2r_law10", false) => paper(case, clock, firmware::dynamic(), car_2r_law10),
                 ("car_2r_law10_limited", true) => paper(case, clock, firmware::dynamic(), car_2r_law10_limited),
+                ("ackermann_2r_law10_limited", true) => {
+                    let (model, mut robot, line) = firmware::ackermann::<D, f32>(firmware::dynamic(), true);
+                    measure(case, clock, &model, &mut robot, &line, ackermann_2r_law10_limited)
+                }
                 _ => fail(case.name, "no control step for this case"),
             };
         }
@@ -140,7 +164,8 @@ fn measure<L, T, M, Tr, const NQ: usize, const NT: usize, const NM: usize, const
 where
     L: Controller<T, Const<NT>, Const<NM>, U1>,
     T: RealField + Copy + Wire,
-    M: Kinematics<T, Const<NQ>, Const<NT>, Const<NM>, Const<NP>, Const<NPHI>, U1>,
+    M: Kinematics<T, Const<NQ>, Const<NT>, Const<NM>, Const<NP>, Const<NPHI>, U1>
+        + firmware::Motors<T, NQ, NT, NM, NPHI>,
     Tr: Trajectory<T, Const<NT>>,
 {
     let Some(mut trace) = Trace::create(case.name) else { return fail(case.name, "cannot open the trace file") };
@@ -170,7 +195,7 @@ where
             total += u64::from(n);
             applied
         },
-        |q, applied| firmware::for_each_value(q, applied, |_, x| trace.put(x)),
+        |q, applied| firmware::record(model, q, applied, |_, x| trace.put(x)),
     );
     let written = trace.close();
     let mean = total / u64::from(firmware::STEPS);
