@@ -399,3 +399,14 @@ fn eval_refuses_a_key_given_twice() {
     assert_eq!(lines[1]["wheels"], serde_json::json!(["rear", "front"]));
     assert_eq!(lines[1]["steering_rates"][1], 0.5);
 }
+
+#[test]
+fn nmm_check_passes_a_model_whose_task_exceeds_its_inputs() {
+    // σ_t = 3 > μ_m + μ_p = 2: the loader accepts it (law (10) runs it) and H ≡ 0; the check
+    // used to fail it ("H̃ exceeds the product of column norms", "got NaN, want NaN").
+    let out = nmm(&["check", "tests/oversized/car_1r_pose.json", "--points", "40"], "");
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("skipped: σ_t = 3 > μ_m + μ_p = 2: H and H̃ vanish (checked)"), "{stdout}");
+    assert!(stdout.contains("every check passed"), "{stdout}");
+}

@@ -511,6 +511,33 @@ impl Ctx<'_> {
         if check == Check::SinglePrecision {
             return self.single_precision();
         }
+        if check == Check::Manipulability && d.nt > d.nm + d.mp {
+            // σ_t > μ_m + μ_p: J̄ has more rows than columns, H and H̃ vanish identically and
+            // ∇H is not defined (∇H = ∇det / 2H). What is defined is checked: both vanish, to
+            // the rounding of det J̄ J̄ᵀ.
+            for p in points {
+                let o = eval(m, &p)?;
+                let scale = 1.0 + o.jbar.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+                let bound = 1e-6 * scale.powi(d.nt as i32);
+                for (object, v) in [("H", o.h), ("H̃", o.h_bounded)] {
+                    if v.is_nan() || v.abs() > bound {
+                        return Err(format!(
+                            "{}: {object} = {v:e} where σ_t = {} > μ_m + μ_p = {} makes it vanish (bound {bound:e}) at q = {:?}",
+                            m.name(),
+                            d.nt,
+                            d.nm + d.mp,
+                            p.q
+                        ));
+                    }
+                }
+                self.compare("H, H̃ (vanishing)", &[o.h, o.h_bounded], &[0.0, 0.0], &p, bound)?;
+            }
+            return Ok(Some(format!(
+                "σ_t = {} > μ_m + μ_p = {}: H and H̃ vanish (checked), ∇H and ∇H̃ are not defined",
+                d.nt,
+                d.nm + d.mp
+            )));
+        }
         for p in points {
             let o = eval(m, &p)?;
             match check {
@@ -632,6 +659,13 @@ impl Ctx<'_> {
                     let a_phi: Vec<f64> = o.a.iter().flat_map(|row| row[d.nm + d.mp..].to_vec()).collect();
                     let jpgp: Vec<f64> = o.jbar.iter().flat_map(|row| row[d.nm..].to_vec()).collect();
                     for (function, field, got) in &o.fused {
+                        // With σ_t > μ_m + μ_p, H and H̃ are rounding noise around 0 and their
+                        // gradients undefined (the manipulability check says so): nothing to
+                        // compare between two roundings of them.
+                        let h_family = matches!(*field, "h" | "grad_h" | "h_bounded" | "grad_h_bounded");
+                        if h_family && d.nt > d.nm + d.mp {
+                            continue;
+                        }
                         let want = match *field {
                             "f" => o.f.clone(),
                             "jm" => o.jm.concat(),
@@ -651,6 +685,14 @@ impl Ctx<'_> {
                             "bounded_gradient_terms" => "bounded_gradient_terms",
                             _ => "acceleration_terms",
                         };
+                        // Where both are undefined (∇H of a task larger than the inputs, H ≡ 0)
+                        // they agree: NaN in both places.
+                        let (got, want): (Vec<f64>, Vec<f64>) = got
+                            .iter()
+                            .zip(&want)
+                            .map(|(&g, &w)| if g.is_nan() && w.is_nan() { (0.0, 0.0) } else { (g, w) })
+                            .unzip();
+                        let (got, want) = (&got, want);
                         // H and ∇H may be built at the pose in the fused function and at p = 0
                         // in the standalone one (the same values, rounded differently).
                         let tol = if matches!(*field, "h" | "grad_h" | "h_bounded" | "grad_h_bounded") {
