@@ -129,7 +129,10 @@ impl<'a> Cursor<'a> {
     pub fn only(&self, allowed: &[&str]) -> Result<()> {
         for key in self.object()?.keys() {
             if !allowed.contains(&key.as_str()) {
-                let hint = closest(key, allowed).map(|c| format!(" (did you mean `{c}`?)")).unwrap_or_default();
+                // The closest name where one is close, else every name the object takes.
+                let hint = closest(key, allowed)
+                    .map(|c| format!(" (did you mean `{c}`?)"))
+                    .unwrap_or_else(|| format!(" (known: {})", allowed.join(", ")));
                 let here = Cursor { file: self.file, value: self.value, path: &Path::Key(self.path, key) };
                 return Err(here.error(format!("unknown field `{key}`{hint}")));
             }
