@@ -410,3 +410,14 @@ fn nmm_check_passes_a_model_whose_task_exceeds_its_inputs() {
     assert!(stdout.contains("skipped: σ_t = 3 > μ_m + μ_p = 2: H and H̃ vanish (checked)"), "{stdout}");
     assert!(stdout.contains("every check passed"), "{stdout}");
 }
+
+#[test]
+fn a_custom_bases_steering_has_no_unit_it_did_not_declare() {
+    // inputs.png and the report label panels by these units: a custom base's steering input
+    // was labelled rad/s although its model file says nothing of units.
+    let custom = nmm::registry::find("car_2r_custom").unwrap();
+    assert_eq!(custom.input_units.last(), Some(&""));
+    assert_eq!(custom.configuration_units.last(), Some(&""));
+    let car = nmm::registry::find("car_2r").unwrap();
+    assert_eq!((car.input_units.last(), car.configuration_units.last()), (Some(&"rad/s"), Some(&"rad")));
+}

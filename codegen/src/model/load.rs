@@ -168,10 +168,13 @@ pub fn load(file: &str, text: &str) -> Result<Robot> {
             "rad/s"
         }
     };
-    let steering_units = vec!["rad"; l.steering.len()];
+    // A custom base's steering variables are whatever its G_p columns make of them: no unit is
+    // known (the built-in kinds' are the wheels' angles).
+    let (angle, rate) = if base_kind == "custom" { ("", "") } else { ("rad", "rad/s") };
+    let steering_units = vec![angle; l.steering.len()];
     let config_units = [l.arm_units.clone(), l.pose_units.clone(), steering_units].concat();
     let input_units =
-        [l.arm_units.iter().map(per_second).collect(), l.drive_units.clone(), vec!["rad/s"; l.steering.len()]].concat();
+        [l.arm_units.iter().map(per_second).collect(), l.drive_units.clone(), vec![rate; l.steering.len()]].concat();
     Ok(Robot {
         name,
         description,
