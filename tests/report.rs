@@ -322,3 +322,28 @@ fn index_html_prints_the_failed_step_count_as_a_count() {
     assert!(!index.contains("0.0000"), "{index}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn nmm_report_from_another_folder_says_how_to_find_the_model_file() {
+    // A run of a model file records the file as `nmm run` was given it: from elsewhere that
+    // path does not resolve, and the message says what to do.
+    let dir = runs("elsewhere", &["tests/wheels/ackermann_2r_law8.json"]);
+    let run = dir.join("ackermann_2r_law8");
+    let out = Command::new(env!("CARGO_BIN_EXE_nmm"))
+        .args(["report", run.to_str().unwrap()])
+        .current_dir(std::env::temp_dir())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("run `nmm report` from that folder, or give --model FILE"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    // With --model it works from anywhere.
+    let model = root().join("tests/wheels/ackermann_2r.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_nmm"))
+        .args(["report", run.to_str().unwrap(), "--model", model.to_str().unwrap()])
+        .current_dir(std::env::temp_dir())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}

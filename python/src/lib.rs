@@ -667,8 +667,76 @@ struct PyLaw {
 }
 
 fn json_of(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<String> {
-    let json = py.import("json")?;
-    json.call_method1("dumps", (value,))?.extract()
+    let _ = py;
+    Ok(json_value(value, "")?.to_string())
+}
+
+/// A law or scenario dict as JSON: dicts, lists and tuples, strings, booleans, None, Python and
+/// NumPy numbers, NumPy arrays (as nested lists). A value JSON cannot hold (NaN, ±∞, an
+/// integer beyond 2^64, any other object) raises ModelError naming its field.
+fn json_value(ob: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value> {
+    use pyo3::types::{PyBool, PyInt, PyString, PyTuple};
+    let at = |what: String| {
+        let field = if path.is_empty() { "the value".to_string() } else { format!("`{path}`") };
+        ModelError::new_err(format!("{field}: {what}"))
+    };
+    if ob.is_none() {
+        return Ok(serde_json::Value::Null);
+    }
+    if let Ok(b) = ob.cast::<PyBool>() {
+        return Ok(serde_json::Value::Bool(b.is_true()));
+    }
+    if let Ok(s) = ob.cast::<PyString>() {
+        return Ok(serde_json::Value::String(s.extract::<String>()?));
+    }
+    if let Ok(d) = ob.cast::<PyDict>() {
+        let mut map = serde_json::Map::new();
+        for (k, v) in d.iter() {
+            let key: String = k.extract().map_err(|_| {
+                at(format!(
+                    "a key that is not a string ({})",
+                    k.repr().map_or_else(|_| "?".to_string(), |r| r.to_string())
+                ))
+            })?;
+            let inner = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
+            map.insert(key, json_value(&v, &inner)?);
+        }
+        return Ok(serde_json::Value::Object(map));
+    }
+    if ob.cast::<PyList>().is_ok() || ob.cast::<PyTuple>().is_ok() {
+        let items: Vec<Bound<'_, PyAny>> = ob.try_iter()?.collect::<PyResult<_>>()?;
+        return items
+            .iter()
+            .enumerate()
+            .map(|(i, v)| json_value(v, &format!("{path}[{i}]")))
+            .collect::<PyResult<Vec<_>>>()
+            .map(serde_json::Value::Array);
+    }
+    if let Ok(i) = ob.cast::<PyInt>() {
+        if let Ok(v) = i.extract::<i64>() {
+            return Ok(serde_json::Value::from(v));
+        }
+        if let Ok(v) = i.extract::<u64>() {
+            return Ok(serde_json::Value::from(v));
+        }
+        return Err(at(format!("the integer {} is too large", i)));
+    }
+    // NumPy arrays and scalars (and anything else with `tolist`, as NumPy's have).
+    if ob.hasattr("tolist")? && ob.cast::<PyFloat>().is_err() {
+        let plain = ob.call_method0("tolist")?;
+        if !plain.is(ob) {
+            return json_value(&plain, path);
+        }
+    }
+    if let Ok(x) = ob.extract::<f64>() {
+        return serde_json::Number::from_f64(x)
+            .map(serde_json::Value::Number)
+            .ok_or_else(|| at(format!("{x} is not a number a scenario or law can take")));
+    }
+    Err(at(format!(
+        "{} is not a JSON value",
+        ob.get_type().name().map_or_else(|_| "this object".to_string(), |n| n.to_string())
+    )))
 }
 
 impl PyLaw {

@@ -385,3 +385,22 @@ def test_command_repr_reads_as_python():
     m = nmm.Model.builtin("car_2r")
     cmd = nmm.Law.dynamic(m, kp=1.0, kd=2.0).step(np.zeros(6), t=[1.0, -1.0], t_dot=[0.0, 0.0], dt=1e-3)
     assert repr(cmd).endswith("failed=False)"), repr(cmd)
+
+
+def test_law_and_scenario_dicts_take_numpy_values_and_name_a_bad_field():
+    m = nmm.Model.builtin("car_2r")
+    # NumPy arrays and scalars in a law's dict (gains) and a scenario's (initial, points).
+    law = nmm.Law(m, {"law": {"kind": "dynamic", "kp": np.array([1.0, 1.0]), "kd": np.float64(2.0),
+                              "dm": 1, "dp": np.int64(1)},
+                      "filter": {"kind": "filtering", "epsilon": 0.2, "lambda_max": 0.2}})
+    assert not law.step(np.zeros(6), t=[1.0, -1.0], t_dot=[0.0, 0.0]).failed
+    with open(Path(__file__).resolve().parents[2] / "scenarios" / "paper_law10.json") as f:
+        s = json.load(f)
+    s["initial"] = np.zeros(6)
+    s["duration"] = np.float32(0.5)
+    assert nmm.run(s).summary["failed_steps"] == 0
+    # NaN, infinity and huge integers are refused naming the field.
+    for bad, field in [(float("nan"), "law.kd"), (float("inf"), "law.kd"), (10 ** 30, "law.kd")]:
+        with pytest.raises(nmm.ModelError, match=f"`{field}`"):
+            nmm.Law(m, {"law": {"kind": "dynamic", "kp": 1.0, "kd": bad, "dm": 1, "dp": 1},
+                        "filter": {"kind": "filtering", "epsilon": 0.2, "lambda_max": 0.2}})

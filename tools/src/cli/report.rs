@@ -32,6 +32,14 @@ fn report(dir: &Path, model_override: Option<&Path>) -> Result<(String, serde_js
     } else {
         Target::Builtin(source.clone())
     };
+    // summary.json names a model file as `nmm run` was given it, relative to the folder it ran in.
+    if let (Target::File(file), None) = (&target, model_override) {
+        if !file.exists() {
+            return Err(format!(
+                "{shown}: summary.json names the model file `{source}`, which is not there from this folder (the path is relative to where `nmm run` ran): run `nmm report` from that folder, or give --model FILE"
+            ));
+        }
+    }
     let loaded = model(&target)?;
     let log = crate::report::read_log(&dir.join("log.csv"))?;
     let name = dir.file_name().map_or_else(|| shown.to_string(), |n| n.to_string_lossy().into_owned());
